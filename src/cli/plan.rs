@@ -1,0 +1,245 @@
+//! `gridnav plan`: one path, offline or online, as text, JSON and figures.
+
+use super::{CaseArgs, SearchArgs, WorldArgs, usage, write_file};
+use anyhow::Result;
+use clap::ValueEnum;
+use gridnav::figure::Figure;
+use gridnav::grid::Cell;
+use gridnav::plan::online::{OnlineConfig, Replanner, run_online};
+use gridnav::plan::{AStar, Plan, Planner, path_cost};
+use gridnav::report::{offline_panel, online_panel};
+use serde_json::{Value, json};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    world: WorldArgs,
+    #[command(flatten)]
+    case: CaseArgs,
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Online A*: start knowing no obstacle, sense around the robot, replan after each step.
+    #[arg(long)]
+    online: bool,
+    /// Online planner.
+    #[arg(long, value_enum, default_value = "replan", requires = "online")]
+    planner: OnlinePlannerArg,
+    /// Online sensing radius in cells (1: the 8 neighbours).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "online")]
+    sense_radius: u32,
+    /// Online step limit [default: 4 x the number of cells].
+    #[arg(long, value_name = "N", requires = "online")]
+    max_steps: Option<usize>,
+    /// Plan even when the start or goal lies in an obstacle cell (the unit model then charges
+    /// 1000 to enter the goal; a blocking model reports no path to an occupied goal).
+    #[arg(long)]
+    allow_occupied: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write the figure as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write the figure as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+enum OnlinePlannerArg {
+    /// A* from scratch on the known map at every step (the study's).
+    Replan,
+}
+
+fn cell_json(c: Cell) -> Value {
+    json!([c.col, c.row])
+}
+
+pub fn run(a: PlanArgs) -> Result<ExitCode> {
+    let world = a.world.world()?;
+    let case = a.case.case(&world)?;
+    let model = a.search.model()?;
+    let heuristic = a.search.heuristic(&model);
+    let problem = case.problem(&world)?;
+    let spec = *problem.grid.spec();
+    if !a.allow_occupied {
+        for (what, cell, p) in [
+            ("start", problem.start, case.start),
+            ("goal", problem.goal, case.goal),
+        ] {
+            if problem.grid.is_obstacle(cell) {
+                return Err(usage(format!(
+                    "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {} m); pass --allow-occupied to plan anyway",
+                    p.x,
+                    p.y,
+                    cell.col,
+                    cell.row,
+                    problem.grid.get(cell),
+                    case.inflation_m
+                )));
+            }
+        }
+    }
+    let mut out = json!({
+        "case": case.name,
+        "start": [case.start.x, case.start.y],
+        "goal": [case.goal.x, case.goal.y],
+        "start_cell": cell_json(problem.start),
+        "goal_cell": cell_json(problem.goal),
+        "cell_m": spec.cell_m(),
+        "grid": [spec.cols(), spec.rows()],
+        "inflation_m": case.inflation_m,
+        "shape": case.shape,
+        "cost_model": model.name(),
+        "heuristic": heuristic.name(),
+        "online": a.online,
+    });
+    let (found, figure, text) = if a.online {
+        let mut config = OnlineConfig::for_grid(&problem.grid);
+        config.sense_radius = a.sense_radius;
+        if let Some(n) = a.max_steps {
+            config.max_steps = n;
+        }
+        let planner = match a.planner {
+            OnlinePlannerArg::Replan => Replanner::new(AStar::new(model, heuristic), problem.goal),
+        };
+        let run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
+        let cost = path_cost(&model, &problem.grid, &run.cells);
+        let waypoints: Vec<_> = run.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
+        let length: f64 = waypoints.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let fields = json!({
+            "found": run.reached(),
+            "planner": "replan",
+            "sense_radius": a.sense_radius,
+            "cost": cost,
+            "length_m": length,
+            "cells": run.cells.iter().map(|&c| cell_json(c)).collect::<Vec<_>>(),
+            "waypoints": waypoints.iter().map(|p| json!([p.x, p.y])).collect::<Vec<_>>(),
+            "expanded": run.expanded(),
+            "replans": run.replans(),
+            "discovered": run.discovered(),
+            "entered_occupied": run.entered_occupied,
+            "steps": run.steps.iter().map(|s| json!({
+                "cell": cell_json(s.cell),
+                "plan_cost": s.plan_cost,
+                "expanded": s.expanded,
+                "discovered": s.discovered,
+            })).collect::<Vec<_>>(),
+            "error": run.failure.as_ref().map(|e| e.to_string()),
+        });
+        merge(&mut out, fields);
+        let text = match &run.failure {
+            None => format!(
+                "{}: online ({} planner, sensing radius {}) reached the goal in {} moves, {:.2} m, cost {}; {} replans, {} nodes expanded, {} obstacle cells discovered, {} moves into obstacles",
+                case.name,
+                "replan",
+                a.sense_radius,
+                run.cells.len() - 1,
+                length,
+                cost.map_or("n/a".to_string(), |c| format!("{c}")),
+                run.replans(),
+                run.expanded(),
+                run.discovered(),
+                run.entered_occupied
+            ),
+            Some(e) => format!(
+                "{}: online planning failed after {} moves: {e}",
+                case.name,
+                run.cells.len() - 1
+            ),
+        };
+        let first = AStar::new(model, heuristic)
+            .plan(
+                &gridnav::grid::OccupancyGrid::filled(spec, gridnav::grid::CellState::Unknown),
+                problem.start,
+                problem.goal,
+            )
+            .ok();
+        let panel = online_panel(&world, &case, &problem, &run, first.as_ref());
+        (
+            run.reached(),
+            Figure::new(
+                format!(
+                    "online A*, {}, {} heuristic",
+                    model.name(),
+                    heuristic.name()
+                ),
+                vec![panel],
+            ),
+            text,
+        )
+    } else {
+        let result = AStar::new(model, heuristic).plan(&problem.grid, problem.start, problem.goal);
+        match result {
+            Ok(plan) => {
+                merge(&mut out, plan_json(&plan, &spec));
+                let text = format!(
+                    "{}: cost {}, {:.2} m, {} cells, {} nodes expanded",
+                    case.name,
+                    plan.cost,
+                    plan.length_m(&spec),
+                    plan.cells.len(),
+                    plan.expanded
+                );
+                let panel = offline_panel(&world, &case, &problem, &plan);
+                (
+                    true,
+                    Figure::new(
+                        format!("A*, {}, {} heuristic", model.name(), heuristic.name()),
+                        vec![panel],
+                    ),
+                    text,
+                )
+            }
+            Err(e) => {
+                merge(&mut out, json!({"found": false, "error": e.to_string()}));
+                let text = format!("{}: {e}", case.name);
+                let panel = gridnav::figure::Panel::new(
+                    format!("{}: {e}", case.name),
+                    problem.grid.clone(),
+                )
+                .with_landmarks(world.landmark_points())
+                .with_endpoints(case.start, case.goal);
+                (false, Figure::new("A*: no path", vec![panel]), text)
+            }
+        }
+    };
+    let figure = figure.with_caption(format!("Landmarks: {}", world.source));
+    if let Some(path) = &a.svg {
+        write_file(path, figure.to_svg().as_bytes())?;
+    }
+    if let Some(path) = &a.png {
+        write_file(path, &figure.to_png()?)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&out)?);
+    } else if found {
+        println!("{text}");
+    } else {
+        eprintln!("gridnav: {text}");
+    }
+    Ok(if found {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn plan_json(plan: &Plan, spec: &gridnav::grid::GridSpec) -> Value {
+    json!({
+        "found": true,
+        "cost": plan.cost,
+        "length_m": plan.length_m(spec),
+        "cells": plan.cells.iter().map(|&c| cell_json(c)).collect::<Vec<_>>(),
+        "waypoints": plan.waypoints(spec).iter().map(|p| json!([p.x, p.y])).collect::<Vec<_>>(),
+        "expanded": plan.expanded,
+    })
+}
+
+fn merge(into: &mut Value, from: Value) {
+    if let (Value::Object(a), Value::Object(b)) = (into, from) {
+        a.extend(b);
+    }
+}

@@ -1,0 +1,123 @@
+//! Typed errors, one enum per layer; the binary formats them for people.
+
+use crate::grid::Cell;
+use std::path::PathBuf;
+
+/// An input that could not be read: where it is (file, line, field) and what was expected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParseError {
+    /// The file name, or a description such as `--start` for a command-line value.
+    pub source_name: String,
+    /// 1-based line, where the input has lines.
+    pub line: Option<usize>,
+    pub field: Option<String>,
+    pub message: String,
+}
+
+impl std::fmt::Display for ParseError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.source_name)?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, ": field `{field}`")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ParseError {}
+
+impl ParseError {
+    pub fn new(source_name: impl Into<String>, message: impl Into<String>) -> Self {
+        ParseError {
+            source_name: source_name.into(),
+            line: None,
+            field: None,
+            message: message.into(),
+        }
+    }
+
+    pub fn at_line(mut self, line: usize) -> Self {
+        self.line = Some(line);
+        self
+    }
+
+    pub fn field(mut self, field: impl Into<String>) -> Self {
+        self.field = Some(field.into());
+        self
+    }
+}
+
+/// A grid that cannot be built, or a point that is not on it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridError {
+    #[error("cell size must be a positive finite number of metres, got {0}")]
+    BadCellSize(f64),
+    #[error("bounds must be finite with {axis}min < {axis}max, got [{min}, {max}]")]
+    EmptyBounds { axis: char, min: f64, max: f64 },
+    #[error(
+        "the {axis} extent {extent} m is not a whole number of {cell} m cells ({cells:.6} cells)"
+    )]
+    NotWholeCells {
+        axis: char,
+        extent: f64,
+        cell: f64,
+        cells: f64,
+    },
+    #[error("the {what} ({x}, {y}) is outside the bounds x [{xmin}, {xmax}], y [{ymin}, {ymax}]")]
+    PointOutside {
+        what: String,
+        x: f64,
+        y: f64,
+        xmin: f64,
+        xmax: f64,
+        ymin: f64,
+        ymax: f64,
+    },
+    #[error(
+        "a grid of {cols} x {rows} cells would need about {bytes} bytes; refusing above {limit} bytes"
+    )]
+    TooLarge {
+        cols: u64,
+        rows: u64,
+        bytes: u64,
+        limit: u64,
+    },
+    #[error("inflation radius must be finite and >= 0, got {0}")]
+    BadInflation(f64),
+}
+
+/// Why a planner gave no plan: a closed, named set (as in Nav2's planner exceptions).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("the start cell ({}, {}) is occupied", .0.col, .0.row)]
+    StartOccupied(Cell),
+    #[error("the goal cell ({}, {}) is occupied", .0.col, .0.row)]
+    GoalOccupied(Cell),
+    #[error("no path from the start to the goal")]
+    NoPath,
+    #[error("online planning stopped after {0} steps without reaching the goal")]
+    StepLimit(usize),
+}
+
+/// Every error the library returns.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Parse(#[from] ParseError),
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    #[error("{}: {source}", .path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Figure(String),
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

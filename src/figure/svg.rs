@@ -1,0 +1,581 @@
+//! The SVG writer: world metres to pixels (y up to y down), one `<g>` per layer.
+
+use super::{Figure, Panel, PathStyle};
+use crate::geometry::Point;
+use crate::grid::{Cell, CellState, OccupancyGrid};
+use std::fmt::Write;
+
+const FONT: &str = "DejaVu Sans, Verdana, sans-serif";
+const PANEL_HEIGHT_PX: f64 = 640.0;
+const MAX_WIDTH_PX: f64 = 1800.0;
+const LEFT: f64 = 56.0;
+const RIGHT: f64 = 16.0;
+const GAP: f64 = 28.0;
+const TITLE_H: f64 = 40.0;
+const LINE_H: f64 = 17.0;
+const AXIS_H: f64 = 46.0;
+
+/// What a cell shows, from the true and the known map. Free cells are the background.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shade {
+    Free,
+    Occupied,
+    Inflated,
+    UnseenOccupied,
+    UnseenInflated,
+    Sensed,
+}
+
+impl Shade {
+    fn of(truth: CellState, known: Option<CellState>) -> Shade {
+        let seen = known.is_none_or(|k| k != CellState::Unknown);
+        match (truth, seen) {
+            (CellState::Occupied, true) => Shade::Occupied,
+            (CellState::Inflated, true) => Shade::Inflated,
+            (CellState::Occupied, false) => Shade::UnseenOccupied,
+            (CellState::Inflated, false) => Shade::UnseenInflated,
+            (_, true) if known.is_some() => Shade::Sensed,
+            _ => Shade::Free,
+        }
+    }
+
+    fn colour(self) -> &'static str {
+        match self {
+            Shade::Free => "#ffffff",
+            Shade::Occupied => "#3a3a3a",
+            Shade::Inflated => "#9e9e9e",
+            Shade::UnseenOccupied => "#e7a3a3",
+            Shade::UnseenInflated => "#f6d8d8",
+            Shade::Sensed => "#e4f0fa",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Shade::Free => "free cell",
+            Shade::Occupied => "occupied cell (holds a landmark)",
+            Shade::Inflated => "inflated cell",
+            Shade::UnseenOccupied => "occupied, never sensed",
+            Shade::UnseenInflated => "inflated, never sensed",
+            Shade::Sensed => "sensed free cell",
+        }
+    }
+}
+
+fn path_colour(style: PathStyle) -> &'static str {
+    match style {
+        PathStyle::Planned | PathStyle::FirstPlan => "#1f5fbf",
+        PathStyle::Traversed => "#ff7f0e",
+        PathStyle::Other => "#8e44ad",
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A panel's placement: its plot area's top-left corner in pixels and the scale.
+struct Frame {
+    x0: f64,
+    y0: f64,
+    scale: f64,
+    xmin: f64,
+    ymax: f64,
+}
+
+impl Frame {
+    fn px(&self, p: Point) -> (f64, f64) {
+        (
+            self.x0 + (p.x - self.xmin) * self.scale,
+            self.y0 + (self.ymax - p.y) * self.scale,
+        )
+    }
+}
+
+/// A tick step (1, 2 or 5 times a power of ten) at least `min_px` apart.
+fn tick_step(scale: f64, min_px: f64) -> f64 {
+    let mut step = 10f64.powf((min_px / scale).log10().floor());
+    for m in [1.0, 2.0, 5.0, 10.0] {
+        if step * m * scale >= min_px {
+            step *= m;
+            break;
+        }
+    }
+    step
+}
+
+fn fmt_tick(v: f64, step: f64) -> String {
+    let digits = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    let s = format!("{v:.digits$}");
+    if s == "-0" { "0".into() } else { s }
+}
+
+pub(super) fn render(fig: &Figure) -> String {
+    let widths: Vec<f64> = fig
+        .panels
+        .iter()
+        .map(|p| p.truth.spec().bounds().width())
+        .collect();
+    let heights: Vec<f64> = fig
+        .panels
+        .iter()
+        .map(|p| p.truth.spec().bounds().height())
+        .collect();
+    let max_h = heights.iter().cloned().fold(0.0, f64::max).max(1e-9);
+    let sum_w: f64 = widths.iter().sum::<f64>().max(1e-9);
+    let scale = fig.scale.unwrap_or_else(|| {
+        let fit_w = (MAX_WIDTH_PX - fig.panels.len() as f64 * (LEFT + RIGHT + GAP)) / sum_w;
+        (PANEL_HEIGHT_PX / max_h).min(fit_w)
+    });
+    let title_lines = fig
+        .panels
+        .iter()
+        .map(|p| p.title.lines().count())
+        .max()
+        .unwrap_or(0) as f64;
+    let plot_top = TITLE_H + title_lines * LINE_H + 8.0;
+    let mut x = 0.0;
+    let mut frames = Vec::new();
+    for (panel, w) in fig.panels.iter().zip(&widths) {
+        let b = panel.truth.spec().bounds();
+        frames.push(Frame {
+            x0: x + LEFT,
+            y0: plot_top,
+            scale,
+            xmin: b.xmin,
+            ymax: b.ymax,
+        });
+        x += LEFT + w * scale + RIGHT + GAP;
+    }
+    let width = (x - GAP).max(360.0).ceil();
+    let legend = legend_entries(fig);
+    let legend_top = plot_top + max_h * scale + AXIS_H;
+    let per_row = ((width - 20.0) / 250.0).floor().max(1.0) as usize;
+    let legend_rows = legend.len().div_ceil(per_row) as f64;
+    let caption_top = legend_top + legend_rows * 22.0 + 6.0;
+    let height = (caption_top + if fig.caption.is_some() { 22.0 } else { 0.0 }).ceil();
+
+    let mut s = String::with_capacity(64 * 1024);
+    let _ = write!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="{FONT}">"#
+    );
+    let _ = write!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="26" font-size="19" font-weight="bold" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        esc(&fig.title)
+    );
+    for (panel, frame) in fig.panels.iter().zip(&frames) {
+        draw_panel(&mut s, panel, frame);
+    }
+    draw_legend(&mut s, &legend, legend_top, per_row);
+    if let Some(caption) = &fig.caption {
+        let _ = write!(
+            s,
+            r##"<text x="10" y="{:.1}" font-size="12" fill="#444">{}</text>"##,
+            caption_top + 12.0,
+            esc(caption)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
+    let spec = *panel.truth.spec();
+    let b = spec.bounds();
+    let (w, h) = (b.width() * f.scale, b.height() * f.scale);
+    let cell_px = spec.cell_m() * f.scale;
+    for (k, line) in panel.title.lines().enumerate() {
+        let weight = if k == 0 { r#" font-weight="bold""# } else { "" };
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="13"{weight} text-anchor="middle">{}</text>"#,
+            f.x0 + w / 2.0,
+            f.y0 - 10.0 - (panel.title.lines().count() - 1 - k) as f64 * LINE_H,
+            esc(line)
+        );
+    }
+    // Cells: one rectangle per run of equal shade along a row.
+    s.push_str(r#"<g shape-rendering="crispEdges">"#);
+    for row in 0..spec.rows() {
+        let mut col = 0;
+        while col < spec.cols() {
+            let shade_at = |c: u32| {
+                let cell = Cell::new(c, row);
+                Shade::of(
+                    panel.truth.get(cell),
+                    panel.known.as_ref().map(|k| k.get(cell)),
+                )
+            };
+            let shade = shade_at(col);
+            let mut end = col + 1;
+            while end < spec.cols() && shade_at(end) == shade {
+                end += 1;
+            }
+            if shade != Shade::Free {
+                let _ = write!(
+                    s,
+                    r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#,
+                    f.x0 + col as f64 * cell_px,
+                    f.y0 + h - (row + 1) as f64 * cell_px,
+                    (end - col) as f64 * cell_px,
+                    cell_px,
+                    shade.colour()
+                );
+            }
+            col = end;
+        }
+    }
+    s.push_str("</g>");
+    if panel.grid_lines.unwrap_or(cell_px >= 4.0) {
+        grid_lines(s, &panel.truth, f, "#c4c4c4", 0.6, "");
+    }
+    if let Some(overlay) = &panel.overlay {
+        overlay_cells(s, overlay, f);
+    }
+    // The frame and the axes.
+    let _ = write!(
+        s,
+        r##"<rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}" fill="none" stroke="#222" stroke-width="1.2"/>"##,
+        f.x0, f.y0
+    );
+    axes(s, panel, f);
+    for p in &panel.paths {
+        draw_path(s, p, f);
+    }
+    for t in &panel.trajectories {
+        draw_trajectory(s, t, f, cell_px);
+    }
+    for &l in &panel.landmarks {
+        let (x, y) = f.px(l);
+        let _ = write!(
+            s,
+            r##"<circle cx="{x:.2}" cy="{y:.2}" r="3.2" fill="#d62728" stroke="#ffffff" stroke-width="0.8"/>"##
+        );
+    }
+    if let Some(p) = panel.start {
+        let (x, y) = f.px(p);
+        let _ = write!(
+            s,
+            r##"<circle cx="{x:.2}" cy="{y:.2}" r="6.5" fill="#2ca02c" stroke="#ffffff" stroke-width="1.5"/>"##
+        );
+    }
+    if let Some(p) = panel.goal {
+        let (x, y) = f.px(p);
+        let _ = write!(
+            s,
+            r##"<polygon points="{}" fill="#e6007e" stroke="#ffffff" stroke-width="1.2"/>"##,
+            star(x, y, 8.5)
+        );
+    }
+}
+
+fn grid_lines(
+    s: &mut String,
+    grid: &OccupancyGrid,
+    f: &Frame,
+    colour: &str,
+    width: f64,
+    dash: &str,
+) {
+    let spec = grid.spec();
+    let b = spec.bounds();
+    let mut d = String::new();
+    for col in 0..=spec.cols() {
+        let x = b.xmin + col as f64 * spec.cell_m();
+        let (x0, y0) = f.px(Point::new(x, b.ymax));
+        let (_, y1) = f.px(Point::new(x, b.ymin));
+        let _ = write!(d, "M{x0:.2} {y0:.2}V{y1:.2}");
+    }
+    for row in 0..=spec.rows() {
+        let y = b.ymin + row as f64 * spec.cell_m();
+        let (x0, y0) = f.px(Point::new(b.xmin, y));
+        let (x1, _) = f.px(Point::new(b.xmax, y));
+        let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}");
+    }
+    let _ = write!(
+        s,
+        r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#
+    );
+}
+
+/// A second grid over the first: its lines dashed and its obstacle cells outlined.
+fn overlay_cells(s: &mut String, grid: &OccupancyGrid, f: &Frame) {
+    let colour = path_colour(PathStyle::Other);
+    grid_lines(
+        s,
+        grid,
+        f,
+        colour,
+        0.8,
+        r#" stroke-dasharray="3 3" stroke-opacity="0.6""#,
+    );
+    let spec = grid.spec();
+    let r = spec.cell_m() * f.scale;
+    for (cell, state) in grid.iter() {
+        if state.is_obstacle() {
+            let c = spec.cell_to_world(cell);
+            let (x, y) = f.px(c);
+            let _ = write!(
+                s,
+                r##"<rect x="{:.2}" y="{:.2}" width="{r:.2}" height="{r:.2}" fill="{colour}" fill-opacity="0.12" stroke="{colour}" stroke-width="2"/>"##,
+                x - r / 2.0,
+                y - r / 2.0
+            );
+        }
+    }
+}
+
+fn axes(s: &mut String, panel: &Panel, f: &Frame) {
+    let b = panel.truth.spec().bounds();
+    let step = tick_step(f.scale, 34.0);
+    let mut v = (b.xmin / step).ceil() * step;
+    while v <= b.xmax + step * 1e-9 {
+        let (x, y) = f.px(Point::new(v, b.ymin));
+        let _ = write!(
+            s,
+            r##"<path d="M{x:.2} {y:.2}v5" stroke="#222"/><text x="{x:.2}" y="{:.2}" font-size="11" text-anchor="middle">{}</text>"##,
+            y + 17.0,
+            fmt_tick(v, step)
+        );
+        v += step;
+    }
+    let mut v = (b.ymin / step).ceil() * step;
+    while v <= b.ymax + step * 1e-9 {
+        let (x, y) = f.px(Point::new(b.xmin, v));
+        let _ = write!(
+            s,
+            r##"<path d="M{x:.2} {y:.2}h-5" stroke="#222"/><text x="{:.2}" y="{:.2}" font-size="11" text-anchor="end">{}</text>"##,
+            x - 7.0,
+            y + 4.0,
+            fmt_tick(v, step)
+        );
+        v += step;
+    }
+    let (cx, bottom) = f.px(Point::new((b.xmin + b.xmax) / 2.0, b.ymin));
+    let _ = write!(
+        s,
+        r#"<text x="{cx:.2}" y="{:.2}" font-size="12" text-anchor="middle">x [m]</text>"#,
+        bottom + 34.0
+    );
+    let (left, cy) = f.px(Point::new(b.xmin, (b.ymin + b.ymax) / 2.0));
+    let lx = left - 42.0;
+    let _ = write!(
+        s,
+        r#"<text x="{lx:.2}" y="{cy:.2}" font-size="12" text-anchor="middle" transform="rotate(-90 {lx:.2} {cy:.2})">y [m]</text>"#
+    );
+}
+
+fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
+    if p.points.is_empty() {
+        return;
+    }
+    let colour = path_colour(p.style);
+    let pts: Vec<String> = p
+        .points
+        .iter()
+        .map(|&q| {
+            let (x, y) = f.px(q);
+            format!("{x:.2},{y:.2}")
+        })
+        .collect();
+    let (width, dash) = match p.style {
+        PathStyle::FirstPlan => (1.6, r#" stroke-dasharray="6 4""#),
+        _ => (2.6, ""),
+    };
+    let _ = write!(
+        s,
+        r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{width}" stroke-linejoin="round" stroke-linecap="round"{dash}/>"#,
+        pts.join(" ")
+    );
+    if p.style != PathStyle::FirstPlan {
+        for &q in &p.points {
+            let (x, y) = f.px(q);
+            let _ = write!(
+                s,
+                r#"<circle cx="{x:.2}" cy="{y:.2}" r="2.4" fill="{colour}"/>"#
+            );
+        }
+    }
+}
+
+fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
+    let len = (cell_px * 0.6).clamp(7.0, 16.0);
+    let _ = write!(s, r#"<g stroke="{c}" fill="{c}">"#, c = t.colour);
+    for &(p, theta) in &t.poses {
+        let (x, y) = f.px(p);
+        let (ux, uy) = (theta.cos(), -theta.sin());
+        let (tx, ty) = (x + ux * len, y + uy * len);
+        let head = len * 0.38;
+        let (lx, ly) = (
+            tx - head * (ux * 0.87 - uy * 0.5),
+            ty - head * (uy * 0.87 + ux * 0.5),
+        );
+        let (rx, ry) = (
+            tx - head * (ux * 0.87 + uy * 0.5),
+            ty - head * (uy * 0.87 - ux * 0.5),
+        );
+        let _ = write!(
+            s,
+            r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.6" stroke="none"/><path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="0.9"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
+        );
+    }
+    s.push_str("</g>");
+}
+
+fn star(x: f64, y: f64, r: f64) -> String {
+    (0..10)
+        .map(|k| {
+            let a = std::f64::consts::PI * (k as f64 / 5.0 - 0.5);
+            let rr = if k % 2 == 0 { r } else { r * 0.45 };
+            format!("{:.2},{:.2}", x + rr * a.cos(), y + rr * a.sin())
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A legend entry: what its swatch looks like, and its label.
+enum Swatch {
+    Cell(Shade),
+    Path(PathStyle),
+    Trajectory(&'static str),
+    Landmark,
+    Start,
+    Goal,
+    Overlay,
+}
+
+fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
+    let mut shades = Vec::new();
+    let mut out = Vec::new();
+    for panel in &fig.panels {
+        for (cell, state) in panel.truth.iter() {
+            let shade = Shade::of(state, panel.known.as_ref().map(|k| k.get(cell)));
+            if shade != Shade::Free && !shades.contains(&shade) {
+                shades.push(shade);
+            }
+        }
+    }
+    let order = [
+        Shade::Occupied,
+        Shade::Inflated,
+        Shade::UnseenOccupied,
+        Shade::UnseenInflated,
+        Shade::Sensed,
+    ];
+    for shade in order.into_iter().filter(|s| shades.contains(s)) {
+        out.push((Swatch::Cell(shade), shade.label().to_string()));
+    }
+    let mut seen_labels: Vec<String> = Vec::new();
+    for panel in &fig.panels {
+        if panel.overlay.is_some() && !seen_labels.iter().any(|l| l == "overlay") {
+            seen_labels.push("overlay".into());
+            out.push((
+                Swatch::Overlay,
+                "coarse grid: cells and occupied cells".into(),
+            ));
+        }
+        for p in &panel.paths {
+            if !seen_labels.contains(&p.label) {
+                seen_labels.push(p.label.clone());
+                out.push((Swatch::Path(p.style), p.label.clone()));
+            }
+        }
+        for t in &panel.trajectories {
+            if !seen_labels.contains(&t.label) {
+                seen_labels.push(t.label.clone());
+                out.push((Swatch::Trajectory(t.colour), t.label.clone()));
+            }
+        }
+    }
+    if fig.panels.iter().any(|p| !p.landmarks.is_empty()) {
+        out.push((Swatch::Landmark, "landmark".into()));
+    }
+    if fig.panels.iter().any(|p| p.start.is_some()) {
+        out.push((Swatch::Start, "start".into()));
+        out.push((Swatch::Goal, "goal".into()));
+    }
+    out
+}
+
+fn draw_legend(s: &mut String, entries: &[(Swatch, String)], top: f64, per_row: usize) {
+    for (k, (swatch, label)) in entries.iter().enumerate() {
+        let x = 16.0 + (k % per_row) as f64 * 250.0;
+        let y = top + (k / per_row) as f64 * 22.0;
+        let (cx, cy) = (x + 11.0, y + 8.0);
+        match swatch {
+            Swatch::Cell(shade) => {
+                let _ = write!(
+                    s,
+                    r##"<rect x="{x}" y="{y}" width="22" height="16" fill="{}" stroke="#777" stroke-width="0.6"/>"##,
+                    shade.colour()
+                );
+            }
+            Swatch::Path(style) => {
+                let dash = if *style == PathStyle::FirstPlan {
+                    r#" stroke-dasharray="6 4""#
+                } else {
+                    ""
+                };
+                let _ = write!(
+                    s,
+                    r#"<path d="M{x} {cy}h22" stroke="{}" stroke-width="2.6"{dash}/>"#,
+                    path_colour(*style)
+                );
+            }
+            Swatch::Trajectory(c) => {
+                let _ = write!(
+                    s,
+                    r#"<g fill="{c}" stroke="{c}"><circle cx="{x1}" cy="{cy}" r="1.8"/><path d="M{x1} {cy}h12" stroke-width="1"/><polygon points="{t},{cy} {b},{u} {b},{l}"/></g>"#,
+                    x1 = x + 3.0,
+                    t = x + 19.0,
+                    b = x + 13.0,
+                    u = cy - 3.5,
+                    l = cy + 3.5
+                );
+            }
+            Swatch::Landmark => {
+                let _ = write!(
+                    s,
+                    r##"<circle cx="{cx}" cy="{cy}" r="3.2" fill="#d62728"/>"##
+                );
+            }
+            Swatch::Start => {
+                let _ = write!(
+                    s,
+                    r##"<circle cx="{cx}" cy="{cy}" r="6.5" fill="#2ca02c"/>"##
+                );
+            }
+            Swatch::Goal => {
+                let _ = write!(
+                    s,
+                    r##"<polygon points="{}" fill="#e6007e"/>"##,
+                    star(cx, cy, 8.5)
+                );
+            }
+            Swatch::Overlay => {
+                let c = path_colour(PathStyle::Other);
+                let _ = write!(
+                    s,
+                    r#"<rect x="{x}" y="{y}" width="22" height="16" fill="{c}" fill-opacity="0.12" stroke="{c}" stroke-width="2"/>"#
+                );
+            }
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}" font-size="12">{}</text>"#,
+            x + 30.0,
+            y + 12.5,
+            esc(label)
+        );
+    }
+}

@@ -1,0 +1,51 @@
+//! Points and angles in the world frame (metres, y up, radians).
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A position in the world frame, in metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+}
+
+impl Point {
+    pub const fn new(x: f64, y: f64) -> Self {
+        Point { x, y }
+    }
+
+    pub fn distance(self, other: Point) -> f64 {
+        (self.x - other.x).hypot(self.y - other.y)
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a.sin().atan2(a.cos());
+    // atan2 returns [-pi, pi]; -pi is the same heading as pi, and the interval is half-open.
+    if w <= -PI { w + 2.0 * PI } else { w }
+}
+
+/// The signed difference `a - b`, wrapped to (-pi, pi] (the study's `angle_diff`).
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    wrap_angle(a - b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_is_half_open() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(0.5 + 4.0 * PI) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn angle_diff_takes_the_short_way() {
+        assert!((angle_diff(PI - 0.1, -PI + 0.1) + 0.2).abs() < 1e-12);
+    }
+}

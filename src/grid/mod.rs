@@ -1,0 +1,406 @@
+//! The occupancy grid: cells over rectangular bounds, and the only ways between metres and cells.
+//!
+//! Column `col` covers `[xmin + col r, xmin + (col + 1) r)`, row `row` covers
+//! `[ymin + row r, ymin + (row + 1) r)`; the upper bound belongs to the last cell. Rows count up
+//! along y (the world frame), so row 0 is at the bottom of a figure.
+//!
+//! ```
+//! use gridnav::grid::{Bounds, GridSpec, Cell};
+//! use gridnav::geometry::Point;
+//! let spec = GridSpec::new(Bounds::new(-2.0, 5.0, -6.0, 6.0)?, 1.0)?;
+//! assert_eq!((spec.cols(), spec.rows()), (7, 12));
+//! assert_eq!(spec.world_to_cell(Point::new(0.5, -1.5)), Some(Cell::new(2, 4)));
+//! assert_eq!(spec.cell_to_world(Cell::new(2, 4)), Point::new(0.5, -1.5));
+//! # Ok::<(), gridnav::error::GridError>(())
+//! ```
+
+mod inflation;
+
+pub use inflation::{Inflation, InflationShape};
+
+use crate::error::GridError;
+use crate::geometry::Point;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A grid index: `col` along x, `row` along y from `ymin`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Cell {
+    pub col: u32,
+    pub row: u32,
+}
+
+impl Cell {
+    pub const fn new(col: u32, row: u32) -> Self {
+        Cell { col, row }
+    }
+
+    /// Moves needed on an 8-connected grid, ignoring obstacles.
+    pub fn chebyshev(self, other: Cell) -> u32 {
+        self.col
+            .abs_diff(other.col)
+            .max(self.row.abs_diff(other.row))
+    }
+}
+
+/// An axis-aligned rectangle in metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Bounds {
+    pub xmin: f64,
+    pub xmax: f64,
+    pub ymin: f64,
+    pub ymax: f64,
+}
+
+impl Bounds {
+    pub fn new(xmin: f64, xmax: f64, ymin: f64, ymax: f64) -> Result<Self, GridError> {
+        for (axis, min, max) in [('x', xmin, xmax), ('y', ymin, ymax)] {
+            if !(min.is_finite() && max.is_finite() && min < max) {
+                return Err(GridError::EmptyBounds { axis, min, max });
+            }
+        }
+        Ok(Bounds {
+            xmin,
+            xmax,
+            ymin,
+            ymax,
+        })
+    }
+
+    /// Closed containment: the upper bounds belong to the grid.
+    pub fn contains(&self, p: Point) -> bool {
+        (self.xmin..=self.xmax).contains(&p.x) && (self.ymin..=self.ymax).contains(&p.y)
+    }
+
+    pub fn width(&self) -> f64 {
+        self.xmax - self.xmin
+    }
+
+    pub fn height(&self) -> f64 {
+        self.ymax - self.ymin
+    }
+}
+
+/// The most cells a grid may have. A* keeps about [`SEARCH_BYTES_PER_CELL`] bytes per cell, so
+/// this keeps a plan well inside a 24 GiB machine; above it a grid is refused before allocating.
+pub const MAX_CELLS: u64 = 1 << 28;
+
+/// Bytes of state per cell: the occupancy byte plus A*'s g (8), parent (4) and stamp (4).
+pub const SEARCH_BYTES_PER_CELL: u64 = 1 + 8 + 4 + 4;
+
+/// Ratios this close to an integer are that integer: `2.3 / 0.1` must be 23, not 22.999...
+const SNAP: f64 = 1e-9;
+
+pub(crate) fn snap(t: f64) -> f64 {
+    let r = t.round();
+    if (t - r).abs() < SNAP * t.abs().max(1.0) {
+        r
+    } else {
+        t
+    }
+}
+
+/// The geometry of a grid: bounds, cell size, and the conversions between metres and cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    bounds: Bounds,
+    cell_m: f64,
+    cols: u32,
+    rows: u32,
+}
+
+impl GridSpec {
+    /// Fails when the bounds are not a whole number of cells (never rounds silently) or when the
+    /// grid would be larger than [`MAX_CELLS`].
+    pub fn new(bounds: Bounds, cell_m: f64) -> Result<Self, GridError> {
+        if !(cell_m.is_finite() && cell_m > 0.0) {
+            return Err(GridError::BadCellSize(cell_m));
+        }
+        let count = |axis, extent: f64| {
+            let cells = snap(extent / cell_m);
+            if cells.fract() != 0.0 || cells < 1.0 {
+                return Err(GridError::NotWholeCells {
+                    axis,
+                    extent,
+                    cell: cell_m,
+                    cells,
+                });
+            }
+            Ok(cells)
+        };
+        let cols = count('x', bounds.width())?;
+        let rows = count('y', bounds.height())?;
+        let cells = cols * rows;
+        if cells > MAX_CELLS as f64 {
+            return Err(GridError::TooLarge {
+                cols: cols as u64,
+                rows: rows as u64,
+                bytes: (cells as u64).saturating_mul(SEARCH_BYTES_PER_CELL),
+                limit: MAX_CELLS * SEARCH_BYTES_PER_CELL,
+            });
+        }
+        Ok(GridSpec {
+            bounds,
+            cell_m,
+            cols: cols as u32,
+            rows: rows as u32,
+        })
+    }
+
+    /// A grid of `cols` x `rows` cells of size `cell_m` with its lower-left corner at the origin.
+    pub fn with_size(cols: u32, rows: u32, cell_m: f64) -> Result<Self, GridError> {
+        let bounds = Bounds::new(0.0, cols as f64 * cell_m, 0.0, rows as f64 * cell_m)?;
+        GridSpec::new(bounds, cell_m)
+    }
+
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+
+    pub fn cell_m(&self) -> f64 {
+        self.cell_m
+    }
+
+    pub fn cols(&self) -> u32 {
+        self.cols
+    }
+
+    pub fn rows(&self) -> u32 {
+        self.rows
+    }
+
+    pub fn len(&self) -> usize {
+        self.cols as usize * self.rows as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The continuous column coordinate of `x`, snapped to integers when within rounding error.
+    pub(crate) fn col_coord(&self, x: f64) -> f64 {
+        snap((x - self.bounds.xmin) / self.cell_m)
+    }
+
+    pub(crate) fn row_coord(&self, y: f64) -> f64 {
+        snap((y - self.bounds.ymin) / self.cell_m)
+    }
+
+    /// The cell containing `p`, or `None` outside the bounds.
+    pub fn world_to_cell(&self, p: Point) -> Option<Cell> {
+        if !self.bounds.contains(p) {
+            return None;
+        }
+        let col = (self.col_coord(p.x).floor() as u32).min(self.cols - 1);
+        let row = (self.row_coord(p.y).floor() as u32).min(self.rows - 1);
+        Some(Cell { col, row })
+    }
+
+    /// [`world_to_cell`](Self::world_to_cell) for a point a user gave, naming it in the error.
+    pub fn locate(&self, what: &str, p: Point) -> Result<Cell, GridError> {
+        self.world_to_cell(p)
+            .ok_or_else(|| GridError::PointOutside {
+                what: what.to_string(),
+                x: p.x,
+                y: p.y,
+                xmin: self.bounds.xmin,
+                xmax: self.bounds.xmax,
+                ymin: self.bounds.ymin,
+                ymax: self.bounds.ymax,
+            })
+    }
+
+    /// The centre of a cell.
+    pub fn cell_to_world(&self, c: Cell) -> Point {
+        Point::new(
+            self.bounds.xmin + (c.col as f64 + 0.5) * self.cell_m,
+            self.bounds.ymin + (c.row as f64 + 0.5) * self.cell_m,
+        )
+    }
+
+    pub fn contains(&self, c: Cell) -> bool {
+        c.col < self.cols && c.row < self.rows
+    }
+
+    /// The flat index of a cell: row-major from the bottom row.
+    #[inline]
+    pub fn index(&self, c: Cell) -> usize {
+        c.row as usize * self.cols as usize + c.col as usize
+    }
+
+    #[inline]
+    pub fn cell(&self, index: usize) -> Cell {
+        Cell {
+            col: (index % self.cols as usize) as u32,
+            row: (index / self.cols as usize) as u32,
+        }
+    }
+
+    /// The cell `(dc, dr)` away from `c`, if it is on the grid.
+    #[inline]
+    pub fn offset(&self, c: Cell, dc: i32, dr: i32) -> Option<Cell> {
+        let col = c.col.checked_add_signed(dc)?;
+        let row = c.row.checked_add_signed(dr)?;
+        (col < self.cols && row < self.rows).then_some(Cell { col, row })
+    }
+}
+
+/// What one cell holds. Planners treat `Occupied` and `Inflated` alike (blocked or costly);
+/// figures tell them apart. `Unknown` is planned through as free (online planning).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[repr(u8)]
+#[serde(rename_all = "lowercase")]
+pub enum CellState {
+    #[default]
+    Free = 0,
+    Unknown = 1,
+    /// Within the inflation radius of an obstacle, but holding none.
+    Inflated = 2,
+    /// Holds an obstacle (a landmark, a map's wall).
+    Occupied = 3,
+}
+
+impl CellState {
+    #[inline]
+    pub fn is_obstacle(self) -> bool {
+        matches!(self, CellState::Inflated | CellState::Occupied)
+    }
+
+    fn symbol(self) -> char {
+        match self {
+            CellState::Free => '.',
+            CellState::Unknown => '?',
+            CellState::Inflated => '+',
+            CellState::Occupied => '#',
+        }
+    }
+}
+
+/// A grid of [`CellState`]s, one byte per cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OccupancyGrid {
+    spec: GridSpec,
+    states: Vec<CellState>,
+}
+
+impl OccupancyGrid {
+    pub fn filled(spec: GridSpec, state: CellState) -> Self {
+        OccupancyGrid {
+            spec,
+            states: vec![state; spec.len()],
+        }
+    }
+
+    /// Rasterises point obstacles (landmarks) with the given inflation (see [`Inflation`]).
+    pub fn from_points(spec: GridSpec, points: &[Point], inflation: Inflation) -> Self {
+        let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+        for &p in points {
+            inflation.mark(&mut grid, p);
+        }
+        grid
+    }
+
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    #[inline]
+    pub fn get(&self, c: Cell) -> CellState {
+        self.states[self.spec.index(c)]
+    }
+
+    #[inline]
+    pub fn at(&self, index: usize) -> CellState {
+        self.states[index]
+    }
+
+    #[inline]
+    pub fn is_obstacle(&self, c: Cell) -> bool {
+        self.get(c).is_obstacle()
+    }
+
+    pub fn set(&mut self, c: Cell, state: CellState) {
+        let i = self.spec.index(c);
+        self.states[i] = state;
+    }
+
+    /// Cells in flat-index order with their states.
+    pub fn iter(&self) -> impl Iterator<Item = (Cell, CellState)> + '_ {
+        self.states
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (self.spec.cell(i), s))
+    }
+
+    pub fn count(&self, state: CellState) -> usize {
+        self.states.iter().filter(|&&s| s == state).count()
+    }
+}
+
+/// Prints the grid as ASCII, top row (largest y) first: `#` occupied, `+` inflated, `?` unknown,
+/// `.` free. Tests use it to show maps.
+impl fmt::Display for OccupancyGrid {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for row in (0..self.spec.rows).rev() {
+            for col in 0..self.spec.cols {
+                write!(f, "{}", self.get(Cell::new(col, row)).symbol())?;
+            }
+            writeln!(f)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn study_fine() -> GridSpec {
+        GridSpec::new(Bounds::new(-2.0, 5.0, -6.0, 6.0).unwrap(), 0.1).unwrap()
+    }
+
+    #[test]
+    fn fine_grid_has_whole_cells_despite_rounding() {
+        let s = study_fine();
+        assert_eq!((s.cols(), s.rows()), (70, 120));
+    }
+
+    #[test]
+    fn bounds_that_are_not_whole_cells_are_an_error() {
+        let b = Bounds::new(0.0, 1.05, 0.0, 1.0).unwrap();
+        assert!(matches!(
+            GridSpec::new(b, 0.1),
+            Err(GridError::NotWholeCells { axis: 'x', .. })
+        ));
+    }
+
+    #[test]
+    fn cell_edges_snap_to_the_cell_above() {
+        // 0.3 lies on an edge; (0.3 + 2) / 0.1 is 22.999999999999996 in floating point.
+        let s = study_fine();
+        assert_eq!(
+            s.world_to_cell(Point::new(0.3, -6.0)),
+            Some(Cell::new(23, 0))
+        );
+    }
+
+    #[test]
+    fn upper_bound_belongs_to_the_last_cell() {
+        let s = study_fine();
+        assert_eq!(
+            s.world_to_cell(Point::new(5.0, 6.0)),
+            Some(Cell::new(69, 119))
+        );
+        assert_eq!(s.world_to_cell(Point::new(5.0001, 0.0)), None);
+        assert!(s.locate("start", Point::new(-2.1, 0.0)).is_err());
+    }
+
+    #[test]
+    fn huge_grids_are_refused_before_allocating() {
+        let b = Bounds::new(0.0, 1e5, 0.0, 1e5).unwrap();
+        assert!(matches!(
+            GridSpec::new(b, 0.01),
+            Err(GridError::TooLarge { .. })
+        ));
+    }
+}

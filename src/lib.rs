@@ -1,0 +1,33 @@
+//! gridnav plans and drives paths for a differential-drive robot on occupancy grids.
+//!
+//! The pipeline, one module per stage:
+//!
+//! - [`world`]: landmarks, bounds and named cases, from the built-in study, TOML scenarios or
+//!   UTIAS MRCLAM files;
+//! - [`grid`]: the occupancy grid, cells and metres, obstacle inflation (square or disc);
+//! - [`plan`]: cost models, heuristics and planners:
+//!   - A* (Hart, Nilsson & Raphael, 1968) over flat arrays;
+//!   - online planning that senses as it goes, replanning from scratch ([`plan::online`]);
+//! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
+//! - [`report`]: the study's figures from one call.
+//!
+//! ```
+//! use gridnav::plan::{AStar, CostModel, Heuristic, Planner};
+//! let world = gridnav::world::builtin();
+//! let case = world.case("A1").unwrap();
+//! let problem = case.problem(&world)?;
+//! let mut astar = AStar::new(CostModel::default(), Heuristic::Study);
+//! let plan = astar.plan(&problem.grid, problem.start, problem.goal)?;
+//! assert_eq!(plan.cells.first(), Some(&problem.start));
+//! assert_eq!(plan.cells.last(), Some(&problem.goal));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod error;
+pub mod figure;
+pub mod geometry;
+pub mod grid;
+pub mod output;
+pub mod plan;
+pub mod report;
+pub mod world;

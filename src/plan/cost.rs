@@ -1,0 +1,154 @@
+//! Cost models: what a move to a neighbouring cell costs, and which moves are allowed.
+
+use crate::grid::{Cell, GridSpec, OccupancyGrid};
+use serde::{Deserialize, Serialize};
+
+/// What an obstacle cell means to the unit model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Obstacles {
+    /// Entering an obstacle cell costs [`OBSTACLE_COST`] instead of 1 (the study's rule): a plan
+    /// always exists, and goes through obstacles only when there is no other way.
+    #[default]
+    Costly,
+    /// Obstacle cells cannot be entered.
+    Blocked,
+}
+
+/// The study's price of entering an occupied cell under the unit model.
+pub const OBSTACLE_COST: f64 = 1000.0;
+
+/// The cost of one move on an 8-connected grid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "lowercase")]
+pub enum CostModel {
+    /// The study's model: every move costs 1 whatever its direction; entering an obstacle costs
+    /// [`OBSTACLE_COST`] or is forbidden. Costs count moves, not metres.
+    Unit { obstacles: Obstacles },
+    /// The geometric model: `r` for a straight move, `r sqrt 2` for a diagonal (metres),
+    /// obstacles impassable. Without corner cutting a diagonal move needs both cells beside it
+    /// free (the Moving AI rule).
+    Octile { corner_cutting: bool },
+}
+
+impl Default for CostModel {
+    fn default() -> Self {
+        CostModel::Unit {
+            obstacles: Obstacles::Costly,
+        }
+    }
+}
+
+/// The cost of a straight and of a diagonal move between free cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepCosts {
+    pub straight: f64,
+    pub diagonal: f64,
+}
+
+impl CostModel {
+    pub fn step_costs(&self, spec: &GridSpec) -> StepCosts {
+        match self {
+            CostModel::Unit { .. } => StepCosts {
+                straight: 1.0,
+                diagonal: 1.0,
+            },
+            CostModel::Octile { .. } => {
+                let r = spec.cell_m();
+                StepCosts {
+                    straight: r,
+                    diagonal: r * std::f64::consts::SQRT_2,
+                }
+            }
+        }
+    }
+
+    /// Whether some cell can never be entered (so a goal in it is unreachable).
+    pub fn blocks(&self) -> bool {
+        !matches!(
+            self,
+            CostModel::Unit {
+                obstacles: Obstacles::Costly
+            }
+        )
+    }
+
+    /// The cost of moving from `from` to its neighbour `to`, `(dc, dr)` away, or `None` when the
+    /// move is not allowed. `steps` is [`step_costs`](Self::step_costs) for this grid.
+    #[inline]
+    pub fn move_cost(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts,
+        from: Cell,
+        to: Cell,
+        diagonal: bool,
+    ) -> Option<f64> {
+        let base = if diagonal {
+            steps.diagonal
+        } else {
+            steps.straight
+        };
+        match *self {
+            CostModel::Unit { obstacles } => match (grid.is_obstacle(to), obstacles) {
+                (false, _) => Some(base),
+                (true, Obstacles::Costly) => Some(OBSTACLE_COST),
+                (true, Obstacles::Blocked) => None,
+            },
+            CostModel::Octile { corner_cutting } => {
+                if grid.is_obstacle(to) {
+                    return None;
+                }
+                if diagonal && !corner_cutting {
+                    let side_a = Cell::new(to.col, from.row);
+                    let side_b = Cell::new(from.col, to.row);
+                    if grid.is_obstacle(side_a) || grid.is_obstacle(side_b) {
+                        return None;
+                    }
+                }
+                Some(base)
+            }
+        }
+    }
+
+    /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).
+    pub fn diagonal_ratio(&self) -> f64 {
+        match self {
+            CostModel::Unit { .. } => 1.0,
+            CostModel::Octile { .. } => std::f64::consts::SQRT_2,
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            CostModel::Unit {
+                obstacles: Obstacles::Costly,
+            } => "unit (obstacles cost 1000)",
+            CostModel::Unit {
+                obstacles: Obstacles::Blocked,
+            } => "unit (obstacles blocked)",
+            CostModel::Octile {
+                corner_cutting: true,
+            } => "octile",
+            CostModel::Octile {
+                corner_cutting: false,
+            } => "octile (no corner cutting)",
+        }
+    }
+}
+
+/// The cost of a path of neighbouring cells under `model` on `grid`, or `None` if some move is
+/// not allowed (or two cells are not neighbours).
+pub fn path_cost(model: &CostModel, grid: &OccupancyGrid, cells: &[Cell]) -> Option<f64> {
+    let steps = model.step_costs(grid.spec());
+    cells.windows(2).try_fold(0.0, |acc, w| {
+        let (a, b) = (w[0], w[1]);
+        let (dc, dr) = (a.col.abs_diff(b.col), a.row.abs_diff(b.row));
+        if dc > 1 || dr > 1 || (dc == 0 && dr == 0) {
+            return None;
+        }
+        model
+            .move_cost(grid, steps, a, b, dc == 1 && dr == 1)
+            .map(|c| acc + c)
+    })
+}

@@ -1,0 +1,128 @@
+//! Heuristics: estimates of the cost still to go, in units of one straight move.
+//!
+//! With `dx, dy` the column and row distances to the goal, `M = max(dx, dy)`, `m = min(dx, dy)`
+//! and `s` the cost of a straight move:
+//!
+//! | heuristic | h | admissible and consistent for |
+//! | --- | --- | --- |
+//! | `study` | `s sqrt(dx^2 + dy^2) / sqrt 2` | unit and octile |
+//! | `chebyshev` | `s M` | unit (tightest) and octile |
+//! | `octile` | `s (M + (sqrt 2 - 1) m)` | octile only (tightest) |
+//! | `euclidean` | `s sqrt(dx^2 + dy^2)` | octile only |
+//! | `zero` | `0` (Dijkstra) | every model |
+//!
+//! Why: on an empty grid the cheapest unit-model route needs exactly `M` moves, each costing at
+//! least 1, and obstacles only add cost, so `M` never overestimates; one move changes `M` by at
+//! most 1, which is consistency. The study's `euclid / sqrt 2` is below `M` because
+//! `sqrt(dx^2 + dy^2) <= sqrt 2 M`, and one move changes the Euclidean distance by at most
+//! `sqrt 2`, so the study's h changes by at most 1: consistent too. Under the octile model the
+//! free-space cost is exactly the octile distance, and Euclidean and Chebyshev lie below it. Under
+//! the unit model a diagonal costs 1 but the octile and Euclidean distances charge it `sqrt 2`, so
+//! they overestimate and A* may return a longer path.
+
+use super::cost::CostModel;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::SQRT_2;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Heuristic {
+    /// The study's `euclidean / sqrt 2`.
+    Study,
+    Chebyshev,
+    Octile,
+    Euclidean,
+    /// No estimate: A* becomes Dijkstra.
+    Zero,
+}
+
+impl Heuristic {
+    pub const ALL: [Heuristic; 5] = [
+        Heuristic::Study,
+        Heuristic::Chebyshev,
+        Heuristic::Octile,
+        Heuristic::Euclidean,
+        Heuristic::Zero,
+    ];
+
+    /// The tightest consistent heuristic for a cost model.
+    pub fn tightest(model: &CostModel) -> Heuristic {
+        match model {
+            CostModel::Unit { .. } => Heuristic::Chebyshev,
+            CostModel::Octile { .. } => Heuristic::Octile,
+        }
+    }
+
+    /// The estimate for a goal `dx` columns and `dy` rows away, in straight moves.
+    #[inline]
+    pub fn moves(self, dx: u32, dy: u32) -> f64 {
+        let (dx, dy) = (dx as f64, dy as f64);
+        match self {
+            Heuristic::Study => dx.hypot(dy) / SQRT_2,
+            Heuristic::Chebyshev => dx.max(dy),
+            Heuristic::Octile => dx.max(dy) + (SQRT_2 - 1.0) * dx.min(dy),
+            Heuristic::Euclidean => dx.hypot(dy),
+            Heuristic::Zero => 0.0,
+        }
+    }
+
+    /// Whether h never overestimates (and, for all of these, is consistent) under `model`.
+    pub fn is_admissible_for(self, model: &CostModel) -> bool {
+        match self {
+            Heuristic::Study | Heuristic::Chebyshev | Heuristic::Zero => true,
+            // Both charge a diagonal sqrt 2 straight moves.
+            Heuristic::Octile | Heuristic::Euclidean => model.diagonal_ratio() >= SQRT_2,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Heuristic::Study => "study",
+            Heuristic::Chebyshev => "chebyshev",
+            Heuristic::Octile => "octile",
+            Heuristic::Euclidean => "euclidean",
+            Heuristic::Zero => "zero",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::cost::Obstacles;
+
+    #[test]
+    fn every_admissible_heuristic_is_below_the_free_space_cost() {
+        let models = [
+            CostModel::Unit {
+                obstacles: Obstacles::Costly,
+            },
+            CostModel::Octile {
+                corner_cutting: false,
+            },
+        ];
+        for model in models {
+            for h in Heuristic::ALL
+                .into_iter()
+                .filter(|h| h.is_admissible_for(&model))
+            {
+                for dx in 0..20 {
+                    for dy in 0..20 {
+                        let free =
+                            dx.max(dy) as f64 + (model.diagonal_ratio() - 1.0) * dx.min(dy) as f64;
+                        assert!(h.moves(dx, dy) <= free + 1e-12, "{h:?} {model:?} {dx} {dy}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn octile_overestimates_the_unit_model() {
+        let unit = CostModel::Unit {
+            obstacles: Obstacles::Blocked,
+        };
+        assert!(!Heuristic::Octile.is_admissible_for(&unit));
+        assert!(Heuristic::Octile.moves(3, 3) > 3.0);
+    }
+}

@@ -1,0 +1,182 @@
+//! Online planning: the robot starts knowing no obstacle, senses around the cell it stands in,
+//! replans to the goal on what it knows (unknown cells count as free) and moves one cell.
+//!
+//! An [`OnlinePlanner`] keeps its goal and hears which cells changed; [`Replanner`] (the study's)
+//! ignores that and searches from scratch, an incremental planner repairs its last search.
+//! [`OnlineSession`] holds the known map and is shared by [`run_online`] (one cell per step, as in
+//! the study) and by driving a robot that plans as it goes.
+
+mod replan;
+pub mod sensing;
+
+pub use replan::Replanner;
+
+use crate::error::PlanError;
+use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::plan::Plan;
+
+/// A planner for a map that grows: one goal, many starts.
+pub trait OnlinePlanner {
+    /// Cells of `known` that just became obstacles.
+    fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]);
+    /// A plan from `from` to the goal on `known`.
+    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError>;
+    fn name(&self) -> &'static str;
+}
+
+/// The known map, the true one it is sensed from, and the planner that uses it.
+pub struct OnlineSession<'a, P> {
+    truth: &'a OccupancyGrid,
+    known: OccupancyGrid,
+    planner: P,
+    sense_radius: u32,
+}
+
+impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
+    pub fn new(truth: &'a OccupancyGrid, planner: P, sense_radius: u32) -> Self {
+        let known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
+        OnlineSession {
+            truth,
+            known,
+            planner,
+            sense_radius,
+        }
+    }
+
+    /// Senses around `at`, tells the planner, and returns how many obstacle cells were new.
+    pub fn sense(&mut self, at: Cell) -> usize {
+        let changed = sensing::sense(self.truth, &mut self.known, at, self.sense_radius);
+        if !changed.is_empty() {
+            self.planner.observe(&self.known, &changed);
+        }
+        changed.len()
+    }
+
+    pub fn plan_from(&mut self, from: Cell) -> Result<Plan, PlanError> {
+        self.planner.plan_from(&self.known, from)
+    }
+
+    pub fn known(&self) -> &OccupancyGrid {
+        &self.known
+    }
+
+    pub fn truth(&self) -> &OccupancyGrid {
+        self.truth
+    }
+
+    pub fn planner(&self) -> &P {
+        &self.planner
+    }
+}
+
+/// One look-plan-move cycle of an online run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnlineStep {
+    /// Where the robot stood when it planned.
+    pub cell: Cell,
+    /// The cost of the plan made there, on the map known then.
+    pub plan_cost: f64,
+    pub expanded: usize,
+    /// Obstacle cells first seen at this step.
+    pub discovered: usize,
+}
+
+/// The record of an online run.
+#[derive(Debug, Clone)]
+pub struct OnlineRun {
+    /// The cells the robot stood in, from the start to where it stopped.
+    pub cells: Vec<Cell>,
+    pub steps: Vec<OnlineStep>,
+    /// The map known at the end.
+    pub known: OccupancyGrid,
+    /// Moves into cells that are obstacles in the true map.
+    pub entered_occupied: usize,
+    /// Why the run stopped short of the goal, if it did.
+    pub failure: Option<PlanError>,
+}
+
+impl OnlineRun {
+    pub fn reached(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    /// Plans made, the first one included.
+    pub fn replans(&self) -> usize {
+        self.steps.len()
+    }
+
+    pub fn expanded(&self) -> usize {
+        self.steps.iter().map(|s| s.expanded).sum()
+    }
+
+    /// Obstacle cells known at the end.
+    pub fn discovered(&self) -> usize {
+        self.known.iter().filter(|(_, s)| s.is_obstacle()).count()
+    }
+}
+
+/// Limits of an online run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OnlineConfig {
+    /// Cells sensed around the robot (Chebyshev radius); 1 means its 8 neighbours.
+    pub sense_radius: u32,
+    /// Steps before the run gives up with [`PlanError::StepLimit`].
+    pub max_steps: usize,
+}
+
+impl OnlineConfig {
+    /// Radius 1 and a step limit generous for any grid: every cell four times over.
+    pub fn for_grid(grid: &OccupancyGrid) -> Self {
+        OnlineConfig {
+            sense_radius: 1,
+            max_steps: 4 * grid.spec().len() + 16,
+        }
+    }
+}
+
+/// Runs online planning from `start` to `goal`: sense, plan from the current cell, take one step
+/// along the plan, until the robot stands in the goal cell.
+pub fn run_online<P: OnlinePlanner>(
+    truth: &OccupancyGrid,
+    start: Cell,
+    goal: Cell,
+    planner: P,
+    config: OnlineConfig,
+) -> OnlineRun {
+    let mut session = OnlineSession::new(truth, planner, config.sense_radius);
+    let mut cells = vec![start];
+    let mut steps = Vec::new();
+    let mut entered_occupied = 0;
+    let mut at = start;
+    let failure = loop {
+        let discovered = session.sense(at);
+        if at == goal {
+            break None;
+        }
+        if steps.len() >= config.max_steps {
+            break Some(PlanError::StepLimit(steps.len()));
+        }
+        let plan = match session.plan_from(at) {
+            Ok(plan) => plan,
+            Err(e) => break Some(e),
+        };
+        steps.push(OnlineStep {
+            cell: at,
+            plan_cost: plan.cost,
+            expanded: plan.expanded,
+            discovered,
+        });
+        at = plan.cells[1];
+        if truth.is_obstacle(at) {
+            entered_occupied += 1;
+        }
+        cells.push(at);
+    };
+    OnlineRun {
+        cells,
+        steps,
+        known: session.known,
+        entered_occupied,
+        failure,
+    }
+}

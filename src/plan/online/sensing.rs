@@ -1,0 +1,59 @@
+//! What the robot learns where it stands: the true map's cells within a sensing radius.
+
+use crate::grid::{Cell, CellState, OccupancyGrid};
+
+/// Copies into `known` the true state of every cell within Chebyshev distance `radius` of `at`
+/// (radius 1: the cell and its 8 neighbours). Returns the cells that became obstacles, the only
+/// change a planner that treats unknown as free needs to hear about.
+pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius: u32) -> Vec<Cell> {
+    let spec = *truth.spec();
+    let r = radius as i64;
+    let mut changed = Vec::new();
+    for dr in -r..=r {
+        for dc in -r..=r {
+            let (col, row) = (at.col as i64 + dc, at.row as i64 + dr);
+            if col < 0 || row < 0 || col >= spec.cols() as i64 || row >= spec.rows() as i64 {
+                continue;
+            }
+            let cell = Cell::new(col as u32, row as u32);
+            let was = known.get(cell);
+            if was != CellState::Unknown {
+                continue;
+            }
+            let now = truth.get(cell);
+            known.set(cell, now);
+            if now.is_obstacle() {
+                changed.push(cell);
+            }
+        }
+    }
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::GridSpec;
+
+    #[test]
+    fn senses_the_eight_neighbours_and_reports_only_new_obstacles() {
+        let spec = GridSpec::with_size(5, 5, 1.0).unwrap();
+        let mut truth = OccupancyGrid::filled(spec, CellState::Free);
+        truth.set(Cell::new(2, 3), CellState::Occupied);
+        truth.set(Cell::new(4, 4), CellState::Occupied);
+        let mut known = OccupancyGrid::filled(spec, CellState::Unknown);
+        assert_eq!(
+            sense(&truth, &mut known, Cell::new(2, 2), 1),
+            vec![Cell::new(2, 3)]
+        );
+        assert_eq!(known.count(CellState::Unknown), 25 - 9);
+        assert!(
+            sense(&truth, &mut known, Cell::new(2, 2), 1).is_empty(),
+            "seen before"
+        );
+        assert_eq!(
+            sense(&truth, &mut known, Cell::new(0, 0), 4),
+            vec![Cell::new(4, 4)]
+        );
+    }
+}

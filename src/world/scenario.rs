@@ -1,0 +1,219 @@
+//! gridnav's scenario format: one TOML file with bounds, landmarks and named cases.
+//!
+//! `scenarios/ds1.toml` in the repository is the built-in world and documents every key.
+//! Unknown keys, duplicate case names, non-finite numbers and cases whose start or goal lies
+//! outside the bounds are errors that name the file, line and field.
+
+use super::{Case, Landmark, World};
+use crate::error::ParseError;
+use crate::geometry::Point;
+use crate::grid::{Bounds, InflationShape};
+use serde::Deserialize;
+use std::ops::Range;
+use toml::Spanned;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: String,
+    #[serde(default)]
+    source: String,
+    bounds: Spanned<RawBounds>,
+    #[serde(default)]
+    landmark: Vec<Spanned<RawLandmark>>,
+    #[serde(default)]
+    case: Vec<Spanned<RawCase>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBounds {
+    xmin: f64,
+    xmax: f64,
+    ymin: f64,
+    ymax: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLandmark {
+    id: u32,
+    x: f64,
+    y: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCase {
+    name: String,
+    start: [f64; 2],
+    goal: [f64; 2],
+    cell: f64,
+    #[serde(default)]
+    inflation: f64,
+    #[serde(default)]
+    shape: InflationShape,
+}
+
+/// Parses a scenario; `source_name` (usually the file name) is quoted in errors.
+pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
+    let line_of = |span: Range<usize>| text[..span.start.min(text.len())].matches('\n').count() + 1;
+    let err = |span: Range<usize>, field: &str, message: String| {
+        ParseError::new(source_name, message)
+            .at_line(line_of(span))
+            .field(field)
+    };
+    let file: File = toml::from_str(text).map_err(|e| {
+        let pe = ParseError::new(source_name, e.message().to_string());
+        match e.span() {
+            Some(span) => pe.at_line(line_of(span)),
+            None => pe,
+        }
+    })?;
+
+    let span = file.bounds.span();
+    let b = file.bounds.into_inner();
+    let bounds = Bounds::new(b.xmin, b.xmax, b.ymin, b.ymax)
+        .map_err(|e| err(span, "bounds", e.to_string()))?;
+
+    let mut landmarks = Vec::with_capacity(file.landmark.len());
+    for raw in file.landmark {
+        let span = raw.span();
+        let l = raw.into_inner();
+        for (field, v) in [("x", l.x), ("y", l.y)] {
+            if !v.is_finite() {
+                return Err(err(
+                    span,
+                    field,
+                    format!("landmark {} has a non-finite {field}: {v}", l.id),
+                ));
+            }
+        }
+        landmarks.push(Landmark {
+            id: l.id,
+            position: Point::new(l.x, l.y),
+        });
+    }
+
+    let mut cases: Vec<Case> = Vec::with_capacity(file.case.len());
+    for raw in file.case {
+        let span = raw.span();
+        let c = raw.into_inner();
+        if cases.iter().any(|o| o.name.eq_ignore_ascii_case(&c.name)) {
+            return Err(err(
+                span,
+                "name",
+                format!("duplicate case name `{}`", c.name),
+            ));
+        }
+        let numbers = [
+            ("start", c.start[0]),
+            ("start", c.start[1]),
+            ("goal", c.goal[0]),
+            ("goal", c.goal[1]),
+        ];
+        for (field, v) in numbers
+            .into_iter()
+            .chain([("cell", c.cell), ("inflation", c.inflation)])
+        {
+            if !v.is_finite() {
+                return Err(err(
+                    span.clone(),
+                    field,
+                    format!("case `{}`: {field} must be finite, got {v}", c.name),
+                ));
+            }
+        }
+        if c.cell <= 0.0 {
+            return Err(err(
+                span,
+                "cell",
+                format!("case `{}`: cell must be > 0 m, got {}", c.name, c.cell),
+            ));
+        }
+        if c.inflation < 0.0 {
+            return Err(err(
+                span,
+                "inflation",
+                format!("case `{}`: inflation must be >= 0 m", c.name),
+            ));
+        }
+        let start = Point::new(c.start[0], c.start[1]);
+        let goal = Point::new(c.goal[0], c.goal[1]);
+        for (field, p) in [("start", start), ("goal", goal)] {
+            if !bounds.contains(p) {
+                return Err(err(
+                    span.clone(),
+                    field,
+                    format!(
+                        "case `{}`: {field} ({}, {}) is outside the bounds",
+                        c.name, p.x, p.y
+                    ),
+                ));
+            }
+        }
+        cases.push(Case {
+            name: c.name,
+            start,
+            goal,
+            cell_m: c.cell,
+            inflation_m: c.inflation,
+            shape: c.shape,
+        });
+    }
+
+    Ok(World {
+        name: file.name,
+        source: file.source,
+        bounds,
+        landmarks,
+        cases,
+    })
+}
+
+/// Reads and parses a scenario file.
+pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
+    let text = super::utias::read_text(path)?;
+    Ok(parse(&text, &path.display().to_string())?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str =
+        "name = \"mini\"\n[bounds]\nxmin = 0.0\nxmax = 4.0\nymin = 0.0\nymax = 4.0\n";
+
+    #[test]
+    fn unknown_keys_are_named_with_their_line() {
+        let text = format!("{MINI}colour = 3\n");
+        let e = parse(&text, "s.toml").unwrap_err();
+        assert_eq!(e.line, Some(7), "{e}");
+        assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn duplicate_case_names_are_an_error() {
+        let case = "[[case]]\nname = \"A\"\nstart = [0.5, 0.5]\ngoal = [1.5, 1.5]\ncell = 1.0\n";
+        let e = parse(&format!("{MINI}{case}{case}"), "s.toml").unwrap_err();
+        assert!(e.message.contains("duplicate"), "{e}");
+        assert_eq!(e.line, Some(12), "the second [[case]] header");
+    }
+
+    #[test]
+    fn a_start_outside_the_bounds_is_an_error() {
+        let case = "[[case]]\nname = \"A\"\nstart = [9.5, 0.5]\ngoal = [1.5, 1.5]\ncell = 1.0\n";
+        let e = parse(&format!("{MINI}{case}"), "s.toml").unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("start"), "{e}");
+    }
+
+    #[test]
+    fn inverted_bounds_are_an_error() {
+        let e = parse(
+            "name = \"x\"\n[bounds]\nxmin = 1.0\nxmax = 0.0\nymin = 0.0\nymax = 1.0\n",
+            "s.toml",
+        )
+        .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("bounds"), "{e}");
+    }
+}
