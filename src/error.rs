@@ -111,8 +111,15 @@ pub enum Error {
     Grid(#[from] GridError),
     #[error(transparent)]
     Plan(#[from] PlanError),
-    #[error("{}: {source}", .path.display())]
-    Io {
+    /// An input file that cannot be read (missing, unreadable): the user's to fix.
+    #[error("cannot read {}: {source}", .path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// An output that cannot be written.
+    #[error("cannot write {}: {source}", .path.display())]
+    Write {
         path: PathBuf,
         source: std::io::Error,
     },

@@ -45,9 +45,9 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
         if let Some(err) = cause.downcast_ref::<Error>() {
             return match err {
-                Error::Parse(_) | Error::Grid(_) => 2,
+                Error::Parse(_) | Error::Grid(_) | Error::Read { .. } => 2,
                 Error::Plan(_) => 3,
-                Error::Io { .. } | Error::Figure(_) => 1,
+                Error::Write { .. } | Error::Figure(_) => 1,
             };
         }
         if cause.is::<ParseError>()

@@ -114,7 +114,7 @@ impl Planner for AStar {
     fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
         let spec = *grid.spec();
         let steps = self.model.step_costs(&spec);
-        if self.model.blocks() && grid.is_obstacle(goal) {
+        if self.model.blocks() && goal != start && grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
         let h = |c: Cell| {

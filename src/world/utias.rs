@@ -83,7 +83,7 @@ pub fn load(path: &Path) -> crate::error::Result<Vec<Landmark>> {
 
 /// Reads a text file, with an error naming it when it is missing or not UTF-8.
 pub(crate) fn read_text(path: &Path) -> crate::error::Result<String> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
         source,
     })?;

@@ -1,0 +1,93 @@
+//! An independent reference for the tests: the `pathfinding` crate's Dijkstra over a plain
+//! `Vec<bool>` of blocked cells, with its own statement of the move rules.
+
+#![allow(dead_code)]
+
+use gridnav::grid::{Cell, OccupancyGrid};
+use gridnav::plan::{CostModel, Obstacles};
+
+/// Integer costs so that the peer is exact: a straight move is `SCALE`, a diagonal
+/// `round(SCALE sqrt 2)`.
+pub const SCALE: f64 = 1e9;
+
+/// The optimal cost from `start` to `goal` per SPEC's move rules, or `None` when unreachable.
+pub fn reference_cost(
+    grid: &OccupancyGrid,
+    model: CostModel,
+    start: Cell,
+    goal: Cell,
+) -> Option<f64> {
+    let spec = *grid.spec();
+    let (cols, rows) = (spec.cols() as i64, spec.rows() as i64);
+    let blocked: Vec<bool> = (0..spec.len()).map(|i| grid.at(i).is_obstacle()).collect();
+    let is_blocked = |c: i64, r: i64| blocked[(r * cols + c) as usize];
+    let r = spec.cell_m();
+    let successors = |&(c, rw): &(i64, i64)| {
+        let mut out = Vec::new();
+        for dc in -1..=1i64 {
+            for dr in -1..=1i64 {
+                if dc == 0 && dr == 0 {
+                    continue;
+                }
+                let (nc, nr) = (c + dc, rw + dr);
+                if nc < 0 || nr < 0 || nc >= cols || nr >= rows {
+                    continue;
+                }
+                let diagonal = dc != 0 && dr != 0;
+                let cost: Option<u64> = match model {
+                    CostModel::Unit { obstacles } => {
+                        if is_blocked(nc, nr) {
+                            match obstacles {
+                                Obstacles::Costly => Some(1000 * SCALE as u64),
+                                Obstacles::Blocked => None,
+                            }
+                        } else {
+                            Some(SCALE as u64)
+                        }
+                    }
+                    CostModel::Octile { corner_cutting } => {
+                        let corner_ok = !diagonal
+                            || corner_cutting
+                            || (!is_blocked(nc, rw) && !is_blocked(c, nr));
+                        if is_blocked(nc, nr) || !corner_ok {
+                            None
+                        } else if diagonal {
+                            Some((SCALE * r * std::f64::consts::SQRT_2).round() as u64)
+                        } else {
+                            Some((SCALE * r).round() as u64)
+                        }
+                    }
+                };
+                if let Some(cost) = cost {
+                    out.push(((nc, nr), cost));
+                }
+            }
+        }
+        out
+    };
+    let goal = (goal.col as i64, goal.row as i64);
+    pathfinding::prelude::dijkstra(&(start.col as i64, start.row as i64), successors, |&n| {
+        n == goal
+    })
+    .map(|(_, cost)| cost as f64 / SCALE)
+}
+
+/// Costs agree to within floating-point rounding of a long sum.
+pub fn same_cost(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * a.abs().max(1.0)
+}
+
+pub const MODELS: [CostModel; 4] = [
+    CostModel::Unit {
+        obstacles: Obstacles::Costly,
+    },
+    CostModel::Unit {
+        obstacles: Obstacles::Blocked,
+    },
+    CostModel::Octile {
+        corner_cutting: true,
+    },
+    CostModel::Octile {
+        corner_cutting: false,
+    },
+];

@@ -1,0 +1,114 @@
+//! Online planning: at every step the plan's cost is the optimal cost on the map known then
+//! (rebuilt here from the cells visited and the sensing radius), and the run reaches the goal
+//! exactly when the true map allows it.
+
+mod common;
+
+use common::{MODELS, reference_cost, same_cost};
+use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
+use gridnav::plan::online::{OnlineConfig, Replanner, run_online};
+use gridnav::plan::{AStar, Heuristic};
+use proptest::prelude::*;
+
+/// The map known after visiting `visited`: the truth within `radius` of each, unknown (free) elsewhere.
+fn known_after(truth: &OccupancyGrid, visited: &[Cell], radius: u32) -> OccupancyGrid {
+    let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Free);
+    for (cell, state) in truth.iter() {
+        if visited.iter().any(|v| v.chebyshev(cell) <= radius) {
+            known.set(cell, state);
+        }
+    }
+    known
+}
+
+fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32)> {
+    (3u32..20, 3u32..20, 0.0f64..0.4, 1u32..4).prop_flat_map(|(cols, rows, density, radius)| {
+        let n = (cols * rows) as usize;
+        (
+            prop::collection::vec(0.0f64..1.0, n),
+            0..cols,
+            0..rows,
+            0..cols,
+            0..rows,
+        )
+            .prop_map(move |(noise, sc, sr, gc, gr)| {
+                let spec = GridSpec::with_size(cols, rows, 0.5).unwrap();
+                let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+                for (i, v) in noise.into_iter().enumerate() {
+                    if v < density {
+                        grid.set(spec.cell(i), CellState::Occupied);
+                    }
+                }
+                let (s, g) = (Cell::new(sc, sr), Cell::new(gc, gr));
+                grid.set(s, CellState::Free);
+                grid.set(g, CellState::Free);
+                (grid, s, g, radius)
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn every_online_step_is_optimal_on_the_map_known_then((truth, start, goal, radius) in random_world()) {
+        for model in MODELS {
+            let h = Heuristic::tightest(&model);
+            let planner = Replanner::new(AStar::new(model, h), goal);
+            let config = OnlineConfig { sense_radius: radius, ..OnlineConfig::for_grid(&truth) };
+            let run = run_online(&truth, start, goal, planner, config);
+            let reachable = reference_cost(&truth, model, start, goal).is_some();
+            prop_assert_eq!(run.reached(), reachable, "{:?} {:?}\n{}", model, run.failure, truth);
+            if run.reached() {
+                prop_assert_eq!(run.cells.last(), Some(&goal));
+            }
+            for (k, step) in run.steps.iter().enumerate() {
+                prop_assert_eq!(step.cell, run.cells[k]);
+                let known = known_after(&truth, &run.cells[..=k], radius);
+                let best = reference_cost(&known, model, step.cell, goal);
+                prop_assert!(
+                    best.is_some_and(|b| same_cost(b, step.plan_cost)),
+                    "{:?} step {}: plan_cost {} vs optimal {:?}", model, k, step.plan_cost, best
+                );
+            }
+            // Consecutive cells are neighbours.
+            prop_assert!(run.cells.windows(2).all(|w| w[0].chebyshev(w[1]) == 1));
+        }
+    }
+}
+
+#[test]
+fn an_enclosed_goal_is_a_clear_failure_not_a_loop() {
+    let spec = GridSpec::with_size(9, 9, 1.0).unwrap();
+    let mut truth = OccupancyGrid::filled(spec, CellState::Free);
+    for (dc, dr) in [
+        (-1, -1),
+        (0, -1),
+        (1, -1),
+        (-1, 0),
+        (1, 0),
+        (-1, 1),
+        (0, 1),
+        (1, 1),
+    ] {
+        truth.set(
+            spec.offset(Cell::new(6, 6), dc, dr).unwrap(),
+            CellState::Occupied,
+        );
+    }
+    let model = MODELS[1];
+    let planner = Replanner::new(AStar::new(model, Heuristic::Chebyshev), Cell::new(6, 6));
+    let run = run_online(
+        &truth,
+        Cell::new(0, 0),
+        Cell::new(6, 6),
+        planner,
+        OnlineConfig::for_grid(&truth),
+    );
+    assert_eq!(run.failure, Some(gridnav::error::PlanError::NoPath));
+    assert!(
+        run.cells.len() < 40,
+        "it gave up soon after seeing the wall: {} cells",
+        run.cells.len()
+    );
+}
