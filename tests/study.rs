@@ -12,10 +12,22 @@ fn tighter_heuristics_never_expand_more_than_the_study_one() {
     let model = CostModel::default();
     for case in &world.cases {
         let p = case.problem(&world).unwrap();
-        let study = AStar::new(model, Heuristic::Study).plan(&p.grid, p.start, p.goal).unwrap();
-        let tight = AStar::new(model, Heuristic::Chebyshev).plan(&p.grid, p.start, p.goal).unwrap();
-        let zero = AStar::new(model, Heuristic::Zero).plan(&p.grid, p.start, p.goal).unwrap();
-        assert!(tight.expanded <= study.expanded, "{}: {} > {}", case.name, tight.expanded, study.expanded);
+        let study = AStar::new(model, Heuristic::Study)
+            .plan(&p.grid, p.start, p.goal)
+            .unwrap();
+        let tight = AStar::new(model, Heuristic::Chebyshev)
+            .plan(&p.grid, p.start, p.goal)
+            .unwrap();
+        let zero = AStar::new(model, Heuristic::Zero)
+            .plan(&p.grid, p.start, p.goal)
+            .unwrap();
+        assert!(
+            tight.expanded <= study.expanded,
+            "{}: {} > {}",
+            case.name,
+            tight.expanded,
+            study.expanded
+        );
         assert!(study.expanded <= zero.expanded, "{}", case.name);
         assert_eq!(study.cost, tight.cost, "{}", case.name);
         let best = reference_cost(&p.grid, model, p.start, p.goal).unwrap();
@@ -28,11 +40,20 @@ fn every_study_case_reaches_its_goal_online_without_entering_an_obstacle() {
     let world = gridnav::world::builtin();
     for case in &world.cases {
         let run = run_case(&world, case, StudySettings::default()).unwrap();
-        assert!(run.online.reached(), "{}: {:?}", case.name, run.online.failure);
+        assert!(
+            run.online.reached(),
+            "{}: {:?}",
+            case.name,
+            run.online.failure
+        );
         assert_eq!(run.online.entered_occupied, 0, "{}", case.name);
         let offline = run.offline.unwrap();
         // Knowing less can never make the route shorter.
-        assert!(run.online.cells.len() >= offline.cells.len(), "{}", case.name);
+        assert!(
+            run.online.cells.len() >= offline.cells.len(),
+            "{}",
+            case.name
+        );
     }
 }
 
@@ -55,12 +76,25 @@ fn study_figures_show_every_layer_and_render_identically() {
             assert!(svg.contains(needle), "{name} lacks {needle}");
         }
         let png = fig.to_png().unwrap();
-        assert_eq!(png, fig.to_png().unwrap(), "{name}: PNG bytes differ between renders");
+        assert_eq!(
+            png,
+            fig.to_png().unwrap(),
+            "{name}: PNG bytes differ between renders"
+        );
         let (w, _) = png_size(&png);
-        assert!(svg.contains(&format!("width=\"{w}\"")), "{name}: PNG and SVG sizes differ");
+        assert!(
+            svg.contains(&format!("width=\"{w}\"")),
+            "{name}: PNG and SVG sizes differ"
+        );
     }
     let q7 = figures[2].1.to_svg();
-    for needle in ["inflated cell", "never sensed", "sensed free cell", "traversed cells", "first plan"] {
+    for needle in [
+        "inflated cell",
+        "never sensed",
+        "sensed free cell",
+        "traversed cells",
+        "first plan",
+    ] {
         assert!(q7.contains(needle), "q7 lacks {needle}");
     }
 }
@@ -77,7 +111,10 @@ fn report_writes_the_figures_and_keeps_other_files() {
             assert!(dir.join(format!("{name}.{ext}")).is_file());
         }
     }
-    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
     let stray: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

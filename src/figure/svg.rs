@@ -7,6 +7,7 @@ use std::fmt::Write;
 
 const FONT: &str = "DejaVu Sans, Verdana, sans-serif";
 const PANEL_HEIGHT_PX: f64 = 640.0;
+const SINGLE_PANEL_HEIGHT_PX: f64 = 860.0;
 const MAX_WIDTH_PX: f64 = 1800.0;
 const LEFT: f64 = 56.0;
 const RIGHT: f64 = 16.0;
@@ -70,6 +71,11 @@ fn path_colour(style: PathStyle) -> &'static str {
     }
 }
 
+/// A generous estimate of a line's width in DejaVu Sans (bold or not), to size the canvas.
+fn text_width(s: &str, font_px: f64) -> f64 {
+    s.chars().count() as f64 * font_px * 0.64
+}
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -131,7 +137,12 @@ pub(super) fn render(fig: &Figure) -> String {
     let sum_w: f64 = widths.iter().sum::<f64>().max(1e-9);
     let scale = fig.scale.unwrap_or_else(|| {
         let fit_w = (MAX_WIDTH_PX - fig.panels.len() as f64 * (LEFT + RIGHT + GAP)) / sum_w;
-        (PANEL_HEIGHT_PX / max_h).min(fit_w)
+        let tall = if fig.panels.len() == 1 {
+            SINGLE_PANEL_HEIGHT_PX
+        } else {
+            PANEL_HEIGHT_PX
+        };
+        (tall / max_h).min(fit_w)
     });
     let title_lines = fig
         .panels
@@ -144,16 +155,29 @@ pub(super) fn render(fig: &Figure) -> String {
     let mut frames = Vec::new();
     for (panel, w) in fig.panels.iter().zip(&widths) {
         let b = panel.truth.spec().bounds();
+        let plot = LEFT + w * scale + RIGHT;
+        let title = panel
+            .title
+            .lines()
+            .map(|l| text_width(l, 13.0))
+            .fold(0.0, f64::max)
+            + 16.0;
+        let slot = plot.max(title);
+        let x0 = x + (slot - plot) / 2.0 + LEFT;
         frames.push(Frame {
-            x0: x + LEFT,
+            x0,
             y0: plot_top,
             scale,
             xmin: b.xmin,
             ymax: b.ymax,
         });
-        x += LEFT + w * scale + RIGHT + GAP;
+        x += slot + GAP;
     }
-    let width = (x - GAP).max(360.0).ceil();
+    let mut width = (x - GAP).max(text_width(&fig.title, 19.0) + 30.0);
+    if let Some(c) = &fig.caption {
+        width = width.max(text_width(c, 12.0) + 24.0);
+    }
+    let width = width.max(360.0).ceil();
     let legend = legend_entries(fig);
     let legend_top = plot_top + max_h * scale + AXIS_H;
     let per_row = ((width - 20.0) / 250.0).floor().max(1.0) as usize;
