@@ -20,6 +20,43 @@ impl Point {
     }
 }
 
+/// A robot's position and heading: metres and radians, theta wrapped to (-pi, pi].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+impl Pose {
+    pub fn new(x: f64, y: f64, theta: f64) -> Self {
+        Pose {
+            x,
+            y,
+            theta: wrap_angle(theta),
+        }
+    }
+
+    pub fn position(&self) -> Point {
+        Point::new(self.x, self.y)
+    }
+}
+
+/// A velocity command: translational `v` (m/s) and rotational `omega` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Twist {
+    pub v: f64,
+    pub omega: f64,
+}
+
+impl Twist {
+    pub const ZERO: Twist = Twist { v: 0.0, omega: 0.0 };
+
+    pub fn new(v: f64, omega: f64) -> Self {
+        Twist { v, omega }
+    }
+}
+
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let w = a.sin().atan2(a.cos());

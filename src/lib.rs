@@ -23,6 +23,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod control;
 pub mod error;
 pub mod figure;
 pub mod geometry;
@@ -30,4 +31,5 @@ pub mod grid;
 pub mod output;
 pub mod plan;
 pub mod report;
+pub mod sim;
 pub mod world;

@@ -1,6 +1,7 @@
 //! Command-line flags as the user typed them, and the one place that turns them into library
 //! objects (world, case, grid, planner).
 
+mod drive;
 mod plan;
 mod report;
 
@@ -9,7 +10,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use gridnav::error::{Error, ParseError};
 use gridnav::geometry::Point;
 use gridnav::grid::{Bounds, InflationShape};
-use gridnav::plan::{CostModel, Heuristic, Obstacles};
+use gridnav::plan::online::Replanner;
+use gridnav::plan::{AStar, CostModel, Heuristic, Obstacles};
 use gridnav::world::{self, Case, World};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,14 +31,20 @@ pub struct Args {
 enum Command {
     /// Plan one path (offline A*, or online A* that senses as it goes).
     Plan(plan::PlanArgs),
-    /// Run the study on the built-in world (or a scenario) and write its figures.
+    /// Drive a case with the controller and seeded noise (one run, or a batch of seeds).
+    Drive(drive::DriveArgs),
+    /// Run the study on the built-in world (or a scenario) and write its figures and tables.
     Report(report::ReportArgs),
+    /// The coarse-versus-fine comparison (Q11) over many seeds, as a table.
+    Compare(report::CompareArgs),
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
     match args.command {
         Command::Plan(a) => plan::run(a),
+        Command::Drive(a) => drive::run(a),
         Command::Report(a) => report::run(a),
+        Command::Compare(a) => report::compare(a),
     }
 }
 
@@ -310,6 +318,49 @@ impl SearchArgs {
             );
         }
         h
+    }
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnlinePlannerArg {
+    /// A* from scratch on the known map at every step (the study's).
+    Replan,
+}
+
+/// Online planning: which planner, and how far the robot senses.
+#[derive(clap::Args, Debug, Clone)]
+pub struct OnlineArgs {
+    /// Online planner.
+    #[arg(long, value_enum, default_value = "replan")]
+    planner: OnlinePlannerArg,
+    /// Sensing radius in cells (1: the 8 neighbours).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub sense_radius: u32,
+}
+
+impl OnlineArgs {
+    pub fn planner(
+        &self,
+        model: CostModel,
+        heuristic: Heuristic,
+        goal: gridnav::grid::Cell,
+    ) -> Replanner {
+        match self.planner {
+            OnlinePlannerArg::Replan => Replanner::new(AStar::new(model, heuristic), goal),
+        }
+    }
+
+    pub fn planner_name(&self) -> &'static str {
+        match self.planner {
+            OnlinePlannerArg::Replan => "replan",
+        }
+    }
+}
+
+/// Adds `from`'s fields to `into` (both JSON objects).
+fn merge(into: &mut serde_json::Value, from: serde_json::Value) {
+    if let (serde_json::Value::Object(a), serde_json::Value::Object(b)) = (into, from) {
+        a.extend(b);
     }
 }
 

@@ -1,11 +1,10 @@
 //! `gridnav plan`: one path, offline or online, as text, JSON and figures.
 
-use super::{CaseArgs, SearchArgs, WorldArgs, usage, write_file};
+use super::{CaseArgs, OnlineArgs, SearchArgs, WorldArgs, usage, write_file};
 use anyhow::Result;
-use clap::ValueEnum;
 use gridnav::figure::Figure;
 use gridnav::grid::Cell;
-use gridnav::plan::online::{OnlineConfig, Replanner, run_online};
+use gridnav::plan::online::{OnlineConfig, run_online};
 use gridnav::plan::{AStar, Plan, Planner, path_cost};
 use gridnav::report::{offline_panel, online_panel};
 use serde_json::{Value, json};
@@ -23,12 +22,8 @@ pub struct PlanArgs {
     /// Online A*: start knowing no obstacle, sense around the robot, replan after each step.
     #[arg(long)]
     online: bool,
-    /// Online planner.
-    #[arg(long, value_enum, default_value = "replan", requires = "online")]
-    planner: OnlinePlannerArg,
-    /// Online sensing radius in cells (1: the 8 neighbours).
-    #[arg(long, value_name = "N", default_value_t = 1, requires = "online")]
-    sense_radius: u32,
+    #[command(flatten)]
+    online_args: OnlineArgs,
     /// Online step limit [default: 4 x the number of cells].
     #[arg(long, value_name = "N", requires = "online")]
     max_steps: Option<usize>,
@@ -47,12 +42,6 @@ pub struct PlanArgs {
     png: Option<PathBuf>,
 }
 
-#[derive(ValueEnum, Debug, Clone, Copy)]
-enum OnlinePlannerArg {
-    /// A* from scratch on the known map at every step (the study's).
-    Replan,
-}
-
 fn cell_json(c: Cell) -> Value {
     json!([c.col, c.row])
 }
@@ -65,22 +54,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     let problem = case.problem(&world)?;
     let spec = *problem.grid.spec();
     if !a.allow_occupied {
-        for (what, cell, p) in [
-            ("start", problem.start, case.start),
-            ("goal", problem.goal, case.goal),
-        ] {
-            if problem.grid.is_obstacle(cell) {
-                return Err(usage(format!(
-                    "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {} m); pass --allow-occupied to plan anyway",
-                    p.x,
-                    p.y,
-                    cell.col,
-                    cell.row,
-                    problem.grid.get(cell),
-                    case.inflation_m
-                )));
-            }
-        }
+        check_endpoints(&case, &problem)?;
     }
     let mut out = json!({
         "case": case.name,
@@ -98,21 +72,19 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     });
     let (found, figure, text) = if a.online {
         let mut config = OnlineConfig::for_grid(&problem.grid);
-        config.sense_radius = a.sense_radius;
+        config.sense_radius = a.online_args.sense_radius;
         if let Some(n) = a.max_steps {
             config.max_steps = n;
         }
-        let planner = match a.planner {
-            OnlinePlannerArg::Replan => Replanner::new(AStar::new(model, heuristic), problem.goal),
-        };
+        let planner = a.online_args.planner(model, heuristic, problem.goal);
         let run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
         let cost = path_cost(&model, &problem.grid, &run.cells);
         let waypoints: Vec<_> = run.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
         let length: f64 = waypoints.windows(2).map(|w| w[0].distance(w[1])).sum();
         let fields = json!({
             "found": run.reached(),
-            "planner": "replan",
-            "sense_radius": a.sense_radius,
+            "planner": a.online_args.planner_name(),
+            "sense_radius": a.online_args.sense_radius,
             "cost": cost,
             "length_m": length,
             "cells": run.cells.iter().map(|&c| cell_json(c)).collect::<Vec<_>>(),
@@ -129,13 +101,13 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             })).collect::<Vec<_>>(),
             "error": run.failure.as_ref().map(|e| e.to_string()),
         });
-        merge(&mut out, fields);
+        super::merge(&mut out, fields);
         let text = match &run.failure {
             None => format!(
                 "{}: online ({} planner, sensing radius {}) reached the goal in {} moves, {:.2} m, cost {}; {} replans, {} nodes expanded, {} obstacle cells discovered, {} moves into obstacles",
                 case.name,
-                "replan",
-                a.sense_radius,
+                a.online_args.planner_name(),
+                a.online_args.sense_radius,
                 run.cells.len() - 1,
                 length,
                 cost.map_or("n/a".to_string(), |c| format!("{c}")),
@@ -174,7 +146,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         let result = AStar::new(model, heuristic).plan(&problem.grid, problem.start, problem.goal);
         match result {
             Ok(plan) => {
-                merge(&mut out, plan_json(&plan, &spec));
+                super::merge(&mut out, plan_json(&plan, &spec));
                 let text = format!(
                     "{}: cost {}, {:.2} m, {} cells, {} nodes expanded",
                     case.name,
@@ -194,7 +166,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 )
             }
             Err(e) => {
-                merge(&mut out, json!({"found": false, "error": e.to_string()}));
+                super::merge(&mut out, json!({"found": false, "error": e.to_string()}));
                 let text = format!("{}: {e}", case.name);
                 let panel = gridnav::figure::Panel::new(
                     format!("{}: {e}", case.name),
@@ -227,6 +199,30 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     })
 }
 
+/// Refuses a start or goal inside an obstacle cell, as bad input.
+pub fn check_endpoints(
+    case: &gridnav::world::Case,
+    problem: &gridnav::world::Problem,
+) -> Result<()> {
+    for (what, cell, p) in [
+        ("start", problem.start, case.start),
+        ("goal", problem.goal, case.goal),
+    ] {
+        if problem.grid.is_obstacle(cell) {
+            return Err(usage(format!(
+                "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {} m); pass --allow-occupied to go anyway",
+                p.x,
+                p.y,
+                cell.col,
+                cell.row,
+                problem.grid.get(cell),
+                case.inflation_m
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn plan_json(plan: &Plan, spec: &gridnav::grid::GridSpec) -> Value {
     json!({
         "found": true,
@@ -236,10 +232,4 @@ fn plan_json(plan: &Plan, spec: &gridnav::grid::GridSpec) -> Value {
         "waypoints": plan.waypoints(spec).iter().map(|p| json!([p.x, p.y])).collect::<Vec<_>>(),
         "expanded": plan.expanded,
     })
-}
-
-fn merge(into: &mut Value, from: Value) {
-    if let (Value::Object(a), Value::Object(b)) = (into, from) {
-        a.extend(b);
-    }
 }

@@ -15,10 +15,10 @@
 mod png;
 mod svg;
 
-pub use png::render_png;
+pub use png::{PNG_SCALE, render_png};
 
 use crate::geometry::Point;
-use crate::grid::OccupancyGrid;
+use crate::grid::{Bounds, OccupancyGrid};
 
 /// A polyline through world points: a planned path or a traversed one.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +68,8 @@ pub struct Panel {
     pub goal: Option<Point>,
     /// Draw every cell's outline (default: when cells are at least 4 px wide).
     pub grid_lines: Option<bool>,
+    /// The part of the world to show (default: the whole grid).
+    pub view: Option<Bounds>,
 }
 
 impl Panel {
@@ -83,7 +85,13 @@ impl Panel {
             start: None,
             goal: None,
             grid_lines: None,
+            view: None,
         }
+    }
+
+    /// The part of the world shown: the view, or the whole grid.
+    pub fn area(&self) -> Bounds {
+        self.view.unwrap_or(self.truth.spec().bounds())
     }
 
     pub fn with_landmarks(mut self, landmarks: Vec<Point>) -> Self {

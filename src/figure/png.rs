@@ -17,7 +17,10 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
     .clone()
 }
 
-/// Renders an SVG document to PNG bytes at its own pixel size.
+/// PNG pixels per SVG pixel: fine detail (heading arrows on 0.1 m cells) stays legible.
+pub const PNG_SCALE: f32 = 1.5;
+
+/// Renders an SVG document to PNG bytes at [`PNG_SCALE`] times its own pixel size.
 pub fn render_png(svg: &str) -> Result<Vec<u8>> {
     let options = usvg::Options {
         fontdb: fonts(),
@@ -25,7 +28,11 @@ pub fn render_png(svg: &str) -> Result<Vec<u8>> {
     };
     let tree =
         usvg::Tree::from_str(svg, &options).map_err(|e| Error::Figure(format!("bad SVG: {e}")))?;
-    let size = tree.size().to_int_size();
+    let size = tree
+        .size()
+        .to_int_size()
+        .scale_by(PNG_SCALE)
+        .ok_or_else(|| Error::Figure("empty image".into()))?;
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
         Error::Figure(format!(
             "cannot allocate a {}x{} image",
@@ -33,7 +40,11 @@ pub fn render_png(svg: &str) -> Result<Vec<u8>> {
             size.height()
         ))
     })?;
-    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE),
+        &mut pixmap.as_mut(),
+    );
     pixmap
         .encode_png()
         .map_err(|e| Error::Figure(format!("PNG encoding failed: {e}")))

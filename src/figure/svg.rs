@@ -2,7 +2,7 @@
 
 use super::{Figure, Panel, PathStyle};
 use crate::geometry::Point;
-use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::grid::{Bounds, Cell, CellState, OccupancyGrid};
 use std::fmt::Write;
 
 const FONT: &str = "DejaVu Sans, Verdana, sans-serif";
@@ -89,6 +89,8 @@ struct Frame {
     scale: f64,
     xmin: f64,
     ymax: f64,
+    /// The part of the world shown.
+    view: Bounds,
 }
 
 impl Frame {
@@ -123,16 +125,8 @@ fn fmt_tick(v: f64, step: f64) -> String {
 }
 
 pub(super) fn render(fig: &Figure) -> String {
-    let widths: Vec<f64> = fig
-        .panels
-        .iter()
-        .map(|p| p.truth.spec().bounds().width())
-        .collect();
-    let heights: Vec<f64> = fig
-        .panels
-        .iter()
-        .map(|p| p.truth.spec().bounds().height())
-        .collect();
+    let widths: Vec<f64> = fig.panels.iter().map(|p| p.area().width()).collect();
+    let heights: Vec<f64> = fig.panels.iter().map(|p| p.area().height()).collect();
     let max_h = heights.iter().cloned().fold(0.0, f64::max).max(1e-9);
     let sum_w: f64 = widths.iter().sum::<f64>().max(1e-9);
     let scale = fig.scale.unwrap_or_else(|| {
@@ -154,7 +148,7 @@ pub(super) fn render(fig: &Figure) -> String {
     let mut x = 0.0;
     let mut frames = Vec::new();
     for (panel, w) in fig.panels.iter().zip(&widths) {
-        let b = panel.truth.spec().bounds();
+        let b = panel.area();
         let plot = LEFT + w * scale + RIGHT;
         let title = panel
             .title
@@ -170,6 +164,7 @@ pub(super) fn render(fig: &Figure) -> String {
             scale,
             xmin: b.xmin,
             ymax: b.ymax,
+            view: b,
         });
         x += slot + GAP;
     }
@@ -180,8 +175,8 @@ pub(super) fn render(fig: &Figure) -> String {
     let width = width.max(360.0).ceil();
     let legend = legend_entries(fig);
     let legend_top = plot_top + max_h * scale + AXIS_H;
-    let per_row = ((width - 20.0) / 250.0).floor().max(1.0) as usize;
-    let legend_rows = legend.len().div_ceil(per_row) as f64;
+    let legend_at = legend_layout(&legend, width);
+    let legend_rows = legend_at.last().map_or(0.0, |&(_, row)| row as f64 + 1.0);
     let caption_top = legend_top + legend_rows * 22.0 + 6.0;
     let height = (caption_top + if fig.caption.is_some() { 22.0 } else { 0.0 }).ceil();
 
@@ -197,10 +192,10 @@ pub(super) fn render(fig: &Figure) -> String {
         width / 2.0,
         esc(&fig.title)
     );
-    for (panel, frame) in fig.panels.iter().zip(&frames) {
-        draw_panel(&mut s, panel, frame);
+    for (id, (panel, frame)) in fig.panels.iter().zip(&frames).enumerate() {
+        draw_panel(&mut s, panel, frame, id);
     }
-    draw_legend(&mut s, &legend, legend_top, per_row);
+    draw_legend(&mut s, &legend, &legend_at, legend_top);
     if let Some(caption) = &fig.caption {
         let _ = write!(
             s,
@@ -213,9 +208,10 @@ pub(super) fn render(fig: &Figure) -> String {
     s
 }
 
-fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
+fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     let spec = *panel.truth.spec();
-    let b = spec.bounds();
+    let full = spec.bounds();
+    let b = f.view;
     let (w, h) = (b.width() * f.scale, b.height() * f.scale);
     let cell_px = spec.cell_m() * f.scale;
     for (k, line) in panel.title.lines().enumerate() {
@@ -228,6 +224,12 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
             esc(line)
         );
     }
+    // Everything inside the plot area is clipped to it (a zoomed view shows part of the grid).
+    let _ = write!(
+        s,
+        r#"<defs><clipPath id="plot{id}"><rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}"/></clipPath></defs><g clip-path="url(#plot{id})">"#,
+        f.x0, f.y0
+    );
     // Cells: one rectangle per run of equal shade along a row.
     s.push_str(r#"<g shape-rendering="crispEdges">"#);
     for row in 0..spec.rows() {
@@ -246,13 +248,15 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
                 end += 1;
             }
             if shade != Shade::Free {
+                let corner = Point::new(
+                    full.xmin + col as f64 * spec.cell_m(),
+                    full.ymin + (row + 1) as f64 * spec.cell_m(),
+                );
+                let (x, y) = f.px(corner);
                 let _ = write!(
                     s,
-                    r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#,
-                    f.x0 + col as f64 * cell_px,
-                    f.y0 + h - (row + 1) as f64 * cell_px,
+                    r#"<rect x="{x:.2}" y="{y:.2}" width="{:.2}" height="{cell_px:.2}" fill="{}"/>"#,
                     (end - col) as f64 * cell_px,
-                    cell_px,
                     shade.colour()
                 );
             }
@@ -266,13 +270,6 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
     if let Some(overlay) = &panel.overlay {
         overlay_cells(s, overlay, f);
     }
-    // The frame and the axes.
-    let _ = write!(
-        s,
-        r##"<rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}" fill="none" stroke="#222" stroke-width="1.2"/>"##,
-        f.x0, f.y0
-    );
-    axes(s, panel, f);
     for p in &panel.paths {
         draw_path(s, p, f);
     }
@@ -301,6 +298,14 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame) {
             star(x, y, 8.5)
         );
     }
+    s.push_str("</g>");
+    // The frame and the axes, outside the clip.
+    let _ = write!(
+        s,
+        r##"<rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}" fill="none" stroke="#222" stroke-width="1.2"/>"##,
+        f.x0, f.y0
+    );
+    axes(s, f);
 }
 
 fn grid_lines(
@@ -313,17 +318,25 @@ fn grid_lines(
 ) {
     let spec = grid.spec();
     let b = spec.bounds();
+    let v = f.view;
+    let eps = spec.cell_m() * 1e-6;
     let mut d = String::new();
     for col in 0..=spec.cols() {
         let x = b.xmin + col as f64 * spec.cell_m();
-        let (x0, y0) = f.px(Point::new(x, b.ymax));
-        let (_, y1) = f.px(Point::new(x, b.ymin));
+        if x < v.xmin - eps || x > v.xmax + eps {
+            continue;
+        }
+        let (x0, y0) = f.px(Point::new(x, v.ymax));
+        let (_, y1) = f.px(Point::new(x, v.ymin));
         let _ = write!(d, "M{x0:.2} {y0:.2}V{y1:.2}");
     }
     for row in 0..=spec.rows() {
         let y = b.ymin + row as f64 * spec.cell_m();
-        let (x0, y0) = f.px(Point::new(b.xmin, y));
-        let (x1, _) = f.px(Point::new(b.xmax, y));
+        if y < v.ymin - eps || y > v.ymax + eps {
+            continue;
+        }
+        let (x0, y0) = f.px(Point::new(v.xmin, y));
+        let (x1, _) = f.px(Point::new(v.xmax, y));
         let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}");
     }
     let _ = write!(
@@ -359,8 +372,8 @@ fn overlay_cells(s: &mut String, grid: &OccupancyGrid, f: &Frame) {
     }
 }
 
-fn axes(s: &mut String, panel: &Panel, f: &Frame) {
-    let b = panel.truth.spec().bounds();
+fn axes(s: &mut String, f: &Frame) {
+    let b = f.view;
     let step = tick_step(f.scale, 34.0);
     let mut v = (b.xmin / step).ceil() * step;
     while v <= b.xmax + step * 1e-9 {
@@ -432,28 +445,55 @@ fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
     }
 }
 
+/// A drive: a dot and a heading tick at every step, and a full arrow wherever the robot has
+/// moved far enough since the last one for the arrows not to overlap.
 fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
-    let len = (cell_px * 0.6).clamp(7.0, 16.0);
-    let _ = write!(s, r#"<g stroke="{c}" fill="{c}">"#, c = t.colour);
-    for &(p, theta) in &t.poses {
-        let (x, y) = f.px(p);
+    let len = (cell_px * 0.8).clamp(10.0, 18.0);
+    let px: Vec<(f64, f64)> = t.poses.iter().map(|&(p, _)| f.px(p)).collect();
+    let line: Vec<String> = px.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
+    let _ = write!(
+        s,
+        r#"<g stroke="{c}" fill="{c}"><polyline points="{}" fill="none" stroke-width="1.1" stroke-opacity="0.7"/>"#,
+        line.join(" "),
+        c = t.colour
+    );
+    let mut ticks = String::new();
+    let mut last_arrow: Option<(f64, f64)> = None;
+    for (&(_, theta), &(x, y)) in t.poses.iter().zip(&px) {
         let (ux, uy) = (theta.cos(), -theta.sin());
-        let (tx, ty) = (x + ux * len, y + uy * len);
-        let head = len * 0.38;
-        let (lx, ly) = (
-            tx - head * (ux * 0.87 - uy * 0.5),
-            ty - head * (uy * 0.87 + ux * 0.5),
-        );
-        let (rx, ry) = (
-            tx - head * (ux * 0.87 + uy * 0.5),
-            ty - head * (uy * 0.87 - ux * 0.5),
+        let _ = write!(
+            ticks,
+            "M{x:.2} {y:.2}l{:.2} {:.2}",
+            ux * len * 0.55,
+            uy * len * 0.55
         );
         let _ = write!(
             s,
-            r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.6" stroke="none"/><path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="0.9"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
+            r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.3" stroke="none"/>"#
         );
+        let far = last_arrow.is_none_or(|(ax, ay)| (x - ax).hypot(y - ay) >= 1.4 * len);
+        if far {
+            last_arrow = Some((x, y));
+            let (tx, ty) = (x + ux * len, y + uy * len);
+            let head = len * 0.4;
+            let (lx, ly) = (
+                tx - head * (ux * 0.87 - uy * 0.5),
+                ty - head * (uy * 0.87 + ux * 0.5),
+            );
+            let (rx, ry) = (
+                tx - head * (ux * 0.87 + uy * 0.5),
+                ty - head * (uy * 0.87 - ux * 0.5),
+            );
+            let _ = write!(
+                s,
+                r#"<path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="1.4"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
+            );
+        }
     }
-    s.push_str("</g>");
+    let _ = write!(
+        s,
+        r#"<path d="{ticks}" stroke-width="0.6" fill="none"/></g>"#
+    );
 }
 
 fn star(x: f64, y: f64, r: f64) -> String {
@@ -531,10 +571,21 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
     out
 }
 
-fn draw_legend(s: &mut String, entries: &[(Swatch, String)], top: f64, per_row: usize) {
-    for (k, (swatch, label)) in entries.iter().enumerate() {
-        let x = 16.0 + (k % per_row) as f64 * 250.0;
-        let y = top + (k / per_row) as f64 * 22.0;
+/// Legend entries flow left to right in columns of a common width, wrapping to new rows.
+fn legend_layout(entries: &[(Swatch, String)], width: f64) -> Vec<(f64, usize)> {
+    let column = entries
+        .iter()
+        .map(|(_, l)| 30.0 + text_width(l, 12.0) * 0.9 + 18.0)
+        .fold(120.0, f64::max);
+    let per_row = ((width - 16.0) / column).floor().max(1.0) as usize;
+    (0..entries.len())
+        .map(|k| (16.0 + (k % per_row) as f64 * column, k / per_row))
+        .collect()
+}
+
+fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)], top: f64) {
+    for ((swatch, label), &(x, row)) in entries.iter().zip(at) {
+        let y = top + row as f64 * 22.0;
         let (cx, cy) = (x + 11.0, y + 8.0);
         match swatch {
             Swatch::Cell(shade) => {

@@ -64,6 +64,10 @@ impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
         self.truth
     }
 
+    pub fn into_known(self) -> OccupancyGrid {
+        self.known
+    }
+
     pub fn planner(&self) -> &P {
         &self.planner
     }

@@ -1,0 +1,320 @@
+//! `gridnav drive`: plan and drive a case with the controller, with seeded noise; one run, or a
+//! batch of seeds summarised.
+
+use super::{
+    CaseArgs, OnlineArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage,
+    write_file,
+};
+use anyhow::Result;
+use clap::ValueEnum;
+use gridnav::control::{Limits, StudyController, StudyGains};
+use gridnav::figure::Figure;
+use gridnav::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise};
+use gridnav::world::Case;
+use serde_json::{Value, json};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct DriveArgs {
+    #[command(flatten)]
+    world: WorldArgs,
+    #[command(flatten)]
+    case: CaseArgs,
+    #[command(flatten)]
+    search: SearchArgs,
+    #[command(flatten)]
+    online: OnlineArgs,
+    #[command(flatten)]
+    control: ControlArgs,
+    #[command(flatten)]
+    sim: SimArgs,
+    /// `follow`: plan first (online A*, perfect motion), then drive the path. `plan-while-driving`:
+    /// replan from the cell the robot is actually in, on entering a cell or reaching a waypoint.
+    #[arg(long, value_enum, default_value = "plan-while-driving")]
+    mode: ModeArg,
+    /// Run this many seeds (from --seed on) and print their summary instead of one run.
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
+    /// Drive even when the start or goal lies in an obstacle cell.
+    #[arg(long)]
+    allow_occupied: bool,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write the figure as SVG (single runs).
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write the figure as PNG (single runs).
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+enum ModeArg {
+    Follow,
+    PlanWhileDriving,
+}
+
+/// The study's controller: gains, biases and limits.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ControlArgs {
+    /// Speed per metre of distance error, 1/s.
+    #[arg(long, default_value_t = StudyGains::default().kv, allow_hyphen_values = true)]
+    kv: f64,
+    /// Speed bias, m/s.
+    #[arg(long, default_value_t = StudyGains::default().v0, allow_hyphen_values = true)]
+    v0: f64,
+    /// Turn rate per radian of heading error, 1/s.
+    #[arg(long, default_value_t = StudyGains::default().kw, allow_hyphen_values = true)]
+    kw: f64,
+    /// Turn-rate bias, rad/s.
+    #[arg(long, default_value_t = StudyGains::default().w0, allow_hyphen_values = true)]
+    w0: f64,
+    /// Largest |dv/dt|, m/s^2.
+    #[arg(long, default_value_t = Limits::default().dv_max, value_parser = parse_positive)]
+    dv_max: f64,
+    /// Largest |domega/dt|, rad/s^2.
+    #[arg(long, default_value_t = Limits::default().domega_max, value_parser = parse_positive)]
+    dw_max: f64,
+    /// Largest |v|, m/s.
+    #[arg(long, default_value_t = Limits::default().v_max, value_parser = parse_positive)]
+    v_max: f64,
+    /// Largest |omega|, rad/s.
+    #[arg(long, default_value_t = Limits::default().omega_max, value_parser = parse_positive)]
+    w_max: f64,
+}
+
+impl ControlArgs {
+    pub fn controller(&self) -> Result<StudyController> {
+        for (name, v) in [
+            ("--kv", self.kv),
+            ("--v0", self.v0),
+            ("--kw", self.kw),
+            ("--w0", self.w0),
+        ] {
+            if !v.is_finite() {
+                return Err(usage(format!("{name} must be a finite number")));
+            }
+        }
+        let gains = StudyGains {
+            kv: self.kv,
+            v0: self.v0,
+            kw: self.kw,
+            w0: self.w0,
+        };
+        let limits = Limits {
+            v_max: self.v_max,
+            omega_max: self.w_max,
+            dv_max: self.dv_max,
+            domega_max: self.dw_max,
+        };
+        Ok(StudyController::new(gains, limits))
+    }
+}
+
+/// Simulation: time step, time limit, noise, seed.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SimArgs {
+    /// Control period, s.
+    #[arg(long, default_value_t = DriveConfig::default().dt, value_parser = parse_positive)]
+    dt: f64,
+    /// Simulated time before giving up, s.
+    #[arg(long, default_value_t = DriveConfig::default().max_time_s, value_parser = parse_positive)]
+    max_time: f64,
+    /// Waypoint radius as a fraction of the cell size.
+    #[arg(long, default_value_t = DriveConfig::default().waypoint_radius_cells, value_parser = parse_positive)]
+    waypoint_radius: f64,
+    /// Initial heading, rad [default: facing the first waypoint].
+    #[arg(long, allow_hyphen_values = true)]
+    theta0: Option<f64>,
+    /// Standard deviation of the noise on the executed v, m/s.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    noise_v: f64,
+    /// Standard deviation of the noise on the executed omega, rad/s.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    noise_w: f64,
+    /// Standard deviation of the noise on x and y after each step, m.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    noise_xy: f64,
+    /// Standard deviation of the noise on theta after each step, rad.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    noise_theta: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+impl SimArgs {
+    pub fn config(&self, mode: DriveMode, sense_radius: u32) -> Result<DriveConfig> {
+        if let Some(t) = self.theta0
+            && !t.is_finite()
+        {
+            return Err(usage("--theta0 must be finite"));
+        }
+        Ok(DriveConfig {
+            mode,
+            dt: self.dt,
+            max_time_s: self.max_time,
+            waypoint_radius_cells: self.waypoint_radius,
+            theta0: self.theta0,
+            noise: NoiseLevels {
+                v: self.noise_v,
+                omega: self.noise_w,
+                position: self.noise_xy,
+                heading: self.noise_theta,
+            },
+            seed: self.seed,
+            sense_radius,
+        })
+    }
+}
+
+/// A drive as JSON: the metrics, the cells, and one row per step `[t, x, y, theta, v, w]`.
+pub fn run_json(run: &DriveRun) -> Value {
+    let c = |c: &gridnav::grid::Cell| json!([c.col, c.row]);
+    json!({
+        "reached": run.reached(),
+        "failure": run.failure.as_ref().map(|f| f.to_string()),
+        "time_s": run.time_s(),
+        "steps": run.steps(),
+        "distance_m": run.distance_m,
+        "replans": run.replans,
+        "expanded": run.expanded,
+        "min_clearance_m": run.min_clearance_m,
+        "time_in_occupied_s": run.time_in_occupied_s,
+        "time_in_landmark_cells_s": run.time_in_landmark_cells_s,
+        "start_pose": [run.start.x, run.start.y, run.start.theta],
+        "planned": run.planned.iter().map(c).collect::<Vec<_>>(),
+        "cells": run.cells.iter().map(c).collect::<Vec<_>>(),
+        "trajectory": run.trajectory.iter().map(|r| json!([r.t, r.pose.x, r.pose.y, r.pose.theta, r.command.v, r.command.omega])).collect::<Vec<_>>(),
+    })
+}
+
+pub fn run(a: DriveArgs) -> Result<ExitCode> {
+    let world = a.world.world()?;
+    let case = a.case.case(&world)?;
+    let model = a.search.model()?;
+    let heuristic = a.search.heuristic(&model);
+    let controller = a.control.controller()?;
+    let mode = match a.mode {
+        ModeArg::Follow => DriveMode::Follow,
+        ModeArg::PlanWhileDriving => DriveMode::PlanWhileDriving,
+    };
+    let config = a.sim.config(mode, a.online.sense_radius)?;
+    let problem = case.problem(&world)?;
+    if !a.allow_occupied {
+        super::plan::check_endpoints(&case, &problem)?;
+    }
+    let one = |seed: u64| {
+        let planner = a.online.planner(model, heuristic, problem.goal);
+        drive(
+            &world,
+            &problem,
+            case.start,
+            planner,
+            controller,
+            &DriveConfig { seed, ..config },
+        )
+    };
+    let header = json!({
+        "case": case.name,
+        "mode": mode.name(),
+        "cell_m": problem.grid.spec().cell_m(),
+        "inflation_m": case.inflation_m,
+        "cost_model": model.name(),
+        "heuristic": heuristic.name(),
+        "planner": a.online.planner_name(),
+        "noise": config.noise,
+        "dt": config.dt,
+        "gains": controller.gains,
+        "limits": controller.limits,
+    });
+    if let Some(n) = a.runs {
+        if n == 0 {
+            return Err(usage("--runs must be at least 1"));
+        }
+        let runs = monte_carlo(config.seed..config.seed + n, one);
+        let summary = summarise(&runs);
+        if a.json {
+            let mut out = header;
+            super::merge(
+                &mut out,
+                json!({ "seeds": [config.seed, config.seed + n - 1], "summary": summary }),
+            );
+            println!("{}", serde_json::to_string(&out)?);
+        } else {
+            println!("{}", summary_text(&case, mode, &summary));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let run = one(config.seed);
+    if a.svg.is_some() || a.png.is_some() {
+        let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
+        let fig = Figure::new(
+            title,
+            vec![gridnav::report::drive_panel(&world, &case, &problem, &run)],
+        )
+        .with_caption(format!(
+            "Landmarks: {}. Noise sd: v {} m/s, w {} rad/s.",
+            world.source, config.noise.v, config.noise.omega
+        ));
+        if let Some(p) = &a.svg {
+            write_file(p, fig.to_svg().as_bytes())?;
+        }
+        if let Some(p) = &a.png {
+            write_file(p, &fig.to_png()?)?;
+        }
+    }
+    if a.json {
+        let mut out = header;
+        super::merge(&mut out, run_json(&run));
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!("{}", run_text(&case, &run));
+    }
+    Ok(if run.reached() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn run_text(case: &Case, run: &DriveRun) -> String {
+    let outcome = match &run.failure {
+        None => "reached the goal".to_string(),
+        Some(f) => format!("FAILED: {f}"),
+    };
+    format!(
+        "{}: {outcome} in {:.1} s ({} steps), {:.2} m driven; {} replans, {} nodes expanded; min clearance {:.3} m; {:.1} s in occupied or inflated cells, {:.1} s in landmark cells",
+        case.name,
+        run.time_s(),
+        run.steps(),
+        run.distance_m,
+        run.replans,
+        run.expanded,
+        run.min_clearance_m,
+        run.time_in_occupied_s,
+        run.time_in_landmark_cells_s
+    )
+}
+
+fn summary_text(case: &Case, mode: DriveMode, s: &gridnav::sim::Summary) -> String {
+    let st = |x: &Option<gridnav::sim::Stat>| {
+        x.map_or("n/a".to_string(), |x| {
+            format!("{:.3} ± {:.3}", x.mean, x.sd)
+        })
+    };
+    format!(
+        "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s",
+        case.name,
+        mode.name(),
+        s.reached,
+        s.runs,
+        100.0 * s.success_rate,
+        st(&s.time_s),
+        st(&s.distance_m),
+        st(&s.min_clearance_m),
+        st(&s.time_in_occupied_s)
+    )
+}

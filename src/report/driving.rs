@@ -1,0 +1,293 @@
+//! The study's driving questions: the controller alone (Q8), following a planned path (Q9),
+//! planning while driving (Q10), and the coarse grid against the fine one (Q11).
+
+use super::StudySettings;
+use super::panels::{SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, view_around};
+use crate::error::Result;
+use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
+use crate::geometry::Point;
+use crate::grid::{CellState, GridSpec, OccupancyGrid};
+use crate::plan::AStar;
+use crate::plan::online::Replanner;
+use crate::sim::{
+    DriveConfig, DriveMode, DriveRun, NoiseLevels, Stat, drive, drive_points, monte_carlo,
+    summarise,
+};
+use crate::world::{Case, Problem, World};
+use serde::Serialize;
+
+/// The waypoints of the study's controller test (Q8).
+pub const Q8_WAYPOINTS: [(f64, f64); 5] =
+    [(0.0, 0.0), (5.0, 5.0), (10.0, 0.0), (12.0, 9.0), (0.0, 3.0)];
+
+/// Reach radius of the Q8 waypoints, m.
+pub const Q8_REACH_M: f64 = 0.25;
+
+fn cases<'a>(world: &'a World, prefix: char) -> impl Iterator<Item = &'a Case> {
+    world
+        .cases
+        .iter()
+        .filter(move |c| c.name.starts_with(prefix))
+}
+
+/// One drive of `case` with the study's planner and controller.
+fn drive_case(
+    world: &World,
+    case: &Case,
+    problem: &Problem,
+    s: &StudySettings,
+    config: DriveConfig,
+) -> DriveRun {
+    let planner = Replanner::new(AStar::new(s.model, s.heuristic), problem.goal);
+    drive(world, problem, case.start, planner, s.controller, &config)
+}
+
+fn config(s: &StudySettings, mode: DriveMode, noise: NoiseLevels, seed: u64) -> DriveConfig {
+    DriveConfig {
+        mode,
+        noise,
+        seed,
+        sense_radius: s.sense_radius,
+        ..s.drive
+    }
+}
+
+fn noise_text(n: &NoiseLevels) -> String {
+    format!("noise sd v {} m/s, w {} rad/s", n.v, n.omega)
+}
+
+/// Q8: the controller alone through the study's waypoints at no noise and the study's levels.
+fn q8(s: &StudySettings) -> Result<Figure> {
+    let points: Vec<Point> = Q8_WAYPOINTS
+        .iter()
+        .map(|&(x, y)| Point::new(x, y))
+        .collect();
+    let spec = GridSpec::new(crate::grid::Bounds::new(-1.0, 13.0, -1.0, 10.0)?, 1.0)?;
+    let free = OccupancyGrid::filled(spec, CellState::Free);
+    let levels = [NoiseLevels::default(), s.follow_noise, s.drive_noise];
+    let mut panels = Vec::new();
+    for noise in levels {
+        let c = DriveConfig {
+            noise,
+            seed: s.seed,
+            max_time_s: 600.0,
+            ..s.drive
+        };
+        let (start, trajectory, reached) = drive_points(&points, Q8_REACH_M, s.controller, &c);
+        let poses: Vec<(Point, f64)> = std::iter::once(start)
+            .chain(trajectory.iter().map(|r| r.pose))
+            .map(|p| (p.position(), p.theta))
+            .collect();
+        let distance: f64 = poses.windows(2).map(|w| w[0].0.distance(w[1].0)).sum();
+        let time = trajectory.last().map_or(0.0, |r| r.t);
+        let outcome = if reached {
+            "all reached"
+        } else {
+            "NOT all reached"
+        };
+        let title = format!(
+            "{}\n{outcome}: {time:.1} s, {distance:.2} m, {} steps",
+            noise_text(&noise),
+            trajectory.len()
+        );
+        let mut panel = Panel::new(title, free.clone())
+            .with_path("waypoints", points.clone(), PathStyle::Planned)
+            .with_trajectory(TrajectoryLayer {
+                label: "robot: position and heading tick every step, arrows spaced".into(),
+                poses,
+                colour: TRAJECTORY_COLOUR,
+            });
+        panel.start = points.first().copied();
+        panel.goal = points.last().copied();
+        panels.push(panel);
+    }
+    let g = s.controller.gains;
+    let l = s.controller.limits;
+    Ok(Figure::new("Q8: the controller alone on (0,0) (5,5) (10,0) (12,9) (0,3)", panels).with_caption(format!(
+        "Kv {} v0 {} Kw {} w0 {}; |dv/dt| <= {} m/s², |dw/dt| <= {} rad/s², |v| <= {} m/s, |w| <= {} rad/s; dt {} s; waypoint reached within {Q8_REACH_M} m; seed {}.",
+        g.kv, g.v0, g.kw, g.w0, l.dv_max, l.domega_max, l.v_max, l.omega_max, s.drive.dt, s.seed
+    )))
+}
+
+/// Q9 and Q10: set B on the fine grid, in one mode at one noise level; panels zoomed on the run.
+fn set_b(
+    world: &World,
+    s: &StudySettings,
+    mode: DriveMode,
+    noise: NoiseLevels,
+) -> Result<Vec<Panel>> {
+    cases(world, 'B')
+        .map(|case| {
+            let problem = case.problem(world)?;
+            let run = drive_case(world, case, &problem, s, config(s, mode, noise, s.seed));
+            let mut panel = drive_panel(world, case, &problem, &run);
+            let mut around: Vec<Point> = run.poses().map(|p| p.position()).collect();
+            around.extend(
+                run.planned
+                    .iter()
+                    .map(|&c| problem.grid.spec().cell_to_world(c)),
+            );
+            panel.view = Some(view_around(problem.grid.spec(), &around, 0.6));
+            Ok(panel)
+        })
+        .collect()
+}
+
+/// The case on the fine grid of Q11 (set-B cell size and inflation).
+fn fine(case: &Case, s: &StudySettings) -> Case {
+    Case {
+        cell_m: s.fine_cell_m,
+        inflation_m: s.fine_inflation_m,
+        ..case.clone()
+    }
+}
+
+/// Q11: each set-A case driven on the fine and on the coarse grid, both in one panel.
+fn q11(world: &World, s: &StudySettings) -> Result<Figure> {
+    let mut panels = Vec::new();
+    for case in cases(world, 'A') {
+        let fine_case = fine(case, s);
+        let fine_problem = fine_case.problem(world)?;
+        let coarse_problem = case.problem(world)?;
+        let c = config(s, DriveMode::PlanWhileDriving, s.drive_noise, s.seed);
+        let fine_run = drive_case(world, &fine_case, &fine_problem, s, c);
+        let coarse_run = drive_case(world, case, &coarse_problem, s, c);
+        let describe = |r: &DriveRun| match &r.failure {
+            None => format!(
+                "{:.1} s, {:.2} m, clearance {:.2} m",
+                r.time_s(),
+                r.distance_m,
+                r.min_clearance_m
+            ),
+            Some(f) => format!("FAILED ({f})"),
+        };
+        let title = format!(
+            "{}\nfine: {}\ncoarse: {}",
+            case.name,
+            describe(&fine_run),
+            describe(&coarse_run)
+        );
+        let mut panel = Panel::new(title, fine_problem.grid.clone())
+            .with_landmarks(world.landmark_points())
+            .with_endpoints(case.start, case.goal)
+            .with_trajectory(super::trajectory_layer(
+                format!(
+                    "fine grid ({} m cells, {} m inflation)",
+                    s.fine_cell_m, s.fine_inflation_m
+                ),
+                &fine_run,
+                TRAJECTORY_COLOUR,
+            ))
+            .with_trajectory(super::trajectory_layer(
+                format!("coarse grid ({} m cells)", case.cell_m),
+                &coarse_run,
+                SECOND_TRAJECTORY_COLOUR,
+            ));
+        panel.overlay = Some(coarse_problem.grid.clone());
+        panels.push(panel);
+    }
+    Ok(Figure::new(
+        format!(
+            "Q11: plan while driving, set A, fine and coarse grid ({})",
+            noise_text(&s.drive_noise)
+        ),
+        panels,
+    )
+    .with_caption(format!(
+        "Landmarks: {}. Seed {}; both runs plan while driving with online A*.",
+        world.source, s.seed
+    )))
+}
+
+/// The figures Q8, Q9, Q10 and Q11.
+pub fn driving_figures(world: &World, s: StudySettings) -> Result<Vec<(String, Figure)>> {
+    let cite = |what: &str| format!("Landmarks: {}. {what}; seed {}.", world.source, s.seed);
+    let q9 = Figure::new(
+        format!("Q9: following the online A* path, set B ({})", noise_text(&s.follow_noise)),
+        set_b(world, &s, DriveMode::Follow, s.follow_noise)?,
+    )
+    .with_caption(cite("Path planned first with online A* under perfect motion, then driven; views zoomed on each run"));
+    let q10 = Figure::new(
+        format!("Q10: planning while driving, set B ({})", noise_text(&s.drive_noise)),
+        set_b(world, &s, DriveMode::PlanWhileDriving, s.drive_noise)?,
+    )
+    .with_caption(cite("Replanned from the cell the robot is in, on entering a cell or reaching the waypoint; views zoomed on each run"));
+    Ok(vec![
+        ("q8".into(), q8(&s)?),
+        ("q9".into(), q9),
+        ("q10".into(), q10),
+        ("q11".into(), q11(world, &s)?),
+    ])
+}
+
+/// One line of the coarse-versus-fine table: a case on a grid over many seeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct ComparisonRow {
+    pub case: String,
+    pub grid: &'static str,
+    pub cell_m: f64,
+    pub inflation_m: f64,
+    pub summary: crate::sim::Summary,
+}
+
+/// Q11 as numbers: every set-A case on the fine and the coarse grid, `s.runs` seeds each.
+pub fn grid_comparison(world: &World, s: StudySettings) -> Result<Vec<ComparisonRow>> {
+    let mut rows = Vec::new();
+    for case in cases(world, 'A') {
+        for (grid, c) in [("fine", fine(case, &s)), ("coarse", case.clone())] {
+            let problem = c.problem(world)?;
+            let runs = monte_carlo(s.seed..s.seed + s.runs, |seed| {
+                drive_case(
+                    world,
+                    &c,
+                    &problem,
+                    &s,
+                    config(&s, DriveMode::PlanWhileDriving, s.drive_noise, seed),
+                )
+            });
+            rows.push(ComparisonRow {
+                case: case.name.clone(),
+                grid,
+                cell_m: c.cell_m,
+                inflation_m: c.inflation_m,
+                summary: summarise(&runs),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The table as CSV, one row per case and grid; `mean`/`sd` columns per metric.
+pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
+    let mut out = String::from(
+        "case,grid,cell_m,inflation_m,runs,reached,success_rate,time_s_mean,time_s_sd,distance_m_mean,distance_m_sd,min_clearance_m_mean,min_clearance_m_sd,min_clearance_m_min,time_in_occupied_s_mean,time_in_occupied_s_sd,time_in_landmark_cells_s_mean,replans_mean\n",
+    );
+    let f = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
+    let mean = |s: &Option<Stat>| f(s.map(|s| s.mean));
+    let sd = |s: &Option<Stat>| f(s.map(|s| s.sd));
+    for r in rows {
+        let m = &r.summary;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.case,
+            r.grid,
+            r.cell_m,
+            r.inflation_m,
+            m.runs,
+            m.reached,
+            m.success_rate,
+            mean(&m.time_s),
+            sd(&m.time_s),
+            mean(&m.distance_m),
+            sd(&m.distance_m),
+            mean(&m.min_clearance_m),
+            sd(&m.min_clearance_m),
+            f(m.min_clearance_m.map(|s| s.min)),
+            mean(&m.time_in_occupied_s),
+            sd(&m.time_in_occupied_s),
+            mean(&m.time_in_landmark_cells_s),
+            mean(&m.replans),
+        ));
+    }
+    out
+}

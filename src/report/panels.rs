@@ -1,0 +1,174 @@
+//! One run as one figure panel: offline plans, online runs, drives.
+
+use crate::figure::{Panel, PathStyle, TrajectoryLayer};
+use crate::grid::Cell;
+use crate::plan::Plan;
+use crate::plan::online::OnlineRun;
+use crate::sim::{DriveMode, DriveRun};
+use crate::world::{Case, Problem, World};
+
+fn fmt_cost(c: f64) -> String {
+    if c.fract() == 0.0 {
+        format!("{c:.0}")
+    } else {
+        format!("{c:.3}")
+    }
+}
+
+/// A panel of a plan made with full knowledge of the map.
+pub fn offline_panel(world: &World, case: &Case, problem: &Problem, plan: &Plan) -> Panel {
+    let spec = problem.grid.spec();
+    let title = format!(
+        "{}: ({}, {}) to ({}, {})\ncost {}, {:.2} m, {} cells, {} expanded",
+        case.name,
+        case.start.x,
+        case.start.y,
+        case.goal.x,
+        case.goal.y,
+        fmt_cost(plan.cost),
+        plan.length_m(spec),
+        plan.cells.len(),
+        plan.expanded
+    );
+    Panel::new(title, problem.grid.clone())
+        .with_landmarks(world.landmark_points())
+        .with_endpoints(case.start, case.goal)
+        .with_path("planned path", plan.waypoints(spec), PathStyle::Planned)
+}
+
+/// A panel of an online run: what was sensed, the first plan and the cells traversed.
+pub fn online_panel(
+    world: &World,
+    case: &Case,
+    problem: &Problem,
+    run: &OnlineRun,
+    first: Option<&Plan>,
+) -> Panel {
+    let spec = problem.grid.spec();
+    let centres = |cells: &[Cell]| {
+        cells
+            .iter()
+            .map(|&c| spec.cell_to_world(c))
+            .collect::<Vec<_>>()
+    };
+    let length: f64 = centres(&run.cells)
+        .windows(2)
+        .map(|w| w[0].distance(w[1]))
+        .sum();
+    let outcome = match &run.failure {
+        None => format!("{} moves, {:.2} m", run.cells.len() - 1, length),
+        Some(e) => format!("FAILED: {e}"),
+    };
+    let title = format!(
+        "{} online: {}\n{} replans, {} expanded, {} obstacle cells found",
+        case.name,
+        outcome,
+        run.replans(),
+        run.expanded(),
+        run.discovered()
+    );
+    let mut panel = Panel::new(title, problem.grid.clone())
+        .with_known(run.known.clone())
+        .with_landmarks(world.landmark_points())
+        .with_endpoints(case.start, case.goal);
+    if let Some(first) = first {
+        panel = panel.with_path(
+            "first plan (nothing known)",
+            first.waypoints(spec),
+            PathStyle::FirstPlan,
+        );
+    }
+    panel.with_path("traversed cells", centres(&run.cells), PathStyle::Traversed)
+}
+
+/// The colour of a drive's poses and heading arrows.
+pub const TRAJECTORY_COLOUR: &str = "#e65100";
+/// The colour of a second drive on the same panel (the coarse grid in Q11).
+pub const SECOND_TRAJECTORY_COLOUR: &str = "#8e24aa";
+
+/// A drive's pose and heading at every step, as a figure layer.
+pub fn trajectory_layer(
+    label: impl Into<String>,
+    run: &DriveRun,
+    colour: &'static str,
+) -> TrajectoryLayer {
+    TrajectoryLayer {
+        label: label.into(),
+        poses: run.poses().map(|p| (p.position(), p.theta)).collect(),
+        colour,
+    }
+}
+
+/// A panel of one drive: the cells (with what was sensed), the path planned first and the
+/// robot's pose and heading at every step.
+pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun) -> Panel {
+    let spec = problem.grid.spec();
+    let outcome = match &run.failure {
+        None => format!("{:.1} s, {:.2} m", run.time_s(), run.distance_m),
+        Some(f) => format!("FAILED: {f}"),
+    };
+    let title = format!(
+        "{}: {outcome}\n{} replans, min clearance {:.2} m, {:.1} s in inflated cells",
+        case.name, run.replans, run.min_clearance_m, run.time_in_occupied_s
+    );
+    let planned: Vec<_> = run.planned.iter().map(|&c| spec.cell_to_world(c)).collect();
+    let (label, style) = match run.mode {
+        DriveMode::Follow => (
+            "path planned first (online A*, perfect motion)",
+            PathStyle::Planned,
+        ),
+        DriveMode::PlanWhileDriving => ("first plan (nothing known)", PathStyle::FirstPlan),
+    };
+    Panel::new(title, problem.grid.clone())
+        .with_known(run.known.clone())
+        .with_landmarks(world.landmark_points())
+        .with_endpoints(case.start, case.goal)
+        .with_path(label, planned, style)
+        .with_trajectory(trajectory_layer(
+            "robot: position and heading tick every step, arrows spaced",
+            run,
+            TRAJECTORY_COLOUR,
+        ))
+}
+
+/// A view of `spec` around `points`, `margin_m` wider on every side, on cell edges and inside
+/// the bounds: figures of fine grids zoom on what happened.
+pub fn view_around(
+    spec: &crate::grid::GridSpec,
+    points: &[crate::geometry::Point],
+    margin_m: f64,
+) -> crate::grid::Bounds {
+    let b = spec.bounds();
+    let r = spec.cell_m();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in points {
+        x0 = x0.min(p.x);
+        x1 = x1.max(p.x);
+        y0 = y0.min(p.y);
+        y1 = y1.max(p.y);
+    }
+    if !x0.is_finite() {
+        return b;
+    }
+    let snap_down = |v: f64, min: f64| (min + ((v - min) / r).floor() * r).max(min);
+    let snap_up = |v: f64, min: f64, max: f64| (min + ((v - min) / r).ceil() * r).min(max);
+    let (x0, x1) = (
+        snap_down(x0 - margin_m, b.xmin),
+        snap_up(x1 + margin_m, b.xmin, b.xmax),
+    );
+    let (y0, y1) = (
+        snap_down(y0 - margin_m, b.ymin),
+        snap_up(y1 + margin_m, b.ymin, b.ymax),
+    );
+    crate::grid::Bounds {
+        xmin: x0,
+        xmax: x1,
+        ymin: y0,
+        ymax: y1,
+    }
+}

@@ -1,0 +1,82 @@
+//! Many drives at once (one per seed, in parallel) and their summary statistics.
+
+use super::DriveRun;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Runs `drive(seed)` for every seed in `seeds`, in parallel; results come back in seed order,
+/// so a batch is as reproducible as a single run whatever the thread count.
+pub fn monte_carlo<F>(seeds: std::ops::Range<u64>, drive: F) -> Vec<DriveRun>
+where
+    F: Fn(u64) -> DriveRun + Sync,
+{
+    seeds.into_par_iter().map(&drive).collect()
+}
+
+/// Mean and sample standard deviation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub sd: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Stat {
+    fn of(values: &[f64]) -> Option<Stat> {
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let var = if n > 1 {
+            values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
+        let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        Some(Stat {
+            mean,
+            sd: var.sqrt(),
+            min,
+            max,
+        })
+    }
+}
+
+/// What a batch of drives shows. Time and distance are over the drives that reached the goal;
+/// clearance and time in obstacles over all of them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub runs: usize,
+    pub reached: usize,
+    pub success_rate: f64,
+    pub time_s: Option<Stat>,
+    pub distance_m: Option<Stat>,
+    pub min_clearance_m: Option<Stat>,
+    pub time_in_occupied_s: Option<Stat>,
+    pub time_in_landmark_cells_s: Option<Stat>,
+    pub replans: Option<Stat>,
+}
+
+pub fn summarise(runs: &[DriveRun]) -> Summary {
+    let ok: Vec<&DriveRun> = runs.iter().filter(|r| r.reached()).collect();
+    let of_ok = |f: fn(&DriveRun) -> f64| Stat::of(&ok.iter().map(|r| f(r)).collect::<Vec<_>>());
+    let of_all = |f: fn(&DriveRun) -> f64| Stat::of(&runs.iter().map(f).collect::<Vec<_>>());
+    Summary {
+        runs: runs.len(),
+        reached: ok.len(),
+        success_rate: if runs.is_empty() {
+            0.0
+        } else {
+            ok.len() as f64 / runs.len() as f64
+        },
+        time_s: of_ok(|r| r.time_s()),
+        distance_m: of_ok(|r| r.distance_m),
+        min_clearance_m: of_all(|r| r.min_clearance_m),
+        time_in_occupied_s: of_all(|r| r.time_in_occupied_s),
+        time_in_landmark_cells_s: of_all(|r| r.time_in_landmark_cells_s),
+        replans: of_all(|r| r.replans as f64),
+    }
+}

@@ -1,0 +1,280 @@
+//! The drive loop shared by both modes, and the controller alone on a list of points (Q8).
+
+use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TrajectoryRow};
+use crate::control::{Controller, motion_model};
+use crate::geometry::{Point, Pose, Twist};
+use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online};
+use crate::world::{Problem, World};
+
+/// The robot: its pose, the command it is executing, the noise on it, and its record.
+struct Robot<C> {
+    controller: C,
+    noise: Noise,
+    pose: Pose,
+    twist: Twist,
+    t: f64,
+    dt: f64,
+    trajectory: Vec<TrajectoryRow>,
+    distance_m: f64,
+}
+
+impl<C: Controller> Robot<C> {
+    fn new(controller: C, config: &DriveConfig, start: Pose) -> Self {
+        Robot {
+            controller,
+            noise: Noise::new(config.noise, config.seed),
+            pose: start,
+            twist: Twist::ZERO,
+            t: 0.0,
+            dt: config.dt,
+            trajectory: Vec::new(),
+            distance_m: 0.0,
+        }
+    }
+
+    /// One control period toward `target`.
+    fn step(&mut self, target: Point) {
+        let command = self
+            .controller
+            .command(self.pose, self.twist, target, self.dt);
+        let executed = self.noise.executed(command);
+        let next = self
+            .noise
+            .disturb(motion_model::step(self.pose, executed, self.dt));
+        self.distance_m += next.position().distance(self.pose.position());
+        self.pose = next;
+        self.twist = command;
+        // Time as a product, not a running sum, so it does not drift over long drives.
+        self.t = (self.trajectory.len() + 1) as f64 * self.dt;
+        self.trajectory.push(TrajectoryRow {
+            t: self.t,
+            pose: next,
+            command,
+        });
+    }
+}
+
+/// The starting pose: at the start point, facing `first_target` unless a heading is given.
+fn start_pose(start: Point, first_target: Point, theta0: Option<f64>) -> Pose {
+    let theta =
+        theta0.unwrap_or_else(|| (first_target.y - start.y).atan2(first_target.x - start.x));
+    Pose::new(start.x, start.y, theta)
+}
+
+/// Where the robot is steering, and how the next target is chosen.
+enum Guide<'a, P> {
+    Follow {
+        waypoints: Vec<Point>,
+        next: usize,
+        known: OccupancyGrid,
+    },
+    Plan {
+        session: OnlineSession<'a, P>,
+        goal: Cell,
+        replanned_here: bool,
+    },
+}
+
+/// Drives `problem` from its start point (`start`, in metres) to its goal cell.
+pub fn drive<P: OnlinePlanner, C: Controller>(
+    world: &World,
+    problem: &Problem,
+    start: Point,
+    planner: P,
+    controller: C,
+    config: &DriveConfig,
+) -> DriveRun {
+    let truth = &problem.grid;
+    let spec = *truth.spec();
+    let reach = config.waypoint_radius_cells * spec.cell_m();
+    let centre = |c: Cell| spec.cell_to_world(c);
+    let mut replans = 0;
+    let mut expanded = 0;
+    let mut failure = None;
+    let mut cell = problem.start;
+
+    let (mut guide, planned, mut target) = match config.mode {
+        DriveMode::Follow => {
+            let online = OnlineConfig {
+                sense_radius: config.sense_radius,
+                ..OnlineConfig::for_grid(truth)
+            };
+            let run = run_online(truth, problem.start, problem.goal, planner, online);
+            replans = run.replans();
+            expanded = run.expanded();
+            if let Some(reason) = run.failure.clone() {
+                failure = Some(DriveFailure::NoPath {
+                    cell: *run.cells.last().unwrap_or(&cell),
+                    reason,
+                });
+            }
+            let waypoints: Vec<Point> = run.cells.iter().skip(1).map(|&c| centre(c)).collect();
+            let target = waypoints.first().copied().unwrap_or(centre(problem.goal));
+            (
+                Guide::Follow {
+                    waypoints,
+                    next: 0,
+                    known: run.known,
+                },
+                run.cells,
+                target,
+            )
+        }
+        DriveMode::PlanWhileDriving => {
+            let mut session = OnlineSession::new(truth, planner, config.sense_radius);
+            session.sense(cell);
+            let (planned, target) = match session.plan_from(cell) {
+                Ok(plan) => {
+                    replans += 1;
+                    expanded += plan.expanded;
+                    let target = plan
+                        .cells
+                        .get(1)
+                        .map_or(centre(problem.goal), |&c| centre(c));
+                    (plan.cells, target)
+                }
+                Err(reason) => {
+                    failure = Some(DriveFailure::NoPath { cell, reason });
+                    (vec![cell], centre(problem.goal))
+                }
+            };
+            (
+                Guide::Plan {
+                    session,
+                    goal: problem.goal,
+                    replanned_here: false,
+                },
+                planned,
+                target,
+            )
+        }
+    };
+
+    let start_pose = start_pose(start, target, config.theta0);
+    let mut robot = Robot::new(controller, config, start_pose);
+    let mut cells = vec![cell];
+    let mut min_clearance = world.clearance(start);
+    let (mut in_occupied, mut in_landmark) = (0usize, 0usize);
+
+    while failure.is_none() && cell != problem.goal {
+        if robot.t >= config.max_time_s - 1e-9 {
+            failure = Some(DriveFailure::TimedOut(config.max_time_s));
+            break;
+        }
+        robot.step(target);
+        let p = robot.pose.position();
+        let Some(now) = spec.world_to_cell(p) else {
+            failure = Some(DriveFailure::LeftMap(p));
+            break;
+        };
+        min_clearance = min_clearance.min(world.clearance(p));
+        match truth.get(now) {
+            CellState::Occupied => {
+                in_occupied += 1;
+                in_landmark += 1;
+            }
+            CellState::Inflated => in_occupied += 1,
+            _ => {}
+        }
+        let entered = now != cell;
+        if entered {
+            cells.push(now);
+        }
+        cell = now;
+        match &mut guide {
+            Guide::Follow {
+                waypoints, next, ..
+            } => {
+                while *next + 1 < waypoints.len() && p.distance(waypoints[*next]) < reach {
+                    *next += 1;
+                }
+                if let Some(&w) = waypoints.get(*next) {
+                    target = w;
+                }
+            }
+            Guide::Plan {
+                session,
+                goal,
+                replanned_here,
+            } => {
+                let reached = p.distance(target) < reach && !*replanned_here;
+                if (entered || reached) && cell != *goal {
+                    session.sense(cell);
+                    match session.plan_from(cell) {
+                        Ok(plan) => {
+                            replans += 1;
+                            expanded += plan.expanded;
+                            target = centre(plan.cells[1]);
+                        }
+                        Err(reason) => failure = Some(DriveFailure::NoPath { cell, reason }),
+                    }
+                    *replanned_here = !entered;
+                }
+                if entered {
+                    *replanned_here = false;
+                }
+            }
+        }
+    }
+
+    let dt = config.dt;
+    let known = match guide {
+        Guide::Follow { known, .. } => known,
+        Guide::Plan { session, .. } => session.into_known(),
+    };
+    DriveRun {
+        mode: config.mode,
+        known,
+        start: start_pose,
+        trajectory: robot.trajectory,
+        planned,
+        cells,
+        failure,
+        replans,
+        expanded,
+        distance_m: robot.distance_m,
+        min_clearance_m: min_clearance,
+        time_in_occupied_s: in_occupied as f64 * dt,
+        time_in_landmark_cells_s: in_landmark as f64 * dt,
+    }
+}
+
+/// The controller alone: from the first point through the others in turn, each reached inside
+/// `reach_m`. Returns the start pose, the trajectory, and whether the last point was reached.
+pub fn drive_points<C: Controller>(
+    points: &[Point],
+    reach_m: f64,
+    controller: C,
+    config: &DriveConfig,
+) -> (Pose, Vec<TrajectoryRow>, bool) {
+    let Some((&first, rest)) = points.split_first() else {
+        return (Pose::new(0.0, 0.0, 0.0), Vec::new(), true);
+    };
+    let start = start_pose(first, rest.first().copied().unwrap_or(first), config.theta0);
+    let mut robot = Robot::new(controller, config, start);
+    for &target in rest {
+        while robot.pose.position().distance(target) >= reach_m {
+            if robot.t >= config.max_time_s - 1e-9 {
+                return (start, robot.trajectory, false);
+            }
+            robot.step(target);
+        }
+    }
+    (start, robot.trajectory, true)
+}
+
+/// Whether every command of a trajectory obeys `limits` relative to the one before it (the
+/// first relative to standing still).
+pub fn obeys_limits(
+    trajectory: &[TrajectoryRow],
+    limits: &crate::control::Limits,
+    dt: f64,
+) -> bool {
+    let mut previous = Twist::ZERO;
+    trajectory.iter().all(|row| {
+        let ok = limits.allows(previous, row.command, dt);
+        previous = row.command;
+        ok
+    })
+}

@@ -1,0 +1,136 @@
+//! Driving: a controller steers the motion model along cell centres, with seeded noise on what
+//! is executed, either following a path planned beforehand or planning while it drives.
+//!
+//! - [`DriveMode::Follow`] (the study's Q9): plan the whole path first with online A* under
+//!   perfect motion, then drive its waypoints;
+//! - [`DriveMode::PlanWhileDriving`] (Q10/Q11): sense, replan from the cell the robot is actually
+//!   in, steer to the next cell's centre, and replan on entering a new cell or reaching the
+//!   waypoint.
+//!
+//! Both stop when the robot stands in the goal cell, or fail after `max_time_s`.
+
+mod batch;
+mod drive;
+mod noise;
+
+pub use batch::{Stat, Summary, monte_carlo, summarise};
+pub use drive::{drive, drive_points, obeys_limits};
+pub use noise::{Noise, NoiseLevels};
+
+use crate::geometry::{Point, Pose, Twist};
+use crate::grid::Cell;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveMode {
+    Follow,
+    PlanWhileDriving,
+}
+
+impl DriveMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            DriveMode::Follow => "follow",
+            DriveMode::PlanWhileDriving => "plan-while-driving",
+        }
+    }
+}
+
+/// How a drive is simulated. Units in the field names' docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveConfig {
+    pub mode: DriveMode,
+    /// Control period, s.
+    pub dt: f64,
+    /// Simulated time before giving up, s.
+    pub max_time_s: f64,
+    /// A waypoint counts as reached inside this radius, as a fraction of the cell size.
+    pub waypoint_radius_cells: f64,
+    /// Heading at the start, rad; `None`: facing the first waypoint.
+    pub theta0: Option<f64>,
+    pub noise: NoiseLevels,
+    pub seed: u64,
+    /// Cells sensed around the robot (plan-while-driving and the online plan of follow).
+    pub sense_radius: u32,
+}
+
+impl Default for DriveConfig {
+    fn default() -> Self {
+        DriveConfig {
+            mode: DriveMode::PlanWhileDriving,
+            dt: 0.1,
+            max_time_s: 300.0,
+            waypoint_radius_cells: 0.5,
+            theta0: None,
+            noise: NoiseLevels::default(),
+            seed: 0,
+            sense_radius: 1,
+        }
+    }
+}
+
+/// One control step: the pose reached at time `t` and the command (after limits, before noise)
+/// that was executed to get there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryRow {
+    pub t: f64,
+    pub pose: Pose,
+    pub command: Twist,
+}
+
+/// Why a drive stopped short of the goal.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriveFailure {
+    #[error("did not reach the goal within {0} s of simulated time")]
+    TimedOut(f64),
+    #[error("no path from cell ({}, {}): {reason}", .cell.col, .cell.row)]
+    NoPath {
+        cell: Cell,
+        reason: crate::error::PlanError,
+    },
+    #[error("left the map at ({:.3}, {:.3})", .0.x, .0.y)]
+    LeftMap(Point),
+}
+
+/// The record and metrics of one drive.
+#[derive(Debug, Clone)]
+pub struct DriveRun {
+    pub mode: DriveMode,
+    pub start: Pose,
+    pub trajectory: Vec<TrajectoryRow>,
+    /// The path planned before driving (follow mode), or the first plan (plan-while-driving).
+    pub planned: Vec<Cell>,
+    /// The cells the robot passed through, in order, without repeats in a row.
+    pub cells: Vec<Cell>,
+    /// The map known at the end (follow: after the planning run).
+    pub known: crate::grid::OccupancyGrid,
+    pub failure: Option<DriveFailure>,
+    pub replans: usize,
+    pub expanded: usize,
+    pub distance_m: f64,
+    /// Smallest distance from any pose to any landmark point, m.
+    pub min_clearance_m: f64,
+    /// Time spent in cells that are obstacles in the true map with inflation, s.
+    pub time_in_occupied_s: f64,
+    /// Time spent in cells that hold a landmark (no inflation), s.
+    pub time_in_landmark_cells_s: f64,
+}
+
+impl DriveRun {
+    pub fn reached(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    pub fn steps(&self) -> usize {
+        self.trajectory.len()
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.trajectory.last().map_or(0.0, |r| r.t)
+    }
+
+    pub fn poses(&self) -> impl Iterator<Item = Pose> + '_ {
+        std::iter::once(self.start).chain(self.trajectory.iter().map(|r| r.pose))
+    }
+}
