@@ -4,7 +4,7 @@ mod common;
 
 use common::{reference_cost, same_cost};
 use gridnav::plan::{AStar, CostModel, Heuristic, Planner};
-use gridnav::report::{StudySettings, run_case, study_figures, write_study};
+use gridnav::report::{StudySettings, planning_figures, run_case, write_study};
 
 #[test]
 fn tighter_heuristics_never_expand_more_than_the_study_one() {
@@ -66,7 +66,7 @@ fn png_size(png: &[u8]) -> (u32, u32) {
 #[test]
 fn study_figures_show_every_layer_and_render_identically() {
     let world = gridnav::world::builtin();
-    let figures = study_figures(&world, StudySettings::default()).unwrap();
+    let figures = planning_figures(&world, StudySettings::default()).unwrap();
     let names: Vec<_> = figures.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["q3", "q5", "q7"]);
     for (name, fig) in &figures {
@@ -82,8 +82,9 @@ fn study_figures_show_every_layer_and_render_identically() {
             "{name}: PNG bytes differ between renders"
         );
         let (w, _) = png_size(&png);
+        let svg_w = (w as f32 / gridnav::figure::PNG_SCALE).round();
         assert!(
-            svg.contains(&format!("width=\"{w}\"")),
+            svg.contains(&format!("width=\"{svg_w}\"")),
             "{name}: PNG and SVG sizes differ"
         );
     }
@@ -104,9 +105,19 @@ fn report_writes_the_figures_and_keeps_other_files() {
     let dir = std::env::temp_dir().join(format!("gridnav-study-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("notes.txt"), "mine").unwrap();
-    let written = write_study(&gridnav::world::builtin(), StudySettings::default(), &dir).unwrap();
-    assert_eq!(written.len(), 6);
-    for name in ["q3", "q5", "q7"] {
+    let settings = StudySettings {
+        runs: 4,
+        ..StudySettings::default()
+    };
+    let written = write_study(&gridnav::world::builtin(), settings, &dir, &|_| {}).unwrap();
+    assert_eq!(written.len(), 15);
+    let csv = std::fs::read_to_string(dir.join("q11.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 6,
+        "a header and one row per set-A case and grid:\n{csv}"
+    );
+    for name in ["q3", "q5", "q7", "q8", "q9", "q10", "q11"] {
         for ext in ["svg", "png"] {
             assert!(dir.join(format!("{name}.{ext}")).is_file());
         }

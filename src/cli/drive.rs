@@ -143,6 +143,9 @@ pub struct SimArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Time closer than this to a landmark is reported as `time_near_landmarks_s`, m.
+    #[arg(long, default_value_t = DriveConfig::default().safety_radius_m, value_parser = parse_non_negative)]
+    safety_radius: f64,
 }
 
 impl SimArgs {
@@ -166,6 +169,7 @@ impl SimArgs {
             },
             seed: self.seed,
             sense_radius,
+            safety_radius_m: self.safety_radius,
         })
     }
 }
@@ -184,6 +188,7 @@ pub fn run_json(run: &DriveRun) -> Value {
         "min_clearance_m": run.min_clearance_m,
         "time_in_occupied_s": run.time_in_occupied_s,
         "time_in_landmark_cells_s": run.time_in_landmark_cells_s,
+        "time_near_landmarks_s": run.time_near_landmarks_s,
         "start_pose": [run.start.x, run.start.y, run.start.theta],
         "planned": run.planned.iter().map(c).collect::<Vec<_>>(),
         "cells": run.cells.iter().map(c).collect::<Vec<_>>(),
@@ -306,7 +311,7 @@ fn summary_text(case: &Case, mode: DriveMode, s: &gridnav::sim::Summary) -> Stri
         })
     };
     format!(
-        "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s",
+        "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s, time near landmarks {} s",
         case.name,
         mode.name(),
         s.reached,
@@ -315,6 +320,7 @@ fn summary_text(case: &Case, mode: DriveMode, s: &gridnav::sim::Summary) -> Stri
         st(&s.time_s),
         st(&s.distance_m),
         st(&s.min_clearance_m),
-        st(&s.time_in_occupied_s)
+        st(&s.time_in_occupied_s),
+        st(&s.time_near_landmarks_s)
     )
 }

@@ -89,7 +89,7 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> String {
         })
     };
     let mut out = format!(
-        "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>12}\n",
+        "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>14} {:>14}\n",
         "case",
         "grid",
         "reached",
@@ -97,12 +97,13 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> String {
         "distance [m]",
         "clearance [m]",
         "in obst. [s]",
+        "< 0.3 m [s]",
         "replans"
     );
     for r in rows {
         let m = &r.summary;
         out.push_str(&format!(
-            "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>12}\n",
+            "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>14} {:>14}\n",
             r.case,
             r.grid,
             format!("{}/{}", m.reached, m.runs),
@@ -110,6 +111,7 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> String {
             pm(&m.distance_m),
             pm(&m.min_clearance_m),
             pm(&m.time_in_occupied_s),
+            pm(&m.time_near_landmarks_s),
             pm(&m.replans)
         ));
     }

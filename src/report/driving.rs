@@ -260,7 +260,7 @@ pub fn grid_comparison(world: &World, s: StudySettings) -> Result<Vec<Comparison
 /// The table as CSV, one row per case and grid; `mean`/`sd` columns per metric.
 pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
     let mut out = String::from(
-        "case,grid,cell_m,inflation_m,runs,reached,success_rate,time_s_mean,time_s_sd,distance_m_mean,distance_m_sd,min_clearance_m_mean,min_clearance_m_sd,min_clearance_m_min,time_in_occupied_s_mean,time_in_occupied_s_sd,time_in_landmark_cells_s_mean,replans_mean\n",
+        "case,grid,cell_m,inflation_m,runs,reached,success_rate,time_s_mean,time_s_sd,distance_m_mean,distance_m_sd,min_clearance_m_mean,min_clearance_m_sd,min_clearance_m_min,time_in_occupied_s_mean,time_in_occupied_s_sd,time_in_landmark_cells_s_mean,time_near_landmarks_s_mean,time_near_landmarks_s_sd,replans_mean\n",
     );
     let f = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
     let mean = |s: &Option<Stat>| f(s.map(|s| s.mean));
@@ -268,7 +268,7 @@ pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
     for r in rows {
         let m = &r.summary;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.case,
             r.grid,
             r.cell_m,
@@ -286,6 +286,8 @@ pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
             mean(&m.time_in_occupied_s),
             sd(&m.time_in_occupied_s),
             mean(&m.time_in_landmark_cells_s),
+            mean(&m.time_near_landmarks_s),
+            sd(&m.time_near_landmarks_s),
             mean(&m.replans),
         ));
     }

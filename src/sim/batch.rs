@@ -57,6 +57,7 @@ pub struct Summary {
     pub min_clearance_m: Option<Stat>,
     pub time_in_occupied_s: Option<Stat>,
     pub time_in_landmark_cells_s: Option<Stat>,
+    pub time_near_landmarks_s: Option<Stat>,
     pub replans: Option<Stat>,
 }
 
@@ -77,6 +78,7 @@ pub fn summarise(runs: &[DriveRun]) -> Summary {
         min_clearance_m: of_all(|r| r.min_clearance_m),
         time_in_occupied_s: of_all(|r| r.time_in_occupied_s),
         time_in_landmark_cells_s: of_all(|r| r.time_in_landmark_cells_s),
+        time_near_landmarks_s: of_all(|r| r.time_near_landmarks_s),
         replans: of_all(|r| r.replans as f64),
     }
 }

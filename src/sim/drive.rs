@@ -155,7 +155,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let mut robot = Robot::new(controller, config, start_pose);
     let mut cells = vec![cell];
     let mut min_clearance = world.clearance(start);
-    let (mut in_occupied, mut in_landmark) = (0usize, 0usize);
+    let (mut in_occupied, mut in_landmark, mut near) = (0usize, 0usize, 0usize);
 
     while failure.is_none() && cell != problem.goal {
         if robot.t >= config.max_time_s - 1e-9 {
@@ -168,7 +168,11 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             failure = Some(DriveFailure::LeftMap(p));
             break;
         };
-        min_clearance = min_clearance.min(world.clearance(p));
+        let clearance = world.clearance(p);
+        min_clearance = min_clearance.min(clearance);
+        if clearance < config.safety_radius_m {
+            near += 1;
+        }
         match truth.get(now) {
             CellState::Occupied => {
                 in_occupied += 1;
@@ -237,6 +241,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         min_clearance_m: min_clearance,
         time_in_occupied_s: in_occupied as f64 * dt,
         time_in_landmark_cells_s: in_landmark as f64 * dt,
+        time_near_landmarks_s: near as f64 * dt,
     }
 }
 

@@ -53,6 +53,9 @@ pub struct DriveConfig {
     pub seed: u64,
     /// Cells sensed around the robot (plan-while-driving and the online plan of follow).
     pub sense_radius: u32,
+    /// A robot closer than this to a landmark counts as too close, m: a measure of safety that
+    /// does not depend on the grid (the study's inflation, 0.3 m, by default).
+    pub safety_radius_m: f64,
 }
 
 impl Default for DriveConfig {
@@ -66,6 +69,7 @@ impl Default for DriveConfig {
             noise: NoiseLevels::default(),
             seed: 0,
             sense_radius: 1,
+            safety_radius_m: 0.3,
         }
     }
 }
@@ -115,6 +119,8 @@ pub struct DriveRun {
     pub time_in_occupied_s: f64,
     /// Time spent in cells that hold a landmark (no inflation), s.
     pub time_in_landmark_cells_s: f64,
+    /// Time spent closer than the safety radius to a landmark, s.
+    pub time_near_landmarks_s: f64,
 }
 
 impl DriveRun {
