@@ -100,6 +100,14 @@ pub enum PlanError {
     NoPath,
     #[error("online planning stopped after {0} steps without reaching the goal")]
     StepLimit(usize),
+    /// `--verify` found a plan whose cost differs from A* from scratch: a bug, reported loudly.
+    #[error("verification failed at cell ({}, {}): {planner} planned cost {planner_cost:?}, A* from scratch {astar_cost:?}", .cell.col, .cell.row)]
+    Disagreement {
+        cell: Cell,
+        planner: &'static str,
+        planner_cost: Option<f64>,
+        astar_cost: Option<f64>,
+    },
 }
 
 /// Every error the library returns.

@@ -40,7 +40,7 @@ fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 160, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: common::cases(160), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn astar_cost_equals_dijkstra((grid, start, goal) in random_grid()) {

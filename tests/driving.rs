@@ -219,3 +219,63 @@ fn a_drive_that_runs_out_of_time_says_so_and_keeps_its_trajectory() {
     assert_eq!(v["reached"], false);
     assert_eq!(v["trajectory"].as_array().unwrap().len(), 30);
 }
+
+#[test]
+fn dstar_lite_agrees_with_astar_while_noise_pushes_the_robot_around() {
+    use gridnav::plan::online::OnlinePlannerKind;
+    use gridnav::sim::DriveFailure;
+    let world = gridnav::world::builtin();
+    let mut plans = 0;
+    for case in &world.cases {
+        let problem = case.problem(&world).unwrap();
+        for (seed, model) in (0..8).zip(
+            [
+                CostModel::default(),
+                CostModel::Octile {
+                    corner_cutting: false,
+                },
+            ]
+            .into_iter()
+            .cycle(),
+        ) {
+            let noise = NoiseLevels {
+                v: 0.3,
+                omega: 0.3,
+                position: 0.01,
+                heading: 0.05,
+            };
+            let config = DriveConfig {
+                noise,
+                seed,
+                max_time_s: 200.0,
+                ..DriveConfig::default()
+            };
+            let planner = OnlinePlannerKind::DStarLite.build(
+                model,
+                Heuristic::Study,
+                *problem.grid.spec(),
+                problem.goal,
+                true,
+            );
+            let run = drive(
+                &world,
+                &problem,
+                case.start,
+                planner,
+                StudyController::default(),
+                &config,
+            );
+            // A blocking model may leave a robot pushed deep into inflation with no way out:
+            // that is a true "no path" (A* agrees, or `Verified` would say otherwise).
+            if let Some(DriveFailure::NoPath {
+                reason: reason @ gridnav::error::PlanError::Disagreement { .. },
+                ..
+            }) = &run.failure
+            {
+                panic!("{} {model:?} seed {seed}: {reason}", case.name);
+            }
+            plans += run.replans;
+        }
+    }
+    assert!(plans > 1000, "only {plans} plans were checked");
+}

@@ -6,7 +6,7 @@ mod common;
 
 use common::{MODELS, reference_cost, same_cost};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
-use gridnav::plan::online::{OnlineConfig, Replanner, run_online};
+use gridnav::plan::online::{DStarLite, OnlineConfig, OnlinePlanner, Replanner, run_online};
 use gridnav::plan::{AStar, Heuristic};
 use proptest::prelude::*;
 
@@ -48,17 +48,20 @@ fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: common::cases(128), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn every_online_step_is_optimal_on_the_map_known_then((truth, start, goal, radius) in random_world()) {
-        for model in MODELS {
+        for (model, planner_name) in MODELS.into_iter().flat_map(|m| [(m, "replan"), (m, "dstar-lite")]) {
             let h = Heuristic::tightest(&model);
-            let planner = Replanner::new(AStar::new(model, h), goal);
+            let planner: Box<dyn OnlinePlanner> = match planner_name {
+                "replan" => Box::new(Replanner::new(AStar::new(model, h), goal)),
+                _ => Box::new(DStarLite::new(model, h, *truth.spec(), goal)),
+            };
             let config = OnlineConfig { sense_radius: radius, ..OnlineConfig::for_grid(&truth) };
             let run = run_online(&truth, start, goal, planner, config);
             let reachable = reference_cost(&truth, model, start, goal).is_some();
-            prop_assert_eq!(run.reached(), reachable, "{:?} {:?}\n{}", model, run.failure, truth);
+            prop_assert_eq!(run.reached(), reachable, "{} {:?} {:?} start {:?} goal {:?} cells {:?}\n{}", planner_name, model, run.failure, start, goal, run.cells, truth);
             if run.reached() {
                 prop_assert_eq!(run.cells.last(), Some(&goal));
             }
@@ -68,7 +71,7 @@ proptest! {
                 let best = reference_cost(&known, model, step.cell, goal);
                 prop_assert!(
                     best.is_some_and(|b| same_cost(b, step.plan_cost)),
-                    "{:?} step {}: plan_cost {} vs optimal {:?}", model, k, step.plan_cost, best
+                    "{} {:?} step {}: plan_cost {} vs optimal {:?}", planner_name, model, k, step.plan_cost, best
                 );
             }
             // Consecutive cells are neighbours.

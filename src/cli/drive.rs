@@ -8,8 +8,11 @@ use super::{
 use anyhow::Result;
 use clap::ValueEnum;
 use gridnav::control::{Limits, StudyController, StudyGains};
+use gridnav::error::PlanError;
 use gridnav::figure::Figure;
-use gridnav::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise};
+use gridnav::sim::{
+    DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise,
+};
 use gridnav::world::Case;
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -212,7 +215,9 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         super::plan::check_endpoints(&case, &problem)?;
     }
     let one = |seed: u64| {
-        let planner = a.online.planner(model, heuristic, problem.goal);
+        let planner = a
+            .online
+            .planner(model, heuristic, *problem.grid.spec(), problem.goal);
         drive(
             &world,
             &problem,
@@ -254,6 +259,13 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let run = one(config.seed);
+    if let Some(DriveFailure::NoPath {
+        reason: e @ PlanError::Disagreement { .. },
+        ..
+    }) = &run.failure
+    {
+        return Err(gridnav::error::Error::Plan(e.clone()).into());
+    }
     if a.svg.is_some() || a.png.is_some() {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
         let fig = Figure::new(

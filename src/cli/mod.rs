@@ -10,8 +10,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use gridnav::error::{Error, ParseError};
 use gridnav::geometry::Point;
 use gridnav::grid::{Bounds, InflationShape};
-use gridnav::plan::online::Replanner;
-use gridnav::plan::{AStar, CostModel, Heuristic, Obstacles};
+use gridnav::plan::online::{OnlinePlanner, OnlinePlannerKind};
+use gridnav::plan::{CostModel, Heuristic, Obstacles};
 use gridnav::world::{self, Case, World};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,6 +54,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         if let Some(err) = cause.downcast_ref::<Error>() {
             return match err {
                 Error::Parse(_) | Error::Grid(_) | Error::Read { .. } => 2,
+                Error::Plan(gridnav::error::PlanError::Disagreement { .. }) => 1,
                 Error::Plan(_) => 3,
                 Error::Write { .. } | Error::Figure(_) => 1,
             };
@@ -323,6 +324,8 @@ impl SearchArgs {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OnlinePlannerArg {
+    /// D* Lite (Koenig & Likhachev 2002): the same plans as replanning, repaired incrementally.
+    DstarLite,
     /// A* from scratch on the known map at every step (the study's).
     Replan,
 }
@@ -331,29 +334,36 @@ pub enum OnlinePlannerArg {
 #[derive(clap::Args, Debug, Clone)]
 pub struct OnlineArgs {
     /// Online planner.
-    #[arg(long, value_enum, default_value = "replan")]
+    #[arg(long, value_enum, default_value = "dstar-lite")]
     planner: OnlinePlannerArg,
     /// Sensing radius in cells (1: the 8 neighbours).
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub sense_radius: u32,
+    /// Check every online plan against A* from scratch; stop at the first disagreement.
+    #[arg(long)]
+    verify: bool,
 }
 
 impl OnlineArgs {
+    pub fn kind(&self) -> OnlinePlannerKind {
+        match self.planner {
+            OnlinePlannerArg::DstarLite => OnlinePlannerKind::DStarLite,
+            OnlinePlannerArg::Replan => OnlinePlannerKind::Replan,
+        }
+    }
+
     pub fn planner(
         &self,
         model: CostModel,
         heuristic: Heuristic,
+        spec: gridnav::grid::GridSpec,
         goal: gridnav::grid::Cell,
-    ) -> Replanner {
-        match self.planner {
-            OnlinePlannerArg::Replan => Replanner::new(AStar::new(model, heuristic), goal),
-        }
+    ) -> Box<dyn OnlinePlanner + Send> {
+        self.kind().build(model, heuristic, spec, goal, self.verify)
     }
 
     pub fn planner_name(&self) -> &'static str {
-        match self.planner {
-            OnlinePlannerArg::Replan => "replan",
-        }
+        self.kind().name()
     }
 }
 

@@ -2,6 +2,7 @@
 
 use super::{CaseArgs, OnlineArgs, SearchArgs, WorldArgs, usage, write_file};
 use anyhow::Result;
+use gridnav::error::PlanError;
 use gridnav::figure::Figure;
 use gridnav::grid::Cell;
 use gridnav::plan::online::{OnlineConfig, run_online};
@@ -76,8 +77,11 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         if let Some(n) = a.max_steps {
             config.max_steps = n;
         }
-        let planner = a.online_args.planner(model, heuristic, problem.goal);
+        let planner = a.online_args.planner(model, heuristic, spec, problem.goal);
         let run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
+        if let Some(e @ PlanError::Disagreement { .. }) = &run.failure {
+            return Err(gridnav::error::Error::Plan(e.clone()).into());
+        }
         let cost = path_cost(&model, &problem.grid, &run.cells);
         let waypoints: Vec<_> = run.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
         let length: f64 = waypoints.windows(2).map(|w| w[0].distance(w[1])).sum();

@@ -39,11 +39,13 @@ impl Default for CostModel {
     }
 }
 
-/// The cost of a straight and of a diagonal move between free cells.
+/// What each kind of move costs: straight and diagonal between free cells, and entering an
+/// obstacle where the model allows it. `T` is `f64` for A*, integer ticks for D* Lite.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepCosts {
-    pub straight: f64,
-    pub diagonal: f64,
+pub struct StepCosts<T = f64> {
+    pub straight: T,
+    pub diagonal: T,
+    pub obstacle: T,
 }
 
 impl CostModel {
@@ -52,12 +54,14 @@ impl CostModel {
             CostModel::Unit { .. } => StepCosts {
                 straight: 1.0,
                 diagonal: 1.0,
+                obstacle: OBSTACLE_COST,
             },
             CostModel::Octile { .. } => {
                 let r = spec.cell_m();
                 StepCosts {
                     straight: r,
                     diagonal: r * std::f64::consts::SQRT_2,
+                    obstacle: f64::INFINITY,
                 }
             }
         }
@@ -76,14 +80,14 @@ impl CostModel {
     /// The cost of moving from `from` to its neighbour `to`, `(dc, dr)` away, or `None` when the
     /// move is not allowed. `steps` is [`step_costs`](Self::step_costs) for this grid.
     #[inline]
-    pub fn move_cost(
+    pub fn move_cost<T: Copy>(
         &self,
         grid: &OccupancyGrid,
-        steps: StepCosts,
+        steps: StepCosts<T>,
         from: Cell,
         to: Cell,
         diagonal: bool,
-    ) -> Option<f64> {
+    ) -> Option<T> {
         let base = if diagonal {
             steps.diagonal
         } else {
@@ -92,7 +96,7 @@ impl CostModel {
         match *self {
             CostModel::Unit { obstacles } => match (grid.is_obstacle(to), obstacles) {
                 (false, _) => Some(base),
-                (true, Obstacles::Costly) => Some(OBSTACLE_COST),
+                (true, Obstacles::Costly) => Some(steps.obstacle),
                 (true, Obstacles::Blocked) => None,
             },
             CostModel::Octile { corner_cutting } => {

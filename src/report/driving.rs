@@ -7,8 +7,6 @@ use crate::error::Result;
 use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
 use crate::geometry::Point;
 use crate::grid::{CellState, GridSpec, OccupancyGrid};
-use crate::plan::AStar;
-use crate::plan::online::Replanner;
 use crate::sim::{
     DriveConfig, DriveMode, DriveRun, NoiseLevels, Stat, drive, drive_points, monte_carlo,
     summarise,
@@ -38,7 +36,13 @@ fn drive_case(
     s: &StudySettings,
     config: DriveConfig,
 ) -> DriveRun {
-    let planner = Replanner::new(AStar::new(s.model, s.heuristic), problem.goal);
+    let planner = s.online_planner.build(
+        s.model,
+        s.heuristic,
+        *problem.grid.spec(),
+        problem.goal,
+        false,
+    );
     drive(world, problem, case.start, planner, s.controller, &config)
 }
 
@@ -201,7 +205,14 @@ fn q11(world: &World, s: &StudySettings) -> Result<Figure> {
 
 /// The figures Q8, Q9, Q10 and Q11.
 pub fn driving_figures(world: &World, s: StudySettings) -> Result<Vec<(String, Figure)>> {
-    let cite = |what: &str| format!("Landmarks: {}. {what}; seed {}.", world.source, s.seed);
+    let cite = |what: &str| {
+        format!(
+            "Landmarks: {}. {what}; online planner {}; seed {}.",
+            world.source,
+            s.online_planner.name(),
+            s.seed
+        )
+    };
     let q9 = Figure::new(
         format!("Q9: following the online A* path, set B ({})", noise_text(&s.follow_noise)),
         set_b(world, &s, DriveMode::Follow, s.follow_noise)?,

@@ -17,6 +17,7 @@ use crate::control::StudyController;
 use crate::error::Result;
 use crate::figure::Figure;
 use crate::output::{ensure_dir, write_atomic};
+use crate::plan::online::OnlinePlannerKind;
 use crate::plan::{CostModel, Heuristic};
 use crate::sim::{DriveConfig, NoiseLevels};
 use crate::world::World;
@@ -28,6 +29,8 @@ pub struct StudySettings {
     pub model: CostModel,
     pub heuristic: Heuristic,
     pub sense_radius: u32,
+    /// The planner of the drives (Q9-Q11); Q5 and Q7 show the study's replanning A*.
+    pub online_planner: OnlinePlannerKind,
     pub controller: StudyController,
     /// dt, time limit, waypoint radius; its mode, noise and seed are set per question.
     pub drive: DriveConfig,
@@ -52,6 +55,7 @@ impl Default for StudySettings {
             model: CostModel::default(),
             heuristic: Heuristic::Study,
             sense_radius: 1,
+            online_planner: OnlinePlannerKind::DStarLite,
             controller: StudyController::default(),
             drive: DriveConfig::default(),
             follow_noise: NoiseLevels::speeds(0.02, 0.02),

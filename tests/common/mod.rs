@@ -91,3 +91,11 @@ pub const MODELS: [CostModel; 4] = [
         corner_cutting: false,
     },
 ];
+
+/// Property-test cases: `default`, or `PROPTEST_CASES` from the environment for longer runs.
+pub fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}

@@ -6,10 +6,14 @@
 //! [`OnlineSession`] holds the known map and is shared by [`run_online`] (one cell per step, as in
 //! the study) and by driving a robot that plans as it goes.
 
+mod dstar_lite;
 mod replan;
 pub mod sensing;
+mod verify;
 
+pub use dstar_lite::DStarLite;
 pub use replan::Replanner;
+pub use verify::Verified;
 
 use crate::error::PlanError;
 use crate::grid::{Cell, CellState, OccupancyGrid};
@@ -22,6 +26,62 @@ pub trait OnlinePlanner {
     /// A plan from `from` to the goal on `known`.
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError>;
     fn name(&self) -> &'static str;
+}
+
+impl<P: OnlinePlanner + ?Sized> OnlinePlanner for Box<P> {
+    fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
+        (**self).observe(known, changed)
+    }
+
+    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
+        (**self).plan_from(known, from)
+    }
+
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+}
+
+/// The online planners gridnav offers, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnlinePlannerKind {
+    /// A* from scratch at every step (the study's).
+    Replan,
+    /// D* Lite: the same plans, repaired incrementally.
+    #[default]
+    DStarLite,
+}
+
+impl OnlinePlannerKind {
+    /// A planner toward `goal` on grids shaped like `spec`; with `verify`, every plan is checked
+    /// against A* from scratch and the first disagreement stops the run.
+    pub fn build(
+        self,
+        model: crate::plan::CostModel,
+        heuristic: crate::plan::Heuristic,
+        spec: crate::grid::GridSpec,
+        goal: Cell,
+        verify: bool,
+    ) -> Box<dyn OnlinePlanner + Send> {
+        let astar = || crate::plan::AStar::new(model, heuristic);
+        let planner: Box<dyn OnlinePlanner + Send> = match self {
+            OnlinePlannerKind::Replan => Box::new(Replanner::new(astar(), goal)),
+            OnlinePlannerKind::DStarLite => Box::new(DStarLite::new(model, heuristic, spec, goal)),
+        };
+        if verify {
+            Box::new(Verified::new(planner, astar(), goal))
+        } else {
+            planner
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            OnlinePlannerKind::Replan => "replan",
+            OnlinePlannerKind::DStarLite => "dstar-lite",
+        }
+    }
 }
 
 /// The known map, the true one it is sensed from, and the planner that uses it.

@@ -1,0 +1,331 @@
+//! D* Lite (Koenig & Likhachev, "D* Lite", AAAI 2002, the optimised version of their Figure 4).
+//!
+//! It searches backwards from the goal, keeping for each cell `g` (the cost-to-goal found so far)
+//! and `rhs` (the one-step lookahead `min over successors s' of c(s, s') + g(s')`). A cell is
+//! consistent when the two agree; the open list holds the inconsistent ones, keyed
+//! `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`. When sensing changes cells, only the cells
+//! next to them get their `rhs` recomputed, and the search repairs what those changes reach.
+//! `km` grows by `h(last start, new start)` whenever the robot has moved, which keeps the keys
+//! already in the open list valid lower bounds without re-keying them: the robot may move any
+//! distance, on or off the plan, between two plans.
+//!
+//! Plans have the cost that A* from scratch finds on the same known map, at every step (property
+//! tests check it; `gridnav plan --online --verify` checks it inside a run).
+//!
+//! Costs and keys are integers ("ticks", [`TICKS`] per straight move): D* Lite decides when to
+//! stop by comparing keys, and in floating point two sums that are equal in exact arithmetic can
+//! differ in the last bit, which breaks true ties the wrong way and stops the search while a cell
+//! that changes the start's value is still queued. A diagonal is `ceil(sqrt 2 TICKS)` ticks, a
+//! relative error below 2.4e-10; the octile and Chebyshev heuristics are then exact sums of
+//! move ticks, hence consistent in integers too.
+
+use super::OnlinePlanner;
+use crate::error::PlanError;
+use crate::grid::{Cell, GridSpec, OccupancyGrid};
+use crate::plan::cost::{OBSTACLE_COST, StepCosts};
+use crate::plan::{CostModel, Heuristic, MOVES, Plan};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Ticks per straight move.
+pub const TICKS: u64 = 1 << 32;
+
+/// No path (yet): larger than any sum of move costs, and saturating additions stay here.
+const INF: u64 = u64::MAX;
+
+/// `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`, compared lexicographically.
+type Key = (u64, u64);
+
+/// An open-list entry; stale when the cell's current key differs (lazy deletion).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Open {
+    key: Key,
+    index: u32,
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // A max-heap that pops the smallest key, then the lowest index.
+        (other.key, other.index).cmp(&(self.key, self.index))
+    }
+}
+
+/// D* Lite toward one goal, for any cost model and consistent heuristic.
+#[derive(Debug, Clone)]
+pub struct DStarLite {
+    model: CostModel,
+    heuristic: Heuristic,
+    spec: GridSpec,
+    ticks: StepCosts<u64>,
+    /// Metres (octile) or moves (unit) per tick.
+    unit: f64,
+    goal: Cell,
+    g: Vec<u64>,
+    rhs: Vec<u64>,
+    /// The key a cell is queued under, if it is in the open list.
+    queued: Vec<Option<Key>>,
+    open: BinaryHeap<Open>,
+    km: u64,
+    last_start: Option<Cell>,
+    /// Cells that became obstacles since the last plan.
+    pending: Vec<Cell>,
+    expanded: usize,
+}
+
+impl DStarLite {
+    /// A planner toward `goal` on grids shaped like `spec`. The heuristic must be admissible for
+    /// `model` ([`Heuristic::is_admissible_for`]; all of those are consistent too), or plans may
+    /// not be shortest.
+    pub fn new(model: CostModel, heuristic: Heuristic, spec: GridSpec, goal: Cell) -> Self {
+        let n = spec.len();
+        let diagonal = match model {
+            CostModel::Unit { .. } => TICKS,
+            CostModel::Octile { .. } => (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64,
+        };
+        let ticks = StepCosts {
+            straight: TICKS,
+            diagonal,
+            obstacle: OBSTACLE_COST as u64 * TICKS,
+        };
+        let unit = model.step_costs(&spec).straight / TICKS as f64;
+        let mut d = DStarLite {
+            model,
+            heuristic,
+            spec,
+            ticks,
+            unit,
+            goal,
+            g: vec![INF; n],
+            rhs: vec![INF; n],
+            queued: vec![None; n],
+            open: BinaryHeap::new(),
+            km: 0,
+            last_start: None,
+            pending: Vec::new(),
+            expanded: 0,
+        };
+        let gi = spec.index(goal);
+        d.rhs[gi] = 0;
+        d.push(gi, (0, 0));
+        d
+    }
+
+    /// The heuristic in ticks. Octile and Chebyshev are sums of move ticks; the others are
+    /// rounded down.
+    fn h(&self, a: Cell, b: Cell) -> u64 {
+        let (dx, dy) = (a.col.abs_diff(b.col) as u64, a.row.abs_diff(b.row) as u64);
+        let (big, small) = (dx.max(dy), dx.min(dy));
+        match self.heuristic {
+            Heuristic::Chebyshev => big * TICKS,
+            Heuristic::Octile => (big - small) * TICKS + small * self.ticks.diagonal,
+            Heuristic::Zero => 0,
+            h => (h.moves(dx as u32, dy as u32) * TICKS as f64).floor() as u64,
+        }
+    }
+
+    fn key(&self, i: usize, start: Cell) -> Key {
+        let m = self.g[i].min(self.rhs[i]);
+        (
+            m.saturating_add(self.h(start, self.spec.cell(i)))
+                .saturating_add(self.km),
+            m,
+        )
+    }
+
+    fn push(&mut self, i: usize, key: Key) {
+        self.queued[i] = Some(key);
+        self.open.push(Open {
+            key,
+            index: i as u32,
+        });
+    }
+
+    /// The smallest live entry of the open list, dropping stale ones on the way.
+    fn top(&mut self) -> Option<Open> {
+        while let Some(&top) = self.open.peek() {
+            if self.queued[top.index as usize] == Some(top.key) {
+                return Some(top);
+            }
+            self.open.pop();
+        }
+        None
+    }
+
+    #[inline]
+    fn cost(&self, known: &OccupancyGrid, from: Cell, to: Cell, diagonal: bool) -> u64 {
+        self.model
+            .move_cost(known, self.ticks, from, to, diagonal)
+            .unwrap_or(INF)
+    }
+
+    /// `min over successors s' of c(u, s') + g(s')`.
+    fn lookahead(&self, known: &OccupancyGrid, u: Cell) -> u64 {
+        let mut best = INF;
+        for &(dc, dr, diagonal) in &MOVES {
+            if let Some(s) = self.spec.offset(u, dc, dr) {
+                let g = self.g[self.spec.index(s)];
+                if g < INF {
+                    best = best.min(self.cost(known, u, s, diagonal).saturating_add(g));
+                }
+            }
+        }
+        best
+    }
+
+    /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
+    fn update_vertex(&mut self, i: usize, start: Cell) {
+        if self.g[i] != self.rhs[i] {
+            let key = self.key(i, start);
+            self.push(i, key);
+        } else {
+            self.queued[i] = None;
+        }
+    }
+
+    fn compute_shortest_path(&mut self, known: &OccupancyGrid, start: Cell) {
+        let si = self.spec.index(start);
+        while let Some(top) = self.top() {
+            if !(top.key < self.key(si, start) || self.rhs[si] > self.g[si]) {
+                break;
+            }
+            let ui = top.index as usize;
+            let u = self.spec.cell(ui);
+            let new_key = self.key(ui, start);
+            if top.key < new_key {
+                self.push(ui, new_key);
+                continue;
+            }
+            self.expanded += 1;
+            if self.g[ui] > self.rhs[ui] {
+                // Overconsistent: settle u, and offer it to its predecessors.
+                self.g[ui] = self.rhs[ui];
+                self.queued[ui] = None;
+                for &(dc, dr, diagonal) in &MOVES {
+                    let Some(s) = self.spec.offset(u, dc, dr) else {
+                        continue;
+                    };
+                    let i = self.spec.index(s);
+                    if s != self.goal {
+                        let via = self.cost(known, s, u, diagonal).saturating_add(self.g[ui]);
+                        self.rhs[i] = self.rhs[i].min(via);
+                    }
+                    self.update_vertex(i, start);
+                }
+            } else {
+                // Underconsistent: u got dearer; so did whoever relied on it.
+                let g_old = self.g[ui];
+                self.g[ui] = INF;
+                for k in 0..=MOVES.len() {
+                    let (s, diagonal) = match MOVES.get(k) {
+                        Some(&(dc, dr, diagonal)) => match self.spec.offset(u, dc, dr) {
+                            Some(s) => (s, diagonal),
+                            None => continue,
+                        },
+                        None => (u, false),
+                    };
+                    let i = self.spec.index(s);
+                    if s != self.goal
+                        && (s == u
+                            || self.rhs[i]
+                                == self.cost(known, s, u, diagonal).saturating_add(g_old))
+                    {
+                        self.rhs[i] = self.lookahead(known, s);
+                    }
+                    self.update_vertex(i, start);
+                }
+            }
+        }
+    }
+
+    /// Follows the cheapest successor from `start` down to the goal.
+    fn extract(&self, known: &OccupancyGrid, start: Cell) -> Option<Vec<Cell>> {
+        let mut cells = vec![start];
+        let mut at = start;
+        while at != self.goal {
+            if cells.len() > self.spec.len() {
+                return None; // cannot happen after a completed search; never loop regardless
+            }
+            let mut best: Option<(u64, Cell)> = None;
+            for &(dc, dr, diagonal) in &MOVES {
+                let Some(s) = self.spec.offset(at, dc, dr) else {
+                    continue;
+                };
+                let total = self
+                    .cost(known, at, s, diagonal)
+                    .saturating_add(self.g[self.spec.index(s)]);
+                if total < best.map_or(INF, |b| b.0) {
+                    best = Some((total, s));
+                }
+            }
+            at = best?.1;
+            cells.push(at);
+        }
+        Some(cells)
+    }
+}
+
+impl OnlinePlanner for DStarLite {
+    fn observe(&mut self, _known: &OccupancyGrid, changed: &[Cell]) {
+        self.pending.extend_from_slice(changed);
+    }
+
+    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
+        if from == self.goal {
+            return Ok(Plan {
+                cells: vec![from],
+                cost: 0.0,
+                expanded: 0,
+            });
+        }
+        if self.model.blocks() && known.is_obstacle(self.goal) {
+            return Err(PlanError::GoalOccupied(self.goal));
+        }
+        let before = self.expanded;
+        if let Some(last) = self.last_start
+            && last != from
+        {
+            self.km = self.km.saturating_add(self.h(last, from));
+        }
+        self.last_start = Some(from);
+        // A changed cell alters the edges into it and (octile without corner cutting) the
+        // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
+        let pending = std::mem::take(&mut self.pending);
+        for x in pending {
+            let around = std::iter::once(x).chain(
+                MOVES
+                    .iter()
+                    .filter_map(|&(dc, dr, _)| self.spec.offset(x, dc, dr)),
+            );
+            for u in around.collect::<Vec<_>>() {
+                let ui = self.spec.index(u);
+                if u != self.goal {
+                    self.rhs[ui] = self.lookahead(known, u);
+                }
+                self.update_vertex(ui, from);
+            }
+        }
+        self.compute_shortest_path(known, from);
+        let expanded = self.expanded - before;
+        // The optimised loop may stop with the start overconsistent (g > rhs); its rhs, the best
+        // successor's cost-to-goal plus the step, is then exact.
+        let ticks = self.rhs[self.spec.index(from)];
+        if ticks == INF {
+            return Err(PlanError::NoPath);
+        }
+        let cells = self.extract(known, from).ok_or(PlanError::NoPath)?;
+        Ok(Plan {
+            cells,
+            cost: ticks as f64 * self.unit,
+            expanded,
+        })
+    }
+
+    fn name(&self) -> &'static str {
+        "dstar-lite"
+    }
+}
