@@ -1,6 +1,7 @@
 //! Command-line flags as the user typed them, and the one place that turns them into library
 //! objects (world, case, grid, planner).
 
+mod bench;
 mod drive;
 mod plan;
 mod report;
@@ -37,6 +38,9 @@ enum Command {
     Report(report::ReportArgs),
     /// The coarse-versus-fine comparison (Q11) over many seeds, as a table.
     Compare(report::CompareArgs),
+    /// Benchmarks, side by side in one process.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
@@ -45,6 +49,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Command::Drive(a) => drive::run(a),
         Command::Report(a) => report::run(a),
         Command::Compare(a) => report::compare(a),
+        Command::Bench(c) => bench::run(c),
     }
 }
 

@@ -4,6 +4,7 @@
 //! - [`scenario`]: gridnav's own TOML scenario format (the built-in world is one such file);
 //! - [`utias`]: MRCLAM landmark ground-truth files (`ds1_Landmark_Groundtruth.dat`).
 
+pub mod movingai;
 pub mod scenario;
 pub mod utias;
 

@@ -75,6 +75,9 @@ pub struct DStarLite {
     /// Cells that became obstacles since the last plan.
     pending: Vec<Cell>,
     expanded: usize,
+    /// The last path returned: most of it usually stays optimal, and checking a cell of it
+    /// costs one move where extracting it anew costs eight.
+    path: Vec<Cell>,
 }
 
 impl DStarLite {
@@ -108,6 +111,7 @@ impl DStarLite {
             last_start: None,
             pending: Vec::new(),
             expanded: 0,
+            path: Vec::new(),
         };
         let gi = spec.index(goal);
         d.rhs[gi] = 0;
@@ -181,7 +185,9 @@ impl DStarLite {
     fn update_vertex(&mut self, i: usize, start: Cell) {
         if self.g[i] != self.rhs[i] {
             let key = self.key(i, start);
-            self.push(i, key);
+            if self.queued[i] != Some(key) {
+                self.push(i, key);
+            }
         } else {
             self.queued[i] = None;
         }
@@ -242,30 +248,60 @@ impl DStarLite {
         }
     }
 
-    /// Follows the cheapest successor from `start` down to the goal.
-    fn extract(&self, known: &OccupancyGrid, start: Cell) -> Option<Vec<Cell>> {
-        let mut cells = vec![start];
-        let mut at = start;
+    /// The cheapest successor of `at` and the cost through it.
+    fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<(u64, Cell)> {
+        let mut best: Option<(u64, Cell)> = None;
+        for &(dc, dr, diagonal) in &MOVES {
+            let Some(s) = self.spec.offset(at, dc, dr) else {
+                continue;
+            };
+            let total = self
+                .cost(known, at, s, diagonal)
+                .saturating_add(self.g[self.spec.index(s)]);
+            if total < best.map_or(INF, |b| b.0) {
+                best = Some((total, s));
+            }
+        }
+        best
+    }
+
+    /// A shortest path from `start`: the kept part of the last one while each of its moves
+    /// still satisfies `c(a, b) + g(b) = g(a)` (`rhs` at the start), so that its cost telescopes
+    /// to the start's value; then the cheapest successor, cell by cell, down to the goal.
+    fn extract(&mut self, known: &OccupancyGrid, start: Cell) -> Option<Vec<Cell>> {
+        let mut path = std::mem::take(&mut self.path);
+        match path.iter().position(|&c| c == start) {
+            Some(j) => {
+                path.drain(..j);
+            }
+            None => path.clear(),
+        }
+        let mut kept = 1;
+        let mut value = self.rhs[self.spec.index(start)];
+        while kept < path.len() {
+            let (a, b) = (path[kept - 1], path[kept]);
+            let diagonal = a.col != b.col && a.row != b.row;
+            let g_b = self.g[self.spec.index(b)];
+            if self.cost(known, a, b, diagonal).saturating_add(g_b) != value || g_b == INF {
+                break;
+            }
+            value = g_b;
+            kept += 1;
+        }
+        path.truncate(kept.min(path.len()));
+        if path.is_empty() {
+            path.push(start);
+        }
+        let mut at = *path.last()?;
         while at != self.goal {
-            if cells.len() > self.spec.len() {
+            if path.len() > self.spec.len() {
                 return None; // cannot happen after a completed search; never loop regardless
             }
-            let mut best: Option<(u64, Cell)> = None;
-            for &(dc, dr, diagonal) in &MOVES {
-                let Some(s) = self.spec.offset(at, dc, dr) else {
-                    continue;
-                };
-                let total = self
-                    .cost(known, at, s, diagonal)
-                    .saturating_add(self.g[self.spec.index(s)]);
-                if total < best.map_or(INF, |b| b.0) {
-                    best = Some((total, s));
-                }
-            }
-            at = best?.1;
-            cells.push(at);
+            at = self.best_successor(known, at)?.1;
+            path.push(at);
         }
-        Some(cells)
+        self.path = path.clone();
+        Some(path)
     }
 }
 

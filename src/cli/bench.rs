@@ -1,0 +1,245 @@
+//! `gridnav bench ...`: the product's benchmarks, run side by side in one process.
+
+use super::usage;
+use anyhow::Result;
+use clap::Subcommand;
+use gridnav::bench::online::{Lockstep, lockstep};
+use gridnav::grid::{Cell, OccupancyGrid};
+use gridnav::plan::online::OnlinePlannerKind;
+use gridnav::plan::{CostModel, Heuristic, Obstacles};
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// Replanning from scratch against D* Lite, in lockstep: the study's set B and Moving AI maps
+    /// treated as unknown terrain.
+    Online(OnlineArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct OnlineArgs {
+    /// Moving AI scenario files (`.map.scen`, the map beside them). Default: the 512 x 512 maps
+    /// of ../shared/bench/movingai, when that folder exists.
+    scen: Vec<PathBuf>,
+    /// Sensing radii to run, in cells.
+    #[arg(long, value_delimiter = ',', default_value = "1,5")]
+    radius: Vec<u32>,
+    /// Queries per map: the first N of the scenario file's bucket chosen by --bucket.
+    #[arg(long, default_value_t = 2)]
+    queries: usize,
+    /// Which bucket to take queries from, as a fraction of the largest (longer paths higher).
+    #[arg(long, default_value_t = 0.5)]
+    bucket: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
+    match cmd {
+        BenchCommand::Online(a) => online(a),
+    }
+}
+
+const SHARED: &str = "../shared/bench/movingai";
+
+/// The default maps: every 512 x 512 scenario in ../shared, or none (said on stderr).
+fn default_scens() -> Vec<PathBuf> {
+    let dir = std::path::Path::new(SHARED);
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        eprintln!("gridnav: {SHARED} is absent: benchmarking the study's set B only");
+        return Vec::new();
+    };
+    let mut scens: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.to_string_lossy().ends_with("512.map.scen") || p.to_string_lossy().contains("512-")
+        })
+        .filter(|p| p.to_string_lossy().ends_with(".map.scen"))
+        .collect();
+    scens.sort();
+    scens
+}
+
+struct Row {
+    map: String,
+    radius: u32,
+    queries: usize,
+    result: Lockstep,
+}
+
+fn run_pair(
+    truth: &OccupancyGrid,
+    start: Cell,
+    goal: Cell,
+    model: CostModel,
+    h: Heuristic,
+    radius: u32,
+) -> Lockstep {
+    let spec = *truth.spec();
+    let mut dstar = OnlinePlannerKind::DStarLite.build(model, h, spec, goal, false);
+    let mut replan = OnlinePlannerKind::Replan.build(model, h, spec, goal, false);
+    lockstep(
+        truth,
+        start,
+        goal,
+        [dstar.as_mut(), replan.as_mut()],
+        radius,
+        16 * spec.len(),
+    )
+}
+
+fn add(total: &mut Lockstep, r: &Lockstep) {
+    total.steps += r.steps;
+    total.mismatches += r.mismatches;
+    total.reached = total.reached && r.reached;
+    for k in 0..2 {
+        total.totals[k].expanded += r.totals[k].expanded;
+        total.totals[k].time += r.totals[k].time;
+    }
+}
+
+fn online(a: OnlineArgs) -> Result<ExitCode> {
+    if a.radius.is_empty() || a.queries == 0 || !(0.0..=1.0).contains(&a.bucket) {
+        return Err(usage(
+            "--radius needs a value, --queries at least 1, --bucket a fraction in [0, 1]",
+        ));
+    }
+    let mut rows = Vec::new();
+    // The study's set B: 0.1 m cells, 0.3 m inflation, unit costs (obstacles 1000), chebyshev.
+    let world = gridnav::world::builtin();
+    let model = CostModel::Unit {
+        obstacles: Obstacles::Costly,
+    };
+    for &radius in &a.radius {
+        let mut total = Lockstep {
+            reached: true,
+            ..Lockstep::default()
+        };
+        let mut n = 0;
+        for case in world.cases.iter().filter(|c| c.name.starts_with('B')) {
+            let p = case.problem(&world)?;
+            add(
+                &mut total,
+                &run_pair(
+                    &p.grid,
+                    p.start,
+                    p.goal,
+                    model,
+                    Heuristic::Chebyshev,
+                    radius,
+                ),
+            );
+            n += 1;
+        }
+        rows.push(Row {
+            map: "study set B (0.1 m)".into(),
+            radius,
+            queries: n,
+            result: total,
+        });
+        eprintln!("gridnav: set B radius {radius} done");
+    }
+    let scens = if a.scen.is_empty() {
+        default_scens()
+    } else {
+        a.scen.clone()
+    };
+    let octile = CostModel::Octile {
+        corner_cutting: false,
+    };
+    for path in &scens {
+        let (grid, queries) = gridnav::world::movingai::load_scen(path)?;
+        let top = queries.iter().map(|q| q.bucket).max().unwrap_or(0);
+        let bucket = (top as f64 * a.bucket).round() as u32;
+        let chosen: Vec<_> = queries
+            .iter()
+            .filter(|q| q.bucket == bucket)
+            .take(a.queries)
+            .collect();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().replace(".map.scen", ""))
+            .unwrap_or_default();
+        for &radius in &a.radius {
+            let mut total = Lockstep {
+                reached: true,
+                ..Lockstep::default()
+            };
+            for q in &chosen {
+                add(
+                    &mut total,
+                    &run_pair(&grid, q.start, q.goal, octile, Heuristic::Octile, radius),
+                );
+            }
+            eprintln!("gridnav: {name} radius {radius} done");
+            rows.push(Row {
+                map: format!("{name} (bucket {bucket})"),
+                radius,
+                queries: chosen.len(),
+                result: total,
+            });
+        }
+    }
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
+    if a.json {
+        let maps: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                let [d, p] = r.result.totals;
+                json!({
+                    "map": r.map, "sense_radius": r.radius, "queries": r.queries, "steps": r.result.steps,
+                    "reached": r.result.reached, "mismatches": r.result.mismatches,
+                    "replan_expanded": p.expanded, "dstar_expanded": d.expanded,
+                    "replan_ms": p.time.as_secs_f64() * 1e3, "dstar_ms": d.time.as_secs_f64() * 1e3,
+                    "ratio_expanded": ratio(p.expanded as f64, d.expanded as f64),
+                    "ratio_time": ratio(p.time.as_secs_f64(), d.time.as_secs_f64()),
+                })
+            })
+            .collect();
+        println!("{}", serde_json::to_string(&json!({ "maps": maps }))?);
+    } else {
+        println!(
+            "{:<32} {:>3} {:>3} {:>7} {:>12} {:>10} {:>7} {:>10} {:>9} {:>7} {:>5}",
+            "map",
+            "r",
+            "q",
+            "steps",
+            "replan exp",
+            "D* exp",
+            "ratio",
+            "replan ms",
+            "D* ms",
+            "ratio",
+            "diff"
+        );
+        for r in &rows {
+            let [d, p] = r.result.totals;
+            println!(
+                "{:<32} {:>3} {:>3} {:>7} {:>12} {:>10} {:>7.1} {:>10.1} {:>9.1} {:>7.1} {:>5}",
+                r.map,
+                r.radius,
+                r.queries,
+                r.result.steps,
+                p.expanded,
+                d.expanded,
+                ratio(p.expanded as f64, d.expanded as f64),
+                p.time.as_secs_f64() * 1e3,
+                d.time.as_secs_f64() * 1e3,
+                ratio(p.time.as_secs_f64(), d.time.as_secs_f64()),
+                r.result.mismatches
+            );
+        }
+    }
+    let bad = rows.iter().any(|r| r.result.mismatches > 0);
+    if bad {
+        eprintln!("gridnav: D* Lite and replanning disagreed on some steps (column `diff`)");
+    }
+    Ok(if bad {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
