@@ -31,12 +31,7 @@ impl std::error::Error for ParseError {}
 
 impl ParseError {
     pub fn new(source_name: impl Into<String>, message: impl Into<String>) -> Self {
-        ParseError {
-            source_name: source_name.into(),
-            line: None,
-            field: None,
-            message: message.into(),
-        }
+        ParseError { source_name: source_name.into(), line: None, field: None, message: message.into() }
     }
 
     pub fn at_line(mut self, line: usize) -> Self {
@@ -57,34 +52,12 @@ pub enum GridError {
     BadCellSize(f64),
     #[error("bounds must be finite with {axis}min < {axis}max, got [{min}, {max}]")]
     EmptyBounds { axis: char, min: f64, max: f64 },
-    #[error(
-        "the {axis} extent {extent} m is not a whole number of {cell} m cells ({cells:.6} cells)"
-    )]
-    NotWholeCells {
-        axis: char,
-        extent: f64,
-        cell: f64,
-        cells: f64,
-    },
+    #[error("the {axis} extent {extent} m is not a whole number of {cell} m cells ({cells:.6} cells)")]
+    NotWholeCells { axis: char, extent: f64, cell: f64, cells: f64 },
     #[error("the {what} ({x}, {y}) is outside the bounds x [{xmin}, {xmax}], y [{ymin}, {ymax}]")]
-    PointOutside {
-        what: String,
-        x: f64,
-        y: f64,
-        xmin: f64,
-        xmax: f64,
-        ymin: f64,
-        ymax: f64,
-    },
-    #[error(
-        "a grid of {cols} x {rows} cells would need about {bytes} bytes; refusing above {limit} bytes"
-    )]
-    TooLarge {
-        cols: u64,
-        rows: u64,
-        bytes: u64,
-        limit: u64,
-    },
+    PointOutside { what: String, x: f64, y: f64, xmin: f64, xmax: f64, ymin: f64, ymax: f64 },
+    #[error("a grid of {cols} x {rows} cells would need about {bytes} bytes; refusing above {limit} bytes")]
+    TooLarge { cols: u64, rows: u64, bytes: u64, limit: u64 },
     #[error("inflation radius must be finite and >= 0, got {0}")]
     BadInflation(f64),
 }
@@ -102,12 +75,7 @@ pub enum PlanError {
     StepLimit(usize),
     /// `--verify` found a plan whose cost differs from A* from scratch: a bug, reported loudly.
     #[error("verification failed at cell ({}, {}): {planner} planned cost {planner_cost:?}, A* from scratch {astar_cost:?}", .cell.col, .cell.row)]
-    Disagreement {
-        cell: Cell,
-        planner: &'static str,
-        planner_cost: Option<f64>,
-        astar_cost: Option<f64>,
-    },
+    Disagreement { cell: Cell, planner: &'static str, planner_cost: Option<f64>, astar_cost: Option<f64> },
 }
 
 /// Every error the library returns.
@@ -121,16 +89,10 @@ pub enum Error {
     Plan(#[from] PlanError),
     /// An input file that cannot be read (missing, unreadable): the user's to fix.
     #[error("cannot read {}: {source}", .path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Read { path: PathBuf, source: std::io::Error },
     /// An output that cannot be written.
     #[error("cannot write {}: {source}", .path.display())]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Write { path: PathBuf, source: std::io::Error },
     #[error("{0}")]
     Figure(String),
 }

@@ -30,11 +30,7 @@ pub struct Pose {
 
 impl Pose {
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
-        Pose {
-            x,
-            y,
-            theta: wrap_angle(theta),
-        }
+        Pose { x, y, theta: wrap_angle(theta) }
     }
 
     pub fn position(&self) -> Point {

@@ -9,34 +9,27 @@ use gridnav::plan::{AStar, Heuristic, Planner, path_cost};
 use proptest::prelude::*;
 
 fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
-    (2u32..24, 2u32..24, 0.0f64..0.45, prop::bool::ANY).prop_flat_map(
-        |(cols, rows, density, fine)| {
-            let n = (cols * rows) as usize;
-            (
-                prop::collection::vec(prop::num::f64::POSITIVE.prop_map(|v| v.fract()), n),
-                0..cols,
-                0..rows,
-                0..cols,
-                0..rows,
-            )
-                .prop_map(move |(noise, sc, sr, gc, gr)| {
-                    let spec =
-                        GridSpec::with_size(cols, rows, if fine { 0.1 } else { 1.0 }).unwrap();
-                    let mut grid = OccupancyGrid::filled(spec, CellState::Free);
-                    for (i, v) in noise.into_iter().enumerate() {
-                        if v < density {
-                            let state = if v < density / 2.0 {
-                                CellState::Occupied
-                            } else {
-                                CellState::Inflated
-                            };
-                            grid.set(spec.cell(i), state);
-                        }
+    (2u32..24, 2u32..24, 0.0f64..0.45, prop::bool::ANY).prop_flat_map(|(cols, rows, density, fine)| {
+        let n = (cols * rows) as usize;
+        (
+            prop::collection::vec(prop::num::f64::POSITIVE.prop_map(|v| v.fract()), n),
+            0..cols,
+            0..rows,
+            0..cols,
+            0..rows,
+        )
+            .prop_map(move |(noise, sc, sr, gc, gr)| {
+                let spec = GridSpec::with_size(cols, rows, if fine { 0.1 } else { 1.0 }).unwrap();
+                let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+                for (i, v) in noise.into_iter().enumerate() {
+                    if v < density {
+                        let state = if v < density / 2.0 { CellState::Occupied } else { CellState::Inflated };
+                        grid.set(spec.cell(i), state);
                     }
-                    (grid, Cell::new(sc, sr), Cell::new(gc, gr))
-                })
-        },
-    )
+                }
+                (grid, Cell::new(sc, sr), Cell::new(gc, gr))
+            })
+    })
 }
 
 proptest! {
@@ -75,15 +68,31 @@ fn the_search_space_is_reused_without_leaking_between_queries() {
     let model = MODELS[1];
     let mut astar = AStar::new(model, Heuristic::Chebyshev);
     for _ in 0..3 {
-        for (s, g) in [
-            (Cell::new(0, 0), Cell::new(11, 0)),
-            (Cell::new(11, 8), Cell::new(0, 3)),
-        ] {
+        for (s, g) in [(Cell::new(0, 0), Cell::new(11, 0)), (Cell::new(11, 8), Cell::new(0, 3))] {
             let plan = astar.plan(&grid, s, g).unwrap();
-            assert!(same_cost(
-                plan.cost,
-                reference_cost(&grid, model, s, g).unwrap()
-            ));
+            assert!(same_cost(plan.cost, reference_cost(&grid, model, s, g).unwrap()));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(300), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// JPS finds A*'s cost under the Moving AI rule, and its unfolded path is legal.
+    #[test]
+    fn jps_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
+        let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
+        let reference = reference_cost(&grid, model, start, goal);
+        let result = gridnav::plan::Jps::new().plan(&grid, start, goal);
+        match (reference, result) {
+            (None, Err(_)) => {}
+            (Some(best), Ok(plan)) => {
+                prop_assert!(same_cost(plan.cost, best), "{} vs {best}\n{grid}", plan.cost);
+                let walked = path_cost(&model, &grid, &plan.cells);
+                prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{walked:?} {:?}", plan.cells);
+                prop_assert_eq!(plan.cells.last(), Some(&goal));
+            }
+            (r, p) => prop_assert!(false, "reference {r:?}, JPS {p:?}\n{grid}"),
         }
     }
 }

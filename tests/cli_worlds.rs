@@ -14,10 +14,7 @@ use std::process::Command;
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -59,46 +56,18 @@ fn tmp(name: &str) -> PathBuf {
 fn plan_matches_an_independent_implementation_on_random_worlds() {
     let mut rng = Lcg(7);
     let models: [(&[&str], CostModel); 4] = [
-        (
-            &["--cost", "unit"],
-            CostModel::Unit {
-                obstacles: Obstacles::Costly,
-            },
-        ),
-        (
-            &["--cost", "unit", "--obstacles", "blocked"],
-            CostModel::Unit {
-                obstacles: Obstacles::Blocked,
-            },
-        ),
-        (
-            &["--cost", "octile"],
-            CostModel::Octile {
-                corner_cutting: true,
-            },
-        ),
-        (
-            &["--cost", "octile", "--no-corner-cutting"],
-            CostModel::Octile {
-                corner_cutting: false,
-            },
-        ),
+        (&["--cost", "unit"], CostModel::Unit { obstacles: Obstacles::Costly }),
+        (&["--cost", "unit", "--obstacles", "blocked"], CostModel::Unit { obstacles: Obstacles::Blocked }),
+        (&["--cost", "octile"], CostModel::Octile { corner_cutting: true }),
+        (&["--cost", "octile", "--no-corner-cutting"], CostModel::Octile { corner_cutting: false }),
     ];
     let mut checked = 0;
     let mut found = 0;
     for world in 0..24 {
-        let (w, h) = (
-            4.0 + (rng.next() * 5.0).floor(),
-            4.0 + (rng.next() * 5.0).floor(),
-        );
+        let (w, h) = (4.0 + (rng.next() * 5.0).floor(), 4.0 + (rng.next() * 5.0).floor());
         let n = 3 + (rng.next() * 10.0) as usize;
         let landmarks: Vec<(f64, f64)> = (0..n)
-            .map(|_| {
-                (
-                    (rng.next() * w * 1e8).round() / 1e8,
-                    (rng.next() * h * 1e8).round() / 1e8,
-                )
-            })
+            .map(|_| ((rng.next() * w * 1e8).round() / 1e8, (rng.next() * h * 1e8).round() / 1e8))
             .collect();
         let mut text = String::from("# random landmarks\n# Subject x y x_std y_std\n");
         for (k, (x, y)) in landmarks.iter().enumerate() {
@@ -108,20 +77,11 @@ fn plan_matches_an_independent_implementation_on_random_worlds() {
         std::fs::write(&file, text).unwrap();
         let fine = world % 2 == 0;
         let cell = if fine { 0.1 } else { 1.0 };
-        let rho = if fine {
-            [0.0, 0.15, 0.3][world % 3]
-        } else {
-            [0.0, 0.4][world % 2]
-        };
+        let rho = if fine { [0.0, 0.15, 0.3][world % 3] } else { [0.0, 0.4][world % 2] };
         let disc = world % 4 < 2;
-        let spec =
-            GridSpec::new(gridnav::grid::Bounds::new(0.0, w, 0.0, h).unwrap(), cell).unwrap();
+        let spec = GridSpec::new(gridnav::grid::Bounds::new(0.0, w, 0.0, h).unwrap(), cell).unwrap();
         let truth = rasterise(spec, &landmarks, rho, disc);
-        let free: Vec<Cell> = truth
-            .iter()
-            .filter(|(_, s)| !s.is_obstacle())
-            .map(|(c, _)| c)
-            .collect();
+        let free: Vec<Cell> = truth.iter().filter(|(_, s)| !s.is_obstacle()).map(|(c, _)| c).collect();
         if free.len() < 2 {
             continue;
         }
@@ -145,17 +105,9 @@ fn plan_matches_an_independent_implementation_on_random_worlds() {
             let expected = reference_cost(&truth, *model, s, g);
             match expected {
                 Some(best) => {
-                    assert_eq!(
-                        out.status.code(),
-                        Some(0),
-                        "{}",
-                        String::from_utf8_lossy(&out.stderr)
-                    );
+                    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
                     let cost = json["cost"].as_f64().unwrap();
-                    assert!(
-                        same_cost(cost, best),
-                        "world {world} {model:?}: {cost} vs {best}\n{truth}"
-                    );
+                    assert!(same_cost(cost, best), "world {world} {model:?}: {cost} vs {best}\n{truth}");
                     found += 1;
                 }
                 None => {
@@ -166,10 +118,7 @@ fn plan_matches_an_independent_implementation_on_random_worlds() {
             checked += 1;
         }
     }
-    assert!(
-        checked >= 80 && found >= 60,
-        "checked {checked}, found {found}"
-    );
+    assert!(checked >= 80 && found >= 60, "checked {checked}, found {found}");
 }
 
 #[test]
@@ -178,11 +127,7 @@ fn online_json_has_one_entry_per_planning_step() {
         .args(["plan", "--case", "B2", "--online", "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let steps = v["steps"].as_array().unwrap();
     let cells = v["cells"].as_array().unwrap();
@@ -197,21 +142,14 @@ fn online_json_has_one_entry_per_planning_step() {
 
 #[test]
 fn negative_coordinates_are_accepted_in_both_spellings() {
-    for args in [
-        ["--start=-0.5,5.5", "--goal=1.5,-3.5"],
-        ["--start", "-0.5,5.5"],
-    ] {
+    for args in [["--start=-0.5,5.5", "--goal=1.5,-3.5"], ["--start", "-0.5,5.5"]] {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_gridnav"));
         cmd.arg("plan").args(args);
         if args[0] == "--start" {
             cmd.args(["--goal", "1.5,-3.5"]);
         }
         let out = cmd.arg("--json").output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["start_cell"], serde_json::json!([1, 11]));
     }
@@ -219,12 +157,7 @@ fn negative_coordinates_are_accepted_in_both_spellings() {
 
 #[test]
 fn no_path_exits_3_and_bad_input_exits_2() {
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_gridnav"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_gridnav")).args(args).output().unwrap();
     // The goal cell (2, 6) holds landmark 14 on the 1 m grid: blocked, no path.
     let out = run(&[
         "plan",
@@ -241,24 +174,9 @@ fn no_path_exits_3_and_bad_input_exits_2() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["found"], false);
     // By default an occupied goal is refused as bad input.
-    assert_eq!(
-        run(&["plan", "--case", "A1", "--goal", "0.5,0.5"])
-            .status
-            .code(),
-        Some(2)
-    );
-    assert_eq!(
-        run(&["plan", "--case", "A1", "--goal", "9,9"])
-            .status
-            .code(),
-        Some(2)
-    );
-    assert_eq!(
-        run(&["plan", "--case", "A1", "--cell", "0.3"])
-            .status
-            .code(),
-        Some(2)
-    );
+    assert_eq!(run(&["plan", "--case", "A1", "--goal", "0.5,0.5"]).status.code(), Some(2));
+    assert_eq!(run(&["plan", "--case", "A1", "--goal", "9,9"]).status.code(), Some(2));
+    assert_eq!(run(&["plan", "--case", "A1", "--cell", "0.3"]).status.code(), Some(2));
     assert_eq!(run(&["plan", "--case", "Z9"]).status.code(), Some(2));
     let out = run(&["plan", "--case", "A1", "--landmarks", "/nonexistent/lm.dat"]);
     assert_eq!(out.status.code(), Some(2));

@@ -12,18 +12,8 @@ use std::process::Command;
 
 fn run_case(world: &World, case: &Case, config: &DriveConfig) -> DriveRun {
     let problem = case.problem(world).unwrap();
-    let planner = Replanner::new(
-        AStar::new(CostModel::default(), Heuristic::Chebyshev),
-        problem.goal,
-    );
-    drive(
-        world,
-        &problem,
-        case.start,
-        planner,
-        StudyController::default(),
-        config,
-    )
+    let planner = Replanner::new(AStar::new(CostModel::default(), Heuristic::Chebyshev), problem.goal);
+    drive(world, &problem, case.start, planner, StudyController::default(), config)
 }
 
 #[test]
@@ -31,14 +21,7 @@ fn every_study_case_reaches_its_goal_without_noise_in_both_modes() {
     let world = gridnav::world::builtin();
     for mode in [DriveMode::Follow, DriveMode::PlanWhileDriving] {
         for case in &world.cases {
-            let run = run_case(
-                &world,
-                case,
-                &DriveConfig {
-                    mode,
-                    ..DriveConfig::default()
-                },
-            );
+            let run = run_case(&world, case, &DriveConfig { mode, ..DriveConfig::default() });
             assert!(run.reached(), "{} {mode:?}: {:?}", case.name, run.failure);
             let goal = case.problem(&world).unwrap().goal;
             assert_eq!(run.cells.last(), Some(&goal));
@@ -82,81 +65,32 @@ fn plan_while_driving_recovers_when_pushed_off_its_plan() {
     let world = gridnav::world::builtin();
     let case = world.case("B3").unwrap();
     let problem = case.problem(&world).unwrap();
-    let config = DriveConfig {
-        theta0: Some(-2.4),
-        ..DriveConfig::default()
-    };
+    let config = DriveConfig { theta0: Some(-2.4), ..DriveConfig::default() };
     let run = run_case(&world, case, &config);
     assert!(run.reached(), "{:?}", run.failure);
-    let off_plan = run
-        .cells
-        .iter()
-        .filter(|c| !run.planned.contains(c))
-        .count();
-    assert!(
-        off_plan >= 2,
-        "the test needs the robot off its first plan: {off_plan} cells"
-    );
+    let off_plan = run.cells.iter().filter(|c| !run.planned.contains(c)).count();
+    assert!(off_plan >= 2, "the test needs the robot off its first plan: {off_plan} cells");
     assert_eq!(run.cells.last(), Some(&problem.goal));
     // With noise as well, over a handful of seeds.
     for seed in 0..5 {
-        let noisy = DriveConfig {
-            noise: NoiseLevels::speeds(0.2, 0.2),
-            seed,
-            ..config
-        };
+        let noisy = DriveConfig { noise: NoiseLevels::speeds(0.2, 0.2), seed, ..config };
         let r = run_case(&world, case, &noisy);
         assert!(r.reached(), "seed {seed}: {:?}", r.failure);
     }
 }
 
 fn drive_json(args: &[&str]) -> Vec<u8> {
-    let out = Command::new(env!("CARGO_BIN_EXE_gridnav"))
-        .arg("drive")
-        .args(args)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_gridnav")).arg("drive").args(args).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     out.stdout
 }
 
 #[test]
 fn the_same_seed_gives_the_same_bytes_and_another_seed_another_run() {
-    let a = drive_json(&[
-        "--case",
-        "B1",
-        "--noise-v",
-        "0.2",
-        "--noise-w",
-        "0.2",
-        "--seed",
-        "7",
-    ]);
-    let b = drive_json(&[
-        "--case",
-        "B1",
-        "--noise-v",
-        "0.2",
-        "--noise-w",
-        "0.2",
-        "--seed",
-        "7",
-    ]);
-    let c = drive_json(&[
-        "--case",
-        "B1",
-        "--noise-v",
-        "0.2",
-        "--noise-w",
-        "0.2",
-        "--seed",
-        "8",
-    ]);
+    let a = drive_json(&["--case", "B1", "--noise-v", "0.2", "--noise-w", "0.2", "--seed", "7"]);
+    let b = drive_json(&["--case", "B1", "--noise-v", "0.2", "--noise-w", "0.2", "--seed", "7"]);
+    let c = drive_json(&["--case", "B1", "--noise-v", "0.2", "--noise-w", "0.2", "--seed", "8"]);
     assert_eq!(a, b);
     assert_ne!(a, c);
     let v: serde_json::Value = serde_json::from_slice(&a).unwrap();
@@ -176,29 +110,14 @@ fn the_same_seed_gives_the_same_bytes_and_another_seed_another_run() {
     }
     let rows = v["trajectory"].as_array().unwrap();
     assert_eq!(rows.len() as u64, v["steps"].as_u64().unwrap());
-    assert_eq!(
-        rows[0].as_array().unwrap().len(),
-        6,
-        "[t, x, y, theta, v, w]"
-    );
+    assert_eq!(rows[0].as_array().unwrap().len(), 6, "[t, x, y, theta, v, w]");
 }
 
 #[test]
 fn a_batch_is_the_same_whatever_the_thread_count() {
     let run = |threads: &str| {
         let out = Command::new(env!("CARGO_BIN_EXE_gridnav"))
-            .args([
-                "drive",
-                "--case",
-                "A2",
-                "--noise-v",
-                "0.2",
-                "--noise-w",
-                "0.2",
-                "--runs",
-                "12",
-                "--json",
-            ])
+            .args(["drive", "--case", "A2", "--noise-v", "0.2", "--noise-w", "0.2", "--runs", "12", "--json"])
             .env("RAYON_NUM_THREADS", threads)
             .output()
             .unwrap();
@@ -228,28 +147,11 @@ fn dstar_lite_agrees_with_astar_while_noise_pushes_the_robot_around() {
     let mut plans = 0;
     for case in &world.cases {
         let problem = case.problem(&world).unwrap();
-        for (seed, model) in (0..8).zip(
-            [
-                CostModel::default(),
-                CostModel::Octile {
-                    corner_cutting: false,
-                },
-            ]
-            .into_iter()
-            .cycle(),
-        ) {
-            let noise = NoiseLevels {
-                v: 0.3,
-                omega: 0.3,
-                position: 0.01,
-                heading: 0.05,
-            };
-            let config = DriveConfig {
-                noise,
-                seed,
-                max_time_s: 200.0,
-                ..DriveConfig::default()
-            };
+        for (seed, model) in (0..8)
+            .zip([CostModel::default(), CostModel::Octile { corner_cutting: false }].into_iter().cycle())
+        {
+            let noise = NoiseLevels { v: 0.3, omega: 0.3, position: 0.01, heading: 0.05 };
+            let config = DriveConfig { noise, seed, max_time_s: 200.0, ..DriveConfig::default() };
             let planner = OnlinePlannerKind::DStarLite.build(
                 model,
                 Heuristic::Study,
@@ -257,14 +159,7 @@ fn dstar_lite_agrees_with_astar_while_noise_pushes_the_robot_around() {
                 problem.goal,
                 true,
             );
-            let run = drive(
-                &world,
-                &problem,
-                case.start,
-                planner,
-                StudyController::default(),
-                &config,
-            );
+            let run = drive(&world, &problem, case.start, planner, StudyController::default(), &config);
             // A blocking model may leave a robot pushed deep into inflation with no way out:
             // that is a true "no path" (A* agrees, or `Verified` would say otherwise).
             if let Some(DriveFailure::NoPath {

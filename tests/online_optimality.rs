@@ -24,14 +24,8 @@ fn known_after(truth: &OccupancyGrid, visited: &[Cell], radius: u32) -> Occupanc
 fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32)> {
     (3u32..20, 3u32..20, 0.0f64..0.4, 1u32..4).prop_flat_map(|(cols, rows, density, radius)| {
         let n = (cols * rows) as usize;
-        (
-            prop::collection::vec(0.0f64..1.0, n),
-            0..cols,
-            0..rows,
-            0..cols,
-            0..rows,
-        )
-            .prop_map(move |(noise, sc, sr, gc, gr)| {
+        (prop::collection::vec(0.0f64..1.0, n), 0..cols, 0..rows, 0..cols, 0..rows).prop_map(
+            move |(noise, sc, sr, gc, gr)| {
                 let spec = GridSpec::with_size(cols, rows, 0.5).unwrap();
                 let mut grid = OccupancyGrid::filled(spec, CellState::Free);
                 for (i, v) in noise.into_iter().enumerate() {
@@ -43,7 +37,8 @@ fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32)> {
                 grid.set(s, CellState::Free);
                 grid.set(g, CellState::Free);
                 (grid, s, g, radius)
-            })
+            },
+        )
     })
 }
 
@@ -84,34 +79,12 @@ proptest! {
 fn an_enclosed_goal_is_a_clear_failure_not_a_loop() {
     let spec = GridSpec::with_size(9, 9, 1.0).unwrap();
     let mut truth = OccupancyGrid::filled(spec, CellState::Free);
-    for (dc, dr) in [
-        (-1, -1),
-        (0, -1),
-        (1, -1),
-        (-1, 0),
-        (1, 0),
-        (-1, 1),
-        (0, 1),
-        (1, 1),
-    ] {
-        truth.set(
-            spec.offset(Cell::new(6, 6), dc, dr).unwrap(),
-            CellState::Occupied,
-        );
+    for (dc, dr) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+        truth.set(spec.offset(Cell::new(6, 6), dc, dr).unwrap(), CellState::Occupied);
     }
     let model = MODELS[1];
     let planner = Replanner::new(AStar::new(model, Heuristic::Chebyshev), Cell::new(6, 6));
-    let run = run_online(
-        &truth,
-        Cell::new(0, 0),
-        Cell::new(6, 6),
-        planner,
-        OnlineConfig::for_grid(&truth),
-    );
+    let run = run_online(&truth, Cell::new(0, 0), Cell::new(6, 6), planner, OnlineConfig::for_grid(&truth));
     assert_eq!(run.failure, Some(gridnav::error::PlanError::NoPath));
-    assert!(
-        run.cells.len() < 40,
-        "it gave up soon after seeing the wall: {} cells",
-        run.cells.len()
-    );
+    assert!(run.cells.len() < 40, "it gave up soon after seeing the wall: {} cells", run.cells.len());
 }

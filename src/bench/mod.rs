@@ -1,6 +1,8 @@
 //! Benchmarks that are part of the product (`gridnav bench ...`): measured side by side in one
 //! process, reported as ratios, never asserted in tests.
 //!
+//! - [`movingai`]: A* and JPS against the published optimal lengths and the `pathfinding` crate;
 //! - [`online`]: replanning from scratch against D* Lite, in lockstep on the same steps.
 
+pub mod movingai;
 pub mod online;

@@ -16,6 +16,36 @@ pub enum BenchCommand {
     /// Replanning from scratch against D* Lite, in lockstep: the study's set B and Moving AI maps
     /// treated as unknown terrain.
     Online(OnlineArgs),
+    /// Every scenario of Moving AI maps with A* and JPS, checked against the published optimal
+    /// lengths, and a subsample timed against the `pathfinding` crate.
+    Movingai(MovingaiArgs),
+    /// A generated random map (4096 x 4096 by default) planned corner to corner.
+    Large(LargeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MovingaiArgs {
+    /// `.map.scen` files (the `.map` beside each).
+    #[arg(required = true)]
+    scen: Vec<PathBuf>,
+    /// Time every N-th query with all three planners.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct LargeArgs {
+    /// Cells per side.
+    #[arg(long, default_value_t = 4096)]
+    size: u32,
+    /// Fraction of obstacle cells.
+    #[arg(long, default_value_t = 0.2)]
+    density: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -40,6 +70,8 @@ pub struct OnlineArgs {
 pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
     match cmd {
         BenchCommand::Online(a) => online(a),
+        BenchCommand::Movingai(a) => movingai(a),
+        BenchCommand::Large(a) => large(a),
     }
 }
 
@@ -54,9 +86,7 @@ fn default_scens() -> Vec<PathBuf> {
     };
     let mut scens: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.to_string_lossy().ends_with("512.map.scen") || p.to_string_lossy().contains("512-")
-        })
+        .filter(|p| p.to_string_lossy().ends_with("512.map.scen") || p.to_string_lossy().contains("512-"))
         .filter(|p| p.to_string_lossy().ends_with(".map.scen"))
         .collect();
     scens.sort();
@@ -81,14 +111,7 @@ fn run_pair(
     let spec = *truth.spec();
     let mut dstar = OnlinePlannerKind::DStarLite.build(model, h, spec, goal, false);
     let mut replan = OnlinePlannerKind::Replan.build(model, h, spec, goal, false);
-    lockstep(
-        truth,
-        start,
-        goal,
-        [dstar.as_mut(), replan.as_mut()],
-        radius,
-        16 * spec.len(),
-    )
+    lockstep(truth, start, goal, [dstar.as_mut(), replan.as_mut()], radius, 16 * spec.len())
 }
 
 fn add(total: &mut Lockstep, r: &Lockstep) {
@@ -103,76 +126,35 @@ fn add(total: &mut Lockstep, r: &Lockstep) {
 
 fn online(a: OnlineArgs) -> Result<ExitCode> {
     if a.radius.is_empty() || a.queries == 0 || !(0.0..=1.0).contains(&a.bucket) {
-        return Err(usage(
-            "--radius needs a value, --queries at least 1, --bucket a fraction in [0, 1]",
-        ));
+        return Err(usage("--radius needs a value, --queries at least 1, --bucket a fraction in [0, 1]"));
     }
     let mut rows = Vec::new();
     // The study's set B: 0.1 m cells, 0.3 m inflation, unit costs (obstacles 1000), chebyshev.
     let world = gridnav::world::builtin();
-    let model = CostModel::Unit {
-        obstacles: Obstacles::Costly,
-    };
+    let model = CostModel::Unit { obstacles: Obstacles::Costly };
     for &radius in &a.radius {
-        let mut total = Lockstep {
-            reached: true,
-            ..Lockstep::default()
-        };
+        let mut total = Lockstep { reached: true, ..Lockstep::default() };
         let mut n = 0;
         for case in world.cases.iter().filter(|c| c.name.starts_with('B')) {
             let p = case.problem(&world)?;
-            add(
-                &mut total,
-                &run_pair(
-                    &p.grid,
-                    p.start,
-                    p.goal,
-                    model,
-                    Heuristic::Chebyshev,
-                    radius,
-                ),
-            );
+            add(&mut total, &run_pair(&p.grid, p.start, p.goal, model, Heuristic::Chebyshev, radius));
             n += 1;
         }
-        rows.push(Row {
-            map: "study set B (0.1 m)".into(),
-            radius,
-            queries: n,
-            result: total,
-        });
+        rows.push(Row { map: "study set B (0.1 m)".into(), radius, queries: n, result: total });
         eprintln!("gridnav: set B radius {radius} done");
     }
-    let scens = if a.scen.is_empty() {
-        default_scens()
-    } else {
-        a.scen.clone()
-    };
-    let octile = CostModel::Octile {
-        corner_cutting: false,
-    };
+    let scens = if a.scen.is_empty() { default_scens() } else { a.scen.clone() };
+    let octile = CostModel::Octile { corner_cutting: false };
     for path in &scens {
         let (grid, queries) = gridnav::world::movingai::load_scen(path)?;
         let top = queries.iter().map(|q| q.bucket).max().unwrap_or(0);
         let bucket = (top as f64 * a.bucket).round() as u32;
-        let chosen: Vec<_> = queries
-            .iter()
-            .filter(|q| q.bucket == bucket)
-            .take(a.queries)
-            .collect();
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().replace(".map.scen", ""))
-            .unwrap_or_default();
+        let chosen: Vec<_> = queries.iter().filter(|q| q.bucket == bucket).take(a.queries).collect();
+        let name = path.file_name().map(|n| n.to_string_lossy().replace(".map.scen", "")).unwrap_or_default();
         for &radius in &a.radius {
-            let mut total = Lockstep {
-                reached: true,
-                ..Lockstep::default()
-            };
+            let mut total = Lockstep { reached: true, ..Lockstep::default() };
             for q in &chosen {
-                add(
-                    &mut total,
-                    &run_pair(&grid, q.start, q.goal, octile, Heuristic::Octile, radius),
-                );
+                add(&mut total, &run_pair(&grid, q.start, q.goal, octile, Heuristic::Octile, radius));
             }
             eprintln!("gridnav: {name} radius {radius} done");
             rows.push(Row {
@@ -203,17 +185,7 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
     } else {
         println!(
             "{:<32} {:>3} {:>3} {:>7} {:>12} {:>10} {:>7} {:>10} {:>9} {:>7} {:>5}",
-            "map",
-            "r",
-            "q",
-            "steps",
-            "replan exp",
-            "D* exp",
-            "ratio",
-            "replan ms",
-            "D* ms",
-            "ratio",
-            "diff"
+            "map", "r", "q", "steps", "replan exp", "D* exp", "ratio", "replan ms", "D* ms", "ratio", "diff"
         );
         for r in &rows {
             let [d, p] = r.result.totals;
@@ -237,9 +209,122 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
     if bad {
         eprintln!("gridnav: D* Lite and replanning disagreed on some steps (column `diff`)");
     }
-    Ok(if bad {
-        ExitCode::from(1)
+    Ok(if bad { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn movingai(a: MovingaiArgs) -> Result<ExitCode> {
+    use gridnav::bench::movingai::{median, run_map};
+    let mut reports = Vec::new();
+    for path in &a.scen {
+        let r = run_map(path, a.every as usize)?;
+        eprintln!("gridnav: {} done ({} queries, {} mismatches)", r.map, r.queries, r.mismatches.len());
+        reports.push(r);
+    }
+    let med_a = median(reports.iter().map(|r| r.ratio_astar).collect());
+    let med_j = median(reports.iter().map(|r| r.ratio_jps).collect());
+    let mismatches: usize = reports.iter().map(|r| r.mismatches.len()).sum();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string(
+                &json!({ "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "mismatches": mismatches })
+            )?
+        );
     } else {
-        ExitCode::SUCCESS
-    })
+        println!(
+            "{:<18} {:>8} {:>6} {:>5} {:>10} {:>9} {:>10} {:>8} {:>8} {:>13} {:>11}",
+            "map",
+            "cells",
+            "queries",
+            "bad",
+            "A* us",
+            "JPS us",
+            "peer us",
+            "peer/A*",
+            "peer/JPS",
+            "A* expanded",
+            "JPS exp."
+        );
+        for r in &reports {
+            println!(
+                "{:<18} {:>8} {:>6} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>8.1} {:>8.1} {:>13} {:>11}",
+                r.map,
+                r.cells,
+                r.queries,
+                r.mismatches.len(),
+                r.astar_us,
+                r.jps_us,
+                r.peer_us,
+                r.ratio_astar,
+                r.ratio_jps,
+                r.astar_expanded,
+                r.jps_expanded
+            );
+        }
+        println!(
+            "median over {} maps: peer/A* {med_a:.1} x, peer/JPS {med_j:.1} x; {mismatches} mismatches",
+            reports.len()
+        );
+        for r in &reports {
+            for m in &r.mismatches {
+                println!(
+                    "mismatch: {}.map.scen line {}: {} got {:?}, published {}",
+                    r.map, m.line, m.planner, m.got, m.expected
+                );
+            }
+        }
+    }
+    Ok(if mismatches > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn large(a: LargeArgs) -> Result<ExitCode> {
+    use gridnav::grid::{CellState, GridSpec, OccupancyGrid, SEARCH_BYTES_PER_CELL};
+    use gridnav::plan::{AStar, Jps, Planner};
+    use rand::{Rng, SeedableRng};
+    if !(0.0..1.0).contains(&a.density) || a.size < 2 {
+        return Err(usage("--density must be in [0, 1) and --size at least 2"));
+    }
+    let spec = GridSpec::with_size(a.size, a.size, 1.0)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
+    let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+    for i in 0..spec.len() {
+        if rng.random::<f64>() < a.density {
+            grid.set(spec.cell(i), CellState::Occupied);
+        }
+    }
+    let (start, goal) = (Cell::new(0, 0), Cell::new(a.size - 1, a.size - 1));
+    grid.set(start, CellState::Free);
+    grid.set(goal, CellState::Free);
+    println!(
+        "random {0} x {0} map, {1:.0}% obstacles, seed {2}: {3} cells, about {4} MB of grid and A* state ({5} bytes per cell)",
+        a.size,
+        a.density * 100.0,
+        a.seed,
+        spec.len(),
+        spec.len() as u64 * SEARCH_BYTES_PER_CELL / 1_000_000,
+        SEARCH_BYTES_PER_CELL
+    );
+    let model = CostModel::Octile { corner_cutting: false };
+    let mut astar = AStar::new(model, Heuristic::Octile);
+    let mut jps = Jps::new();
+    for round in ["first query (allocates)", "second query (reuses)"] {
+        let t = std::time::Instant::now();
+        let p = astar.plan(&grid, start, goal);
+        let ta = t.elapsed();
+        let t = std::time::Instant::now();
+        let q = jps.plan(&grid, start, goal);
+        let tj = t.elapsed();
+        let show = |r: &Result<gridnav::plan::Plan, gridnav::error::PlanError>| match r {
+            Ok(p) => format!("cost {:.3}, {} expanded", p.cost, p.expanded),
+            Err(e) => e.to_string(),
+        };
+        println!(
+            "{round}: A* {:.0} ms ({}), JPS {:.0} ms ({})",
+            ta.as_secs_f64() * 1e3,
+            show(&p),
+            tj.as_secs_f64() * 1e3,
+            show(&q)
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

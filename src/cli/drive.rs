@@ -2,8 +2,7 @@
 //! batch of seeds summarised.
 
 use super::{
-    CaseArgs, OnlineArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage,
-    write_file,
+    CaseArgs, OnlineArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage, write_file,
 };
 use anyhow::Result;
 use clap::ValueEnum;
@@ -90,28 +89,14 @@ pub struct ControlArgs {
 
 impl ControlArgs {
     pub fn controller(&self) -> Result<StudyController> {
-        for (name, v) in [
-            ("--kv", self.kv),
-            ("--v0", self.v0),
-            ("--kw", self.kw),
-            ("--w0", self.w0),
-        ] {
+        for (name, v) in [("--kv", self.kv), ("--v0", self.v0), ("--kw", self.kw), ("--w0", self.w0)] {
             if !v.is_finite() {
                 return Err(usage(format!("{name} must be a finite number")));
             }
         }
-        let gains = StudyGains {
-            kv: self.kv,
-            v0: self.v0,
-            kw: self.kw,
-            w0: self.w0,
-        };
-        let limits = Limits {
-            v_max: self.v_max,
-            omega_max: self.w_max,
-            dv_max: self.dv_max,
-            domega_max: self.dw_max,
-        };
+        let gains = StudyGains { kv: self.kv, v0: self.v0, kw: self.kw, w0: self.w0 };
+        let limits =
+            Limits { v_max: self.v_max, omega_max: self.w_max, dv_max: self.dv_max, domega_max: self.dw_max };
         Ok(StudyController::new(gains, limits))
     }
 }
@@ -215,17 +200,8 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         super::plan::check_endpoints(&case, &problem)?;
     }
     let one = |seed: u64| {
-        let planner = a
-            .online
-            .planner(model, heuristic, *problem.grid.spec(), problem.goal);
-        drive(
-            &world,
-            &problem,
-            case.start,
-            planner,
-            controller,
-            &DriveConfig { seed, ..config },
-        )
+        let planner = a.online.planner(model, heuristic, *problem.grid.spec(), problem.goal);
+        drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
     };
     let header = json!({
         "case": case.name,
@@ -259,23 +235,16 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let run = one(config.seed);
-    if let Some(DriveFailure::NoPath {
-        reason: e @ PlanError::Disagreement { .. },
-        ..
-    }) = &run.failure
-    {
+    if let Some(DriveFailure::NoPath { reason: e @ PlanError::Disagreement { .. }, .. }) = &run.failure {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
     }
     if a.svg.is_some() || a.png.is_some() {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
-        let fig = Figure::new(
-            title,
-            vec![gridnav::report::drive_panel(&world, &case, &problem, &run)],
-        )
-        .with_caption(format!(
-            "Landmarks: {}. Noise sd: v {} m/s, w {} rad/s.",
-            world.source, config.noise.v, config.noise.omega
-        ));
+        let fig = Figure::new(title, vec![gridnav::report::drive_panel(&world, &case, &problem, &run)])
+            .with_caption(format!(
+                "Landmarks: {}. Noise sd: v {} m/s, w {} rad/s.",
+                world.source, config.noise.v, config.noise.omega
+            ));
         if let Some(p) = &a.svg {
             write_file(p, fig.to_svg().as_bytes())?;
         }
@@ -290,11 +259,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     } else {
         println!("{}", run_text(&case, &run));
     }
-    Ok(if run.reached() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    Ok(if run.reached() { ExitCode::SUCCESS } else { ExitCode::from(3) })
 }
 
 fn run_text(case: &Case, run: &DriveRun) -> String {
@@ -318,9 +283,7 @@ fn run_text(case: &Case, run: &DriveRun) -> String {
 
 fn summary_text(case: &Case, mode: DriveMode, s: &gridnav::sim::Summary) -> String {
     let st = |x: &Option<gridnav::sim::Stat>| {
-        x.map_or("n/a".to_string(), |x| {
-            format!("{:.3} ± {:.3}", x.mean, x.sd)
-        })
+        x.map_or("n/a".to_string(), |x| format!("{:.3} ± {:.3}", x.mean, x.sd))
     };
     format!(
         "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s, time near landmarks {} s",

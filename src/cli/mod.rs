@@ -64,10 +64,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
                 Error::Write { .. } | Error::Figure(_) => 1,
             };
         }
-        if cause.is::<ParseError>()
-            || cause.is::<gridnav::error::GridError>()
-            || cause.is::<UsageError>()
-        {
+        if cause.is::<ParseError>() || cause.is::<gridnav::error::GridError>() || cause.is::<UsageError>() {
             return 2;
         }
         if cause.is::<gridnav::error::PlanError>() {
@@ -102,17 +99,10 @@ fn parse_point(s: &str) -> Result<Point, String> {
 fn parse_bounds(s: &str) -> Result<Bounds, String> {
     let v: Vec<f64> = s
         .split(',')
-        .map(|p| {
-            p.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("`{p}` is not a number"))
-        })
+        .map(|p| p.trim().parse::<f64>().map_err(|_| format!("`{p}` is not a number")))
         .collect::<Result<_, _>>()?;
     let [xmin, xmax, ymin, ymax] = v.as_slice() else {
-        return Err(format!(
-            "expected XMIN,XMAX,YMIN,YMAX, got {} numbers",
-            v.len()
-        ));
+        return Err(format!("expected XMIN,XMAX,YMIN,YMAX, got {} numbers", v.len()));
     };
     Bounds::new(*xmin, *xmax, *ymin, *ymax).map_err(|e| e.to_string())
 }
@@ -196,17 +186,11 @@ impl CaseArgs {
         let base = match &self.case {
             Some(name) => world.case(name).cloned().ok_or_else(|| {
                 let names: Vec<_> = world.cases.iter().map(|c| c.name.as_str()).collect();
-                usage(format!(
-                    "no case `{name}` in {}; its cases: {}",
-                    world.name,
-                    names.join(", ")
-                ))
+                usage(format!("no case `{name}` in {}; its cases: {}", world.name, names.join(", ")))
             })?,
             None => {
                 let (Some(start), Some(goal)) = (self.start, self.goal) else {
-                    bail!(usage(
-                        "give --case NAME, or both --start X,Y and --goal X,Y"
-                    ));
+                    bail!(usage("give --case NAME, or both --start X,Y and --goal X,Y"));
                 };
                 Case {
                     name: "custom".into(),
@@ -299,9 +283,7 @@ impl SearchArgs {
                         "the octile model always blocks obstacles; --obstacles costly is for --cost unit"
                     ));
                 }
-                Ok(CostModel::Octile {
-                    corner_cutting: !self.no_corner_cutting,
-                })
+                Ok(CostModel::Octile { corner_cutting: !self.no_corner_cutting })
             }
         }
     }
@@ -381,6 +363,5 @@ fn merge(into: &mut serde_json::Value, from: serde_json::Value) {
 
 /// Context for a file the CLI writes.
 fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    gridnav::output::write_atomic(path, bytes)
-        .with_context(|| format!("writing {}", path.display()))
+    gridnav::output::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }

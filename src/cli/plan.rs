@@ -120,11 +120,9 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 run.discovered(),
                 run.entered_occupied
             ),
-            Some(e) => format!(
-                "{}: online planning failed after {} moves: {e}",
-                case.name,
-                run.cells.len() - 1
-            ),
+            Some(e) => {
+                format!("{}: online planning failed after {} moves: {e}", case.name, run.cells.len() - 1)
+            }
         };
         let first = AStar::new(model, heuristic)
             .plan(
@@ -136,14 +134,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         let panel = online_panel(&world, &case, &problem, &run, first.as_ref());
         (
             run.reached(),
-            Figure::new(
-                format!(
-                    "online A*, {}, {} heuristic",
-                    model.name(),
-                    heuristic.name()
-                ),
-                vec![panel],
-            ),
+            Figure::new(format!("online A*, {}, {} heuristic", model.name(), heuristic.name()), vec![panel]),
             text,
         )
     } else {
@@ -162,22 +153,16 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 let panel = offline_panel(&world, &case, &problem, &plan);
                 (
                     true,
-                    Figure::new(
-                        format!("A*, {}, {} heuristic", model.name(), heuristic.name()),
-                        vec![panel],
-                    ),
+                    Figure::new(format!("A*, {}, {} heuristic", model.name(), heuristic.name()), vec![panel]),
                     text,
                 )
             }
             Err(e) => {
                 super::merge(&mut out, json!({"found": false, "error": e.to_string()}));
                 let text = format!("{}: {e}", case.name);
-                let panel = gridnav::figure::Panel::new(
-                    format!("{}: {e}", case.name),
-                    problem.grid.clone(),
-                )
-                .with_landmarks(world.landmark_points())
-                .with_endpoints(case.start, case.goal);
+                let panel = gridnav::figure::Panel::new(format!("{}: {e}", case.name), problem.grid.clone())
+                    .with_landmarks(world.landmark_points())
+                    .with_endpoints(case.start, case.goal);
                 (false, Figure::new("A*: no path", vec![panel]), text)
             }
         }
@@ -196,22 +181,12 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     } else {
         eprintln!("gridnav: {text}");
     }
-    Ok(if found {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    Ok(if found { ExitCode::SUCCESS } else { ExitCode::from(3) })
 }
 
 /// Refuses a start or goal inside an obstacle cell, as bad input.
-pub fn check_endpoints(
-    case: &gridnav::world::Case,
-    problem: &gridnav::world::Problem,
-) -> Result<()> {
-    for (what, cell, p) in [
-        ("start", problem.start, case.start),
-        ("goal", problem.goal, case.goal),
-    ] {
+pub fn check_endpoints(case: &gridnav::world::Case, problem: &gridnav::world::Problem) -> Result<()> {
+    for (what, cell, p) in [("start", problem.start, case.start), ("goal", problem.goal, case.goal)] {
         if problem.grid.is_obstacle(cell) {
             return Err(usage(format!(
                 "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {} m); pass --allow-occupied to go anyway",

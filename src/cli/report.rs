@@ -31,11 +31,7 @@ pub struct BatchArgs {
 
 impl BatchArgs {
     fn settings(&self) -> StudySettings {
-        StudySettings {
-            seed: self.seed,
-            runs: self.runs,
-            ..StudySettings::default()
-        }
+        StudySettings { seed: self.seed, runs: self.runs, ..StudySettings::default() }
     }
 }
 
@@ -65,7 +61,7 @@ pub fn run(a: ReportArgs) -> Result<ExitCode> {
         "gridnav: wrote {} files into {}; open {}",
         written.len(),
         a.out.display(),
-        a.out.join("q3.png").display()
+        a.out.join("index.html").display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -84,9 +80,7 @@ pub fn compare(a: CompareArgs) -> Result<ExitCode> {
 /// The table for people: mean ± sd per metric.
 pub fn comparison_table(rows: &[ComparisonRow]) -> String {
     let pm = |s: &Option<gridnav::sim::Stat>| {
-        s.map_or("n/a".to_string(), |s| {
-            format!("{:.2} ± {:.2}", s.mean, s.sd)
-        })
+        s.map_or("n/a".to_string(), |s| format!("{:.2} ± {:.2}", s.mean, s.sd))
     };
     let mut out = format!(
         "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>14} {:>14}\n",

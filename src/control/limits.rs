@@ -19,12 +19,7 @@ pub struct Limits {
 impl Default for Limits {
     /// The study's acceleration limits; speeds of a small indoor base (0.5 m/s, 2.5 rad/s).
     fn default() -> Self {
-        Limits {
-            v_max: 0.5,
-            omega_max: 2.5,
-            dv_max: 0.2882,
-            domega_max: 5.579,
-        }
+        Limits { v_max: 0.5, omega_max: 2.5, dv_max: 0.2882, domega_max: 5.579 }
     }
 }
 
@@ -34,10 +29,7 @@ impl Limits {
     pub fn apply(&self, previous: Twist, desired: Twist, dt: f64) -> Twist {
         let dv = self.dv_max * dt;
         let dw = self.domega_max * dt;
-        let v = desired
-            .v
-            .clamp(-self.v_max, self.v_max)
-            .clamp(previous.v - dv, previous.v + dv);
+        let v = desired.v.clamp(-self.v_max, self.v_max).clamp(previous.v - dv, previous.v + dv);
         let omega = desired
             .omega
             .clamp(-self.omega_max, self.omega_max)

@@ -12,19 +12,11 @@ pub fn step(pose: Pose, twist: Twist, dt: f64) -> Pose {
     let Twist { v, omega } = twist;
     let th = pose.theta;
     if omega.abs() < STRAIGHT_OMEGA {
-        Pose::new(
-            pose.x + v * th.cos() * dt,
-            pose.y + v * th.sin() * dt,
-            th + omega * dt,
-        )
+        Pose::new(pose.x + v * th.cos() * dt, pose.y + v * th.sin() * dt, th + omega * dt)
     } else {
         let r = v / omega;
         let th1 = th + omega * dt;
-        Pose::new(
-            pose.x - r * th.sin() + r * th1.sin(),
-            pose.y + r * th.cos() - r * th1.cos(),
-            th1,
-        )
+        Pose::new(pose.x - r * th.sin() + r * th1.sin(), pose.y + r * th.cos() - r * th1.cos(), th1)
     }
 }
 
@@ -58,10 +50,7 @@ mod tests {
         }
         assert!(p.position().distance(start.position()) < 1e-9, "{p:?}");
         assert!((crate::geometry::angle_diff(p.theta, start.theta)).abs() < 1e-9);
-        assert!(
-            (farthest - 2.0 * v / omega).abs() < 1e-3,
-            "diameter {farthest}"
-        );
+        assert!((farthest - 2.0 * v / omega).abs() < 1e-3, "diameter {farthest}");
     }
 
     #[test]

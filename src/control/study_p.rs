@@ -23,17 +23,12 @@ pub struct StudyGains {
 impl Default for StudyGains {
     /// gridnav's defaults; see the README's "Controller" section for how they were chosen.
     fn default() -> Self {
-        StudyGains {
-            kv: 0.2,
-            v0: 0.15,
-            kw: 4.0,
-            w0: 0.0,
-        }
+        StudyGains { kv: 0.2, v0: 0.15, kw: 4.0, w0: 0.0 }
     }
 }
 
 /// The study's dual P-controller behind speed and acceleration limits.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct StudyController {
     pub gains: StudyGains,
     pub limits: Limits,

@@ -110,17 +110,8 @@ impl Panel {
         self
     }
 
-    pub fn with_path(
-        mut self,
-        label: impl Into<String>,
-        points: Vec<Point>,
-        style: PathStyle,
-    ) -> Self {
-        self.paths.push(PathLayer {
-            label: label.into(),
-            points,
-            style,
-        });
+    pub fn with_path(mut self, label: impl Into<String>, points: Vec<Point>, style: PathStyle) -> Self {
+        self.paths.push(PathLayer { label: label.into(), points, style });
         self
     }
 
@@ -143,12 +134,7 @@ pub struct Figure {
 
 impl Figure {
     pub fn new(title: impl Into<String>, panels: Vec<Panel>) -> Self {
-        Figure {
-            title: title.into(),
-            panels,
-            caption: None,
-            scale: None,
-        }
+        Figure { title: title.into(), panels, caption: None, scale: None }
     }
 
     pub fn with_caption(mut self, caption: impl Into<String>) -> Self {

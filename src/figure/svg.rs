@@ -77,9 +77,7 @@ fn text_width(s: &str, font_px: f64) -> f64 {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// A panel's placement: its plot area's top-left corner in pixels and the scale.
@@ -95,10 +93,7 @@ struct Frame {
 
 impl Frame {
     fn px(&self, p: Point) -> (f64, f64) {
-        (
-            self.x0 + (p.x - self.xmin) * self.scale,
-            self.y0 + (self.ymax - p.y) * self.scale,
-        )
+        (self.x0 + (p.x - self.xmin) * self.scale, self.y0 + (self.ymax - p.y) * self.scale)
     }
 }
 
@@ -115,11 +110,7 @@ fn tick_step(scale: f64, min_px: f64) -> f64 {
 }
 
 fn fmt_tick(v: f64, step: f64) -> String {
-    let digits = if step >= 1.0 {
-        0
-    } else {
-        (-step.log10().floor()) as usize
-    };
+    let digits = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
     let s = format!("{v:.digits$}");
     if s == "-0" { "0".into() } else { s }
 }
@@ -131,41 +122,20 @@ pub(super) fn render(fig: &Figure) -> String {
     let sum_w: f64 = widths.iter().sum::<f64>().max(1e-9);
     let scale = fig.scale.unwrap_or_else(|| {
         let fit_w = (MAX_WIDTH_PX - fig.panels.len() as f64 * (LEFT + RIGHT + GAP)) / sum_w;
-        let tall = if fig.panels.len() == 1 {
-            SINGLE_PANEL_HEIGHT_PX
-        } else {
-            PANEL_HEIGHT_PX
-        };
+        let tall = if fig.panels.len() == 1 { SINGLE_PANEL_HEIGHT_PX } else { PANEL_HEIGHT_PX };
         (tall / max_h).min(fit_w)
     });
-    let title_lines = fig
-        .panels
-        .iter()
-        .map(|p| p.title.lines().count())
-        .max()
-        .unwrap_or(0) as f64;
+    let title_lines = fig.panels.iter().map(|p| p.title.lines().count()).max().unwrap_or(0) as f64;
     let plot_top = TITLE_H + title_lines * LINE_H + 8.0;
     let mut x = 0.0;
     let mut frames = Vec::new();
     for (panel, w) in fig.panels.iter().zip(&widths) {
         let b = panel.area();
         let plot = LEFT + w * scale + RIGHT;
-        let title = panel
-            .title
-            .lines()
-            .map(|l| text_width(l, 13.0))
-            .fold(0.0, f64::max)
-            + 16.0;
+        let title = panel.title.lines().map(|l| text_width(l, 13.0)).fold(0.0, f64::max) + 16.0;
         let slot = plot.max(title);
         let x0 = x + (slot - plot) / 2.0 + LEFT;
-        frames.push(Frame {
-            x0,
-            y0: plot_top,
-            scale,
-            xmin: b.xmin,
-            ymax: b.ymax,
-            view: b,
-        });
+        frames.push(Frame { x0, y0: plot_top, scale, xmin: b.xmin, ymax: b.ymax, view: b });
         x += slot + GAP;
     }
     let mut width = (x - GAP).max(text_width(&fig.title, 19.0) + 30.0);
@@ -237,10 +207,7 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
         while col < spec.cols() {
             let shade_at = |c: u32| {
                 let cell = Cell::new(c, row);
-                Shade::of(
-                    panel.truth.get(cell),
-                    panel.known.as_ref().map(|k| k.get(cell)),
-                )
+                Shade::of(panel.truth.get(cell), panel.known.as_ref().map(|k| k.get(cell)))
             };
             let shade = shade_at(col);
             let mut end = col + 1;
@@ -308,14 +275,7 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     axes(s, f);
 }
 
-fn grid_lines(
-    s: &mut String,
-    grid: &OccupancyGrid,
-    f: &Frame,
-    colour: &str,
-    width: f64,
-    dash: &str,
-) {
+fn grid_lines(s: &mut String, grid: &OccupancyGrid, f: &Frame, colour: &str, width: f64, dash: &str) {
     let spec = grid.spec();
     let b = spec.bounds();
     let v = f.view;
@@ -339,23 +299,13 @@ fn grid_lines(
         let (x1, _) = f.px(Point::new(v.xmax, y));
         let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}");
     }
-    let _ = write!(
-        s,
-        r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#
-    );
+    let _ = write!(s, r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#);
 }
 
 /// A second grid over the first: its lines dashed and its obstacle cells outlined.
 fn overlay_cells(s: &mut String, grid: &OccupancyGrid, f: &Frame) {
     let colour = path_colour(PathStyle::Other);
-    grid_lines(
-        s,
-        grid,
-        f,
-        colour,
-        0.8,
-        r#" stroke-dasharray="3 3" stroke-opacity="0.6""#,
-    );
+    grid_lines(s, grid, f, colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#);
     let spec = grid.spec();
     let r = spec.cell_m() * f.scale;
     for (cell, state) in grid.iter() {
@@ -437,10 +387,7 @@ fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
     if p.style != PathStyle::FirstPlan {
         for &q in &p.points {
             let (x, y) = f.px(q);
-            let _ = write!(
-                s,
-                r#"<circle cx="{x:.2}" cy="{y:.2}" r="2.4" fill="{colour}"/>"#
-            );
+            let _ = write!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="2.4" fill="{colour}"/>"#);
         }
     }
 }
@@ -461,39 +408,22 @@ fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_p
     let mut last_arrow: Option<(f64, f64)> = None;
     for (&(_, theta), &(x, y)) in t.poses.iter().zip(&px) {
         let (ux, uy) = (theta.cos(), -theta.sin());
-        let _ = write!(
-            ticks,
-            "M{x:.2} {y:.2}l{:.2} {:.2}",
-            ux * len * 0.55,
-            uy * len * 0.55
-        );
-        let _ = write!(
-            s,
-            r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.3" stroke="none"/>"#
-        );
+        let _ = write!(ticks, "M{x:.2} {y:.2}l{:.2} {:.2}", ux * len * 0.55, uy * len * 0.55);
+        let _ = write!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.3" stroke="none"/>"#);
         let far = last_arrow.is_none_or(|(ax, ay)| (x - ax).hypot(y - ay) >= 1.4 * len);
         if far {
             last_arrow = Some((x, y));
             let (tx, ty) = (x + ux * len, y + uy * len);
             let head = len * 0.4;
-            let (lx, ly) = (
-                tx - head * (ux * 0.87 - uy * 0.5),
-                ty - head * (uy * 0.87 + ux * 0.5),
-            );
-            let (rx, ry) = (
-                tx - head * (ux * 0.87 + uy * 0.5),
-                ty - head * (uy * 0.87 - ux * 0.5),
-            );
+            let (lx, ly) = (tx - head * (ux * 0.87 - uy * 0.5), ty - head * (uy * 0.87 + ux * 0.5));
+            let (rx, ry) = (tx - head * (ux * 0.87 + uy * 0.5), ty - head * (uy * 0.87 - ux * 0.5));
             let _ = write!(
                 s,
                 r#"<path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="1.4"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
             );
         }
     }
-    let _ = write!(
-        s,
-        r#"<path d="{ticks}" stroke-width="0.6" fill="none"/></g>"#
-    );
+    let _ = write!(s, r#"<path d="{ticks}" stroke-width="0.6" fill="none"/></g>"#);
 }
 
 fn star(x: f64, y: f64, r: f64) -> String {
@@ -529,13 +459,8 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
             }
         }
     }
-    let order = [
-        Shade::Occupied,
-        Shade::Inflated,
-        Shade::UnseenOccupied,
-        Shade::UnseenInflated,
-        Shade::Sensed,
-    ];
+    let order =
+        [Shade::Occupied, Shade::Inflated, Shade::UnseenOccupied, Shade::UnseenInflated, Shade::Sensed];
     for shade in order.into_iter().filter(|s| shades.contains(s)) {
         out.push((Swatch::Cell(shade), shade.label().to_string()));
     }
@@ -543,10 +468,7 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
     for panel in &fig.panels {
         if panel.overlay.is_some() && !seen_labels.iter().any(|l| l == "overlay") {
             seen_labels.push("overlay".into());
-            out.push((
-                Swatch::Overlay,
-                "coarse grid: cells and occupied cells".into(),
-            ));
+            out.push((Swatch::Overlay, "coarse grid: cells and occupied cells".into()));
         }
         for p in &panel.paths {
             if !seen_labels.contains(&p.label) {
@@ -573,14 +495,9 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
 
 /// Legend entries flow left to right in columns of a common width, wrapping to new rows.
 fn legend_layout(entries: &[(Swatch, String)], width: f64) -> Vec<(f64, usize)> {
-    let column = entries
-        .iter()
-        .map(|(_, l)| 30.0 + text_width(l, 12.0) * 0.9 + 18.0)
-        .fold(120.0, f64::max);
+    let column = entries.iter().map(|(_, l)| 30.0 + text_width(l, 12.0) * 0.9 + 18.0).fold(120.0, f64::max);
     let per_row = ((width - 16.0) / column).floor().max(1.0) as usize;
-    (0..entries.len())
-        .map(|k| (16.0 + (k % per_row) as f64 * column, k / per_row))
-        .collect()
+    (0..entries.len()).map(|k| (16.0 + (k % per_row) as f64 * column, k / per_row)).collect()
 }
 
 fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)], top: f64) {
@@ -596,11 +513,7 @@ fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)]
                 );
             }
             Swatch::Path(style) => {
-                let dash = if *style == PathStyle::FirstPlan {
-                    r#" stroke-dasharray="6 4""#
-                } else {
-                    ""
-                };
+                let dash = if *style == PathStyle::FirstPlan { r#" stroke-dasharray="6 4""# } else { "" };
                 let _ = write!(
                     s,
                     r#"<path d="M{x} {cy}h22" stroke="{}" stroke-width="2.6"{dash}/>"#,
@@ -619,23 +532,13 @@ fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)]
                 );
             }
             Swatch::Landmark => {
-                let _ = write!(
-                    s,
-                    r##"<circle cx="{cx}" cy="{cy}" r="3.2" fill="#d62728"/>"##
-                );
+                let _ = write!(s, r##"<circle cx="{cx}" cy="{cy}" r="3.2" fill="#d62728"/>"##);
             }
             Swatch::Start => {
-                let _ = write!(
-                    s,
-                    r##"<circle cx="{cx}" cy="{cy}" r="6.5" fill="#2ca02c"/>"##
-                );
+                let _ = write!(s, r##"<circle cx="{cx}" cy="{cy}" r="6.5" fill="#2ca02c"/>"##);
             }
             Swatch::Goal => {
-                let _ = write!(
-                    s,
-                    r##"<polygon points="{}" fill="#e6007e"/>"##,
-                    star(cx, cy, 8.5)
-                );
+                let _ = write!(s, r##"<polygon points="{}" fill="#e6007e"/>"##, star(cx, cy, 8.5));
             }
             Swatch::Overlay => {
                 let c = path_colour(PathStyle::Other);
@@ -645,12 +548,6 @@ fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)]
                 );
             }
         }
-        let _ = write!(
-            s,
-            r#"<text x="{}" y="{}" font-size="12">{}</text>"#,
-            x + 30.0,
-            y + 12.5,
-            esc(label)
-        );
+        let _ = write!(s, r#"<text x="{}" y="{}" font-size="12">{}</text>"#, x + 30.0, y + 12.5, esc(label));
     }
 }

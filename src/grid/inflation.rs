@@ -30,10 +30,7 @@ pub struct Inflation {
 }
 
 impl Inflation {
-    pub const NONE: Inflation = Inflation {
-        radius_m: 0.0,
-        shape: InflationShape::Square,
-    };
+    pub const NONE: Inflation = Inflation { radius_m: 0.0, shape: InflationShape::Square };
 
     pub fn new(radius_m: f64, shape: InflationShape) -> Result<Self, GridError> {
         if !(radius_m.is_finite() && radius_m >= 0.0) {
@@ -68,16 +65,8 @@ impl Inflation {
             let last = (hi.ceil() - 1.0).min(n as f64 - 1.0);
             (first as i64, last as i64)
         };
-        let (c0, c1) = span(
-            spec.col_coord(p.x - rho),
-            spec.col_coord(p.x + rho),
-            spec.cols(),
-        );
-        let (r0, r1) = span(
-            spec.row_coord(p.y - rho),
-            spec.row_coord(p.y + rho),
-            spec.rows(),
-        );
+        let (c0, c1) = span(spec.col_coord(p.x - rho), spec.col_coord(p.x + rho), spec.cols());
+        let (r0, r1) = span(spec.row_coord(p.y - rho), spec.row_coord(p.y + rho), spec.rows());
         let r = spec.cell_m();
         let b = spec.bounds();
         for row in r0..=r1 {
@@ -125,11 +114,7 @@ mod tests {
     fn square_at_a_cell_centre_covers_a_block() {
         // Centre (0.55, 0.55), rho 0.1: the square (0.45, 0.65)^2 meets cells 4..=6.
         let g = grid(&[Point::new(0.55, 0.55)], 0.1, InflationShape::Square);
-        assert_eq!(
-            g.count(CellState::Occupied) + g.count(CellState::Inflated),
-            9,
-            "\n{g}"
-        );
+        assert_eq!(g.count(CellState::Occupied) + g.count(CellState::Inflated), 9, "\n{g}");
     }
 
     #[test]
@@ -137,11 +122,7 @@ mod tests {
         // Landmark on a cell corner (0.5, 0.5), rho 0.1: the open square (0.4, 0.6)^2 meets
         // exactly the four cells around the corner, not the ones whose edges it touches.
         let g = grid(&[Point::new(0.5, 0.5)], 0.1, InflationShape::Square);
-        assert_eq!(
-            g.count(CellState::Occupied) + g.count(CellState::Inflated),
-            4,
-            "\n{g}"
-        );
+        assert_eq!(g.count(CellState::Occupied) + g.count(CellState::Inflated), 4, "\n{g}");
         assert_eq!(g.get(Cell::new(5, 5)), CellState::Occupied);
     }
 
@@ -165,11 +146,7 @@ mod tests {
     fn inflation_is_clipped_at_the_map_border() {
         let g = grid(&[Point::new(0.02, 0.98)], 0.3, InflationShape::Square);
         // x in (-0.28, 0.32): cols 0..=3; y in (0.68, 1.28): rows 6..=9.
-        assert_eq!(
-            g.iter().filter(|(_, s)| s.is_obstacle()).count(),
-            16,
-            "\n{g}"
-        );
+        assert_eq!(g.iter().filter(|(_, s)| s.is_obstacle()).count(), 16, "\n{g}");
         assert_eq!(g.get(Cell::new(0, 9)), CellState::Occupied);
     }
 

@@ -37,9 +37,7 @@ impl Cell {
 
     /// Moves needed on an 8-connected grid, ignoring obstacles.
     pub fn chebyshev(self, other: Cell) -> u32 {
-        self.col
-            .abs_diff(other.col)
-            .max(self.row.abs_diff(other.row))
+        self.col.abs_diff(other.col).max(self.row.abs_diff(other.row))
     }
 }
 
@@ -59,12 +57,7 @@ impl Bounds {
                 return Err(GridError::EmptyBounds { axis, min, max });
             }
         }
-        Ok(Bounds {
-            xmin,
-            xmax,
-            ymin,
-            ymax,
-        })
+        Ok(Bounds { xmin, xmax, ymin, ymax })
     }
 
     /// Closed containment: the upper bounds belong to the grid.
@@ -93,11 +86,7 @@ const SNAP: f64 = 1e-9;
 
 pub(crate) fn snap(t: f64) -> f64 {
     let r = t.round();
-    if (t - r).abs() < SNAP * t.abs().max(1.0) {
-        r
-    } else {
-        t
-    }
+    if (t - r).abs() < SNAP * t.abs().max(1.0) { r } else { t }
 }
 
 /// The geometry of a grid: bounds, cell size, and the conversions between metres and cells.
@@ -119,12 +108,7 @@ impl GridSpec {
         let count = |axis, extent: f64| {
             let cells = snap(extent / cell_m);
             if cells.fract() != 0.0 || cells < 1.0 {
-                return Err(GridError::NotWholeCells {
-                    axis,
-                    extent,
-                    cell: cell_m,
-                    cells,
-                });
+                return Err(GridError::NotWholeCells { axis, extent, cell: cell_m, cells });
             }
             Ok(cells)
         };
@@ -139,12 +123,7 @@ impl GridSpec {
                 limit: MAX_CELLS * SEARCH_BYTES_PER_CELL,
             });
         }
-        Ok(GridSpec {
-            bounds,
-            cell_m,
-            cols: cols as u32,
-            rows: rows as u32,
-        })
+        Ok(GridSpec { bounds, cell_m, cols: cols as u32, rows: rows as u32 })
     }
 
     /// A grid of `cols` x `rows` cells of size `cell_m` with its lower-left corner at the origin.
@@ -198,16 +177,15 @@ impl GridSpec {
 
     /// [`world_to_cell`](Self::world_to_cell) for a point a user gave, naming it in the error.
     pub fn locate(&self, what: &str, p: Point) -> Result<Cell, GridError> {
-        self.world_to_cell(p)
-            .ok_or_else(|| GridError::PointOutside {
-                what: what.to_string(),
-                x: p.x,
-                y: p.y,
-                xmin: self.bounds.xmin,
-                xmax: self.bounds.xmax,
-                ymin: self.bounds.ymin,
-                ymax: self.bounds.ymax,
-            })
+        self.world_to_cell(p).ok_or_else(|| GridError::PointOutside {
+            what: what.to_string(),
+            x: p.x,
+            y: p.y,
+            xmin: self.bounds.xmin,
+            xmax: self.bounds.xmax,
+            ymin: self.bounds.ymin,
+            ymax: self.bounds.ymax,
+        })
     }
 
     /// The centre of a cell.
@@ -230,10 +208,7 @@ impl GridSpec {
 
     #[inline]
     pub fn cell(&self, index: usize) -> Cell {
-        Cell {
-            col: (index % self.cols as usize) as u32,
-            row: (index / self.cols as usize) as u32,
-        }
+        Cell { col: (index % self.cols as usize) as u32, row: (index / self.cols as usize) as u32 }
     }
 
     /// The cell `(dc, dr)` away from `c`, if it is on the grid.
@@ -285,10 +260,7 @@ pub struct OccupancyGrid {
 
 impl OccupancyGrid {
     pub fn filled(spec: GridSpec, state: CellState) -> Self {
-        OccupancyGrid {
-            spec,
-            states: vec![state; spec.len()],
-        }
+        OccupancyGrid { spec, states: vec![state; spec.len()] }
     }
 
     /// Rasterises point obstacles (landmarks) with the given inflation (see [`Inflation`]).
@@ -326,10 +298,7 @@ impl OccupancyGrid {
 
     /// Cells in flat-index order with their states.
     pub fn iter(&self) -> impl Iterator<Item = (Cell, CellState)> + '_ {
-        self.states
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| (self.spec.cell(i), s))
+        self.states.iter().enumerate().map(|(i, &s)| (self.spec.cell(i), s))
     }
 
     pub fn count(&self, state: CellState) -> usize {
@@ -368,29 +337,20 @@ mod tests {
     #[test]
     fn bounds_that_are_not_whole_cells_are_an_error() {
         let b = Bounds::new(0.0, 1.05, 0.0, 1.0).unwrap();
-        assert!(matches!(
-            GridSpec::new(b, 0.1),
-            Err(GridError::NotWholeCells { axis: 'x', .. })
-        ));
+        assert!(matches!(GridSpec::new(b, 0.1), Err(GridError::NotWholeCells { axis: 'x', .. })));
     }
 
     #[test]
     fn cell_edges_snap_to_the_cell_above() {
         // 0.3 lies on an edge; (0.3 + 2) / 0.1 is 22.999999999999996 in floating point.
         let s = study_fine();
-        assert_eq!(
-            s.world_to_cell(Point::new(0.3, -6.0)),
-            Some(Cell::new(23, 0))
-        );
+        assert_eq!(s.world_to_cell(Point::new(0.3, -6.0)), Some(Cell::new(23, 0)));
     }
 
     #[test]
     fn upper_bound_belongs_to_the_last_cell() {
         let s = study_fine();
-        assert_eq!(
-            s.world_to_cell(Point::new(5.0, 6.0)),
-            Some(Cell::new(69, 119))
-        );
+        assert_eq!(s.world_to_cell(Point::new(5.0, 6.0)), Some(Cell::new(69, 119)));
         assert_eq!(s.world_to_cell(Point::new(5.0001, 0.0)), None);
         assert!(s.locate("start", Point::new(-2.1, 0.0)).is_err());
     }
@@ -398,9 +358,6 @@ mod tests {
     #[test]
     fn huge_grids_are_refused_before_allocating() {
         let b = Bounds::new(0.0, 1e5, 0.0, 1e5).unwrap();
-        assert!(matches!(
-            GridSpec::new(b, 0.01),
-            Err(GridError::TooLarge { .. })
-        ));
+        assert!(matches!(GridSpec::new(b, 0.01), Err(GridError::TooLarge { .. })));
     }
 }

@@ -13,10 +13,10 @@ use std::collections::BinaryHeap;
 /// An open-list entry. Lower `f` first, then higher `g` (deeper nodes, fewer ties expanded),
 /// then lower index, so the order never depends on the heap's internals.
 #[derive(Debug, Clone, Copy)]
-struct Open {
-    f: f64,
-    g: f64,
-    index: u32,
+pub(crate) struct Open {
+    pub(crate) f: f64,
+    pub(crate) g: f64,
+    pub(crate) index: u32,
 }
 
 impl PartialEq for Open {
@@ -33,11 +33,7 @@ impl PartialOrd for Open {
 impl Ord for Open {
     fn cmp(&self, other: &Self) -> Ordering {
         // BinaryHeap is a max-heap: "greater" pops first.
-        other
-            .f
-            .total_cmp(&self.f)
-            .then(self.g.total_cmp(&other.g))
-            .then(other.index.cmp(&self.index))
+        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g)).then(other.index.cmp(&self.index))
     }
 }
 
@@ -45,10 +41,10 @@ impl Ord for Open {
 #[derive(Debug, Default, Clone)]
 pub struct SearchSpace {
     g: Vec<f64>,
-    parent: Vec<u32>,
+    pub(crate) parent: Vec<u32>,
     stamp: Vec<u32>,
     generation: u32,
-    open: BinaryHeap<Open>,
+    pub(crate) open: BinaryHeap<Open>,
 }
 
 impl SearchSpace {
@@ -56,7 +52,7 @@ impl SearchSpace {
         Self::default()
     }
 
-    fn begin(&mut self, cells: usize) {
+    pub(crate) fn begin(&mut self, cells: usize) {
         if self.stamp.len() != cells {
             self.g = vec![f64::INFINITY; cells];
             self.parent = vec![u32::MAX; cells];
@@ -72,16 +68,12 @@ impl SearchSpace {
     }
 
     #[inline]
-    fn g(&self, i: usize) -> f64 {
-        if self.stamp[i] == self.generation {
-            self.g[i]
-        } else {
-            f64::INFINITY
-        }
+    pub(crate) fn g(&self, i: usize) -> f64 {
+        if self.stamp[i] == self.generation { self.g[i] } else { f64::INFINITY }
     }
 
     #[inline]
-    fn set(&mut self, i: usize, g: f64, parent: u32) {
+    pub(crate) fn set(&mut self, i: usize, g: f64, parent: u32) {
         self.stamp[i] = self.generation;
         self.g[i] = g;
         self.parent[i] = parent;
@@ -102,11 +94,7 @@ pub struct AStar {
 
 impl AStar {
     pub fn new(model: CostModel, heuristic: Heuristic) -> Self {
-        AStar {
-            model,
-            heuristic,
-            space: SearchSpace::new(),
-        }
+        AStar { model, heuristic, space: SearchSpace::new() }
     }
 }
 
@@ -118,21 +106,14 @@ impl Planner for AStar {
             return Err(PlanError::GoalOccupied(goal));
         }
         let h = |c: Cell| {
-            steps.straight
-                * self
-                    .heuristic
-                    .moves(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row))
+            steps.straight * self.heuristic.moves(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row))
         };
         let space = &mut self.space;
         space.begin(spec.len());
         let start_i = spec.index(start);
         let goal_i = spec.index(goal);
         space.set(start_i, 0.0, u32::MAX);
-        space.open.push(Open {
-            f: h(start),
-            g: 0.0,
-            index: start_i as u32,
-        });
+        space.open.push(Open { f: h(start), g: 0.0, index: start_i as u32 });
         let mut expanded = 0;
         while let Some(Open { g, index, .. }) = space.open.pop() {
             let i = index as usize;
@@ -147,11 +128,7 @@ impl Planner for AStar {
                     cells.push(spec.cell(at));
                 }
                 cells.reverse();
-                return Ok(Plan {
-                    cells,
-                    cost: g,
-                    expanded,
-                });
+                return Ok(Plan { cells, cost: g, expanded });
             }
             expanded += 1;
             let cell = spec.cell(i);
@@ -166,11 +143,7 @@ impl Planner for AStar {
                 let g_next = g + step;
                 if g_next < space.g(j) {
                     space.set(j, g_next, index);
-                    space.open.push(Open {
-                        f: g_next + h(next),
-                        g: g_next,
-                        index: j as u32,
-                    });
+                    space.open.push(Open { f: g_next + h(next), g: g_next, index: j as u32 });
                 }
             }
         }

@@ -33,9 +33,7 @@ pub enum CostModel {
 
 impl Default for CostModel {
     fn default() -> Self {
-        CostModel::Unit {
-            obstacles: Obstacles::Costly,
-        }
+        CostModel::Unit { obstacles: Obstacles::Costly }
     }
 }
 
@@ -51,30 +49,17 @@ pub struct StepCosts<T = f64> {
 impl CostModel {
     pub fn step_costs(&self, spec: &GridSpec) -> StepCosts {
         match self {
-            CostModel::Unit { .. } => StepCosts {
-                straight: 1.0,
-                diagonal: 1.0,
-                obstacle: OBSTACLE_COST,
-            },
+            CostModel::Unit { .. } => StepCosts { straight: 1.0, diagonal: 1.0, obstacle: OBSTACLE_COST },
             CostModel::Octile { .. } => {
                 let r = spec.cell_m();
-                StepCosts {
-                    straight: r,
-                    diagonal: r * std::f64::consts::SQRT_2,
-                    obstacle: f64::INFINITY,
-                }
+                StepCosts { straight: r, diagonal: r * std::f64::consts::SQRT_2, obstacle: f64::INFINITY }
             }
         }
     }
 
     /// Whether some cell can never be entered (so a goal in it is unreachable).
     pub fn blocks(&self) -> bool {
-        !matches!(
-            self,
-            CostModel::Unit {
-                obstacles: Obstacles::Costly
-            }
-        )
+        !matches!(self, CostModel::Unit { obstacles: Obstacles::Costly })
     }
 
     /// The cost of moving from `from` to its neighbour `to`, `(dc, dr)` away, or `None` when the
@@ -88,11 +73,7 @@ impl CostModel {
         to: Cell,
         diagonal: bool,
     ) -> Option<T> {
-        let base = if diagonal {
-            steps.diagonal
-        } else {
-            steps.straight
-        };
+        let base = if diagonal { steps.diagonal } else { steps.straight };
         match *self {
             CostModel::Unit { obstacles } => match (grid.is_obstacle(to), obstacles) {
                 (false, _) => Some(base),
@@ -125,18 +106,10 @@ impl CostModel {
 
     pub fn name(&self) -> &'static str {
         match self {
-            CostModel::Unit {
-                obstacles: Obstacles::Costly,
-            } => "unit (obstacles cost 1000)",
-            CostModel::Unit {
-                obstacles: Obstacles::Blocked,
-            } => "unit (obstacles blocked)",
-            CostModel::Octile {
-                corner_cutting: true,
-            } => "octile",
-            CostModel::Octile {
-                corner_cutting: false,
-            } => "octile (no corner cutting)",
+            CostModel::Unit { obstacles: Obstacles::Costly } => "unit (obstacles cost 1000)",
+            CostModel::Unit { obstacles: Obstacles::Blocked } => "unit (obstacles blocked)",
+            CostModel::Octile { corner_cutting: true } => "octile",
+            CostModel::Octile { corner_cutting: false } => "octile (no corner cutting)",
         }
     }
 }
@@ -151,8 +124,6 @@ pub fn path_cost(model: &CostModel, grid: &OccupancyGrid, cells: &[Cell]) -> Opt
         if dc > 1 || dr > 1 || (dc == 0 && dr == 0) {
             return None;
         }
-        model
-            .move_cost(grid, steps, a, b, dc == 1 && dr == 1)
-            .map(|c| acc + c)
+        model.move_cost(grid, steps, a, b, dc == 1 && dr == 1).map(|c| acc + c)
     })
 }

@@ -37,13 +37,8 @@ pub enum Heuristic {
 }
 
 impl Heuristic {
-    pub const ALL: [Heuristic; 5] = [
-        Heuristic::Study,
-        Heuristic::Chebyshev,
-        Heuristic::Octile,
-        Heuristic::Euclidean,
-        Heuristic::Zero,
-    ];
+    pub const ALL: [Heuristic; 5] =
+        [Heuristic::Study, Heuristic::Chebyshev, Heuristic::Octile, Heuristic::Euclidean, Heuristic::Zero];
 
     /// The tightest consistent heuristic for a cost model.
     pub fn tightest(model: &CostModel) -> Heuristic {
@@ -93,23 +88,13 @@ mod tests {
 
     #[test]
     fn every_admissible_heuristic_is_below_the_free_space_cost() {
-        let models = [
-            CostModel::Unit {
-                obstacles: Obstacles::Costly,
-            },
-            CostModel::Octile {
-                corner_cutting: false,
-            },
-        ];
+        let models =
+            [CostModel::Unit { obstacles: Obstacles::Costly }, CostModel::Octile { corner_cutting: false }];
         for model in models {
-            for h in Heuristic::ALL
-                .into_iter()
-                .filter(|h| h.is_admissible_for(&model))
-            {
+            for h in Heuristic::ALL.into_iter().filter(|h| h.is_admissible_for(&model)) {
                 for dx in 0..20 {
                     for dy in 0..20 {
-                        let free =
-                            dx.max(dy) as f64 + (model.diagonal_ratio() - 1.0) * dx.min(dy) as f64;
+                        let free = dx.max(dy) as f64 + (model.diagonal_ratio() - 1.0) * dx.min(dy) as f64;
                         assert!(h.moves(dx, dy) <= free + 1e-12, "{h:?} {model:?} {dx} {dy}");
                     }
                 }
@@ -119,9 +104,7 @@ mod tests {
 
     #[test]
     fn octile_overestimates_the_unit_model() {
-        let unit = CostModel::Unit {
-            obstacles: Obstacles::Blocked,
-        };
+        let unit = CostModel::Unit { obstacles: Obstacles::Blocked };
         assert!(!Heuristic::Octile.is_admissible_for(&unit));
         assert!(Heuristic::Octile.moves(3, 3) > 3.0);
     }

@@ -20,11 +20,13 @@
 mod astar;
 pub mod cost;
 pub mod heuristic;
+mod jps;
 pub mod online;
 
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use heuristic::Heuristic;
+pub use jps::Jps;
 
 use crate::error::PlanError;
 use crate::geometry::Point;
@@ -49,25 +51,18 @@ impl Plan {
 
     /// The length in metres of the polyline through the waypoints.
     pub fn length_m(&self, spec: &GridSpec) -> f64 {
-        self.waypoints(spec)
-            .windows(2)
-            .map(|w| w[0].distance(w[1]))
-            .sum()
+        self.waypoints(spec).windows(2).map(|w| w[0].distance(w[1])).sum()
     }
 }
 
 /// Makes a plan from `start` to `goal` on the grid it is given.
 pub trait Planner {
-    fn plan(
-        &mut self,
-        grid: &crate::grid::OccupancyGrid,
-        start: Cell,
-        goal: Cell,
-    ) -> Result<Plan, PlanError>;
+    fn plan(&mut self, grid: &crate::grid::OccupancyGrid, start: Cell, goal: Cell)
+    -> Result<Plan, PlanError>;
 }
 
 /// The eight moves, straight ones first; their order fixes tie-breaking, hence determinism.
-pub(crate) const MOVES: [(i32, i32, bool); 8] = [
+pub const MOVES: [(i32, i32, bool); 8] = [
     (1, 0, false),
     (0, 1, false),
     (-1, 0, false),

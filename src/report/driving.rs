@@ -8,24 +8,19 @@ use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
 use crate::geometry::Point;
 use crate::grid::{CellState, GridSpec, OccupancyGrid};
 use crate::sim::{
-    DriveConfig, DriveMode, DriveRun, NoiseLevels, Stat, drive, drive_points, monte_carlo,
-    summarise,
+    DriveConfig, DriveMode, DriveRun, NoiseLevels, Stat, drive, drive_points, monte_carlo, summarise,
 };
 use crate::world::{Case, Problem, World};
 use serde::Serialize;
 
 /// The waypoints of the study's controller test (Q8).
-pub const Q8_WAYPOINTS: [(f64, f64); 5] =
-    [(0.0, 0.0), (5.0, 5.0), (10.0, 0.0), (12.0, 9.0), (0.0, 3.0)];
+pub const Q8_WAYPOINTS: [(f64, f64); 5] = [(0.0, 0.0), (5.0, 5.0), (10.0, 0.0), (12.0, 9.0), (0.0, 3.0)];
 
 /// Reach radius of the Q8 waypoints, m.
 pub const Q8_REACH_M: f64 = 0.25;
 
 fn cases<'a>(world: &'a World, prefix: char) -> impl Iterator<Item = &'a Case> {
-    world
-        .cases
-        .iter()
-        .filter(move |c| c.name.starts_with(prefix))
+    world.cases.iter().filter(move |c| c.name.starts_with(prefix))
 }
 
 /// One drive of `case` with the study's planner and controller.
@@ -36,24 +31,12 @@ fn drive_case(
     s: &StudySettings,
     config: DriveConfig,
 ) -> DriveRun {
-    let planner = s.online_planner.build(
-        s.model,
-        s.heuristic,
-        *problem.grid.spec(),
-        problem.goal,
-        false,
-    );
+    let planner = s.online_planner.build(s.model, s.heuristic, *problem.grid.spec(), problem.goal, false);
     drive(world, problem, case.start, planner, s.controller, &config)
 }
 
 fn config(s: &StudySettings, mode: DriveMode, noise: NoiseLevels, seed: u64) -> DriveConfig {
-    DriveConfig {
-        mode,
-        noise,
-        seed,
-        sense_radius: s.sense_radius,
-        ..s.drive
-    }
+    DriveConfig { mode, noise, seed, sense_radius: s.sense_radius, ..s.drive }
 }
 
 fn noise_text(n: &NoiseLevels) -> String {
@@ -62,21 +45,13 @@ fn noise_text(n: &NoiseLevels) -> String {
 
 /// Q8: the controller alone through the study's waypoints at no noise and the study's levels.
 fn q8(s: &StudySettings) -> Result<Figure> {
-    let points: Vec<Point> = Q8_WAYPOINTS
-        .iter()
-        .map(|&(x, y)| Point::new(x, y))
-        .collect();
+    let points: Vec<Point> = Q8_WAYPOINTS.iter().map(|&(x, y)| Point::new(x, y)).collect();
     let spec = GridSpec::new(crate::grid::Bounds::new(-1.0, 13.0, -1.0, 10.0)?, 1.0)?;
     let free = OccupancyGrid::filled(spec, CellState::Free);
     let levels = [NoiseLevels::default(), s.follow_noise, s.drive_noise];
     let mut panels = Vec::new();
     for noise in levels {
-        let c = DriveConfig {
-            noise,
-            seed: s.seed,
-            max_time_s: 600.0,
-            ..s.drive
-        };
+        let c = DriveConfig { noise, seed: s.seed, max_time_s: 600.0, ..s.drive };
         let (start, trajectory, reached) = drive_points(&points, Q8_REACH_M, s.controller, &c);
         let poses: Vec<(Point, f64)> = std::iter::once(start)
             .chain(trajectory.iter().map(|r| r.pose))
@@ -84,11 +59,7 @@ fn q8(s: &StudySettings) -> Result<Figure> {
             .collect();
         let distance: f64 = poses.windows(2).map(|w| w[0].0.distance(w[1].0)).sum();
         let time = trajectory.last().map_or(0.0, |r| r.t);
-        let outcome = if reached {
-            "all reached"
-        } else {
-            "NOT all reached"
-        };
+        let outcome = if reached { "all reached" } else { "NOT all reached" };
         let title = format!(
             "{}\n{outcome}: {time:.1} s, {distance:.2} m, {} steps",
             noise_text(&noise),
@@ -117,38 +88,72 @@ fn q8(s: &StudySettings) -> Result<Figure> {
 fn set_b(
     world: &World,
     s: &StudySettings,
+    question: &'static str,
     mode: DriveMode,
     noise: NoiseLevels,
-) -> Result<Vec<Panel>> {
-    cases(world, 'B')
-        .map(|case| {
-            let problem = case.problem(world)?;
-            let run = drive_case(world, case, &problem, s, config(s, mode, noise, s.seed));
-            let mut panel = drive_panel(world, case, &problem, &run);
-            let mut around: Vec<Point> = run.poses().map(|p| p.position()).collect();
-            around.extend(
-                run.planned
-                    .iter()
-                    .map(|&c| problem.grid.spec().cell_to_world(c)),
-            );
-            panel.view = Some(view_around(problem.grid.spec(), &around, 0.6));
-            Ok(panel)
-        })
-        .collect()
+) -> Result<(Vec<Panel>, Vec<DriveRow>)> {
+    let mut panels = Vec::new();
+    let mut rows = Vec::new();
+    for case in cases(world, 'B') {
+        let problem = case.problem(world)?;
+        let run = drive_case(world, case, &problem, s, config(s, mode, noise, s.seed));
+        let mut panel = drive_panel(world, case, &problem, &run);
+        let mut around: Vec<Point> = run.poses().map(|p| p.position()).collect();
+        around.extend(run.planned.iter().map(|&c| problem.grid.spec().cell_to_world(c)));
+        panel.view = Some(view_around(problem.grid.spec(), &around, 0.6));
+        panels.push(panel);
+        rows.push(DriveRow::of(question, case, "fine", &run));
+    }
+    Ok((panels, rows))
+}
+
+/// One drive shown in a figure, as the report's tables quote it.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriveRow {
+    pub question: &'static str,
+    pub case: String,
+    pub grid: &'static str,
+    pub mode: &'static str,
+    pub reached: bool,
+    pub failure: Option<String>,
+    pub time_s: f64,
+    pub distance_m: f64,
+    pub steps: usize,
+    pub replans: usize,
+    pub min_clearance_m: f64,
+    pub time_in_occupied_s: f64,
+    pub time_near_landmarks_s: f64,
+}
+
+impl DriveRow {
+    fn of(question: &'static str, case: &Case, grid: &'static str, r: &DriveRun) -> Self {
+        DriveRow {
+            question,
+            case: case.name.clone(),
+            grid,
+            mode: r.mode.name(),
+            reached: r.reached(),
+            failure: r.failure.as_ref().map(|f| f.to_string()),
+            time_s: r.time_s(),
+            distance_m: r.distance_m,
+            steps: r.steps(),
+            replans: r.replans,
+            min_clearance_m: r.min_clearance_m,
+            time_in_occupied_s: r.time_in_occupied_s,
+            time_near_landmarks_s: r.time_near_landmarks_s,
+        }
+    }
 }
 
 /// The case on the fine grid of Q11 (set-B cell size and inflation).
 fn fine(case: &Case, s: &StudySettings) -> Case {
-    Case {
-        cell_m: s.fine_cell_m,
-        inflation_m: s.fine_inflation_m,
-        ..case.clone()
-    }
+    Case { cell_m: s.fine_cell_m, inflation_m: s.fine_inflation_m, ..case.clone() }
 }
 
 /// Q11: each set-A case driven on the fine and on the coarse grid, both in one panel.
-fn q11(world: &World, s: &StudySettings) -> Result<Figure> {
+fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>)> {
     let mut panels = Vec::new();
+    let mut rows = Vec::new();
     for case in cases(world, 'A') {
         let fine_case = fine(case, s);
         let fine_problem = fine_case.problem(world)?;
@@ -157,28 +162,18 @@ fn q11(world: &World, s: &StudySettings) -> Result<Figure> {
         let fine_run = drive_case(world, &fine_case, &fine_problem, s, c);
         let coarse_run = drive_case(world, case, &coarse_problem, s, c);
         let describe = |r: &DriveRun| match &r.failure {
-            None => format!(
-                "{:.1} s, {:.2} m, clearance {:.2} m",
-                r.time_s(),
-                r.distance_m,
-                r.min_clearance_m
-            ),
+            None => {
+                format!("{:.1} s, {:.2} m, clearance {:.2} m", r.time_s(), r.distance_m, r.min_clearance_m)
+            }
             Some(f) => format!("FAILED ({f})"),
         };
-        let title = format!(
-            "{}\nfine: {}\ncoarse: {}",
-            case.name,
-            describe(&fine_run),
-            describe(&coarse_run)
-        );
+        let title =
+            format!("{}\nfine: {}\ncoarse: {}", case.name, describe(&fine_run), describe(&coarse_run));
         let mut panel = Panel::new(title, fine_problem.grid.clone())
             .with_landmarks(world.landmark_points())
             .with_endpoints(case.start, case.goal)
             .with_trajectory(super::trajectory_layer(
-                format!(
-                    "fine grid ({} m cells, {} m inflation)",
-                    s.fine_cell_m, s.fine_inflation_m
-                ),
+                format!("fine grid ({} m cells, {} m inflation)", s.fine_cell_m, s.fine_inflation_m),
                 &fine_run,
                 TRAJECTORY_COLOUR,
             ))
@@ -189,22 +184,31 @@ fn q11(world: &World, s: &StudySettings) -> Result<Figure> {
             ));
         panel.overlay = Some(coarse_problem.grid.clone());
         panels.push(panel);
+        rows.push(DriveRow::of("q11", case, "fine", &fine_run));
+        rows.push(DriveRow::of("q11", case, "coarse", &coarse_run));
     }
-    Ok(Figure::new(
-        format!(
-            "Q11: plan while driving, set A, fine and coarse grid ({})",
-            noise_text(&s.drive_noise)
-        ),
+    let figure = Figure::new(
+        format!("Q11: plan while driving, set A, fine and coarse grid ({})", noise_text(&s.drive_noise)),
         panels,
     )
     .with_caption(format!(
-        "Landmarks: {}. Seed {}; both runs plan while driving with online A*.",
-        world.source, s.seed
-    )))
+        "Landmarks: {}. Seed {}; both runs plan while driving ({}).",
+        world.source,
+        s.seed,
+        s.online_planner.name()
+    ));
+    Ok((figure, rows))
 }
 
 /// The figures Q8, Q9, Q10 and Q11.
-pub fn driving_figures(world: &World, s: StudySettings) -> Result<Vec<(String, Figure)>> {
+/// The driving questions: figures Q8-Q11 and the drives they show.
+pub struct Driving {
+    pub figures: Vec<(String, Figure)>,
+    pub runs: Vec<DriveRow>,
+}
+
+/// The figures Q8, Q9, Q10 and Q11, and the drives they show.
+pub fn driving(world: &World, s: StudySettings) -> Result<Driving> {
     let cite = |what: &str| {
         format!(
             "Landmarks: {}. {what}; online planner {}; seed {}.",
@@ -213,22 +217,26 @@ pub fn driving_figures(world: &World, s: StudySettings) -> Result<Vec<(String, F
             s.seed
         )
     };
+    let (q9_panels, mut runs) = set_b(world, &s, "q9", DriveMode::Follow, s.follow_noise)?;
     let q9 = Figure::new(
         format!("Q9: following the online A* path, set B ({})", noise_text(&s.follow_noise)),
-        set_b(world, &s, DriveMode::Follow, s.follow_noise)?,
+        q9_panels,
     )
-    .with_caption(cite("Path planned first with online A* under perfect motion, then driven; views zoomed on each run"));
-    let q10 = Figure::new(
-        format!("Q10: planning while driving, set B ({})", noise_text(&s.drive_noise)),
-        set_b(world, &s, DriveMode::PlanWhileDriving, s.drive_noise)?,
-    )
-    .with_caption(cite("Replanned from the cell the robot is in, on entering a cell or reaching the waypoint; views zoomed on each run"));
-    Ok(vec![
-        ("q8".into(), q8(&s)?),
-        ("q9".into(), q9),
-        ("q10".into(), q10),
-        ("q11".into(), q11(world, &s)?),
-    ])
+    .with_caption(cite(
+        "Path planned first with online A* under perfect motion, then driven; views zoomed on each run",
+    ));
+    let (q10_panels, q10_runs) = set_b(world, &s, "q10", DriveMode::PlanWhileDriving, s.drive_noise)?;
+    runs.extend(q10_runs);
+    let q10 = Figure::new(format!("Q10: planning while driving, set B ({})", noise_text(&s.drive_noise)), q10_panels)
+        .with_caption(cite(
+            "Replanned from the cell the robot is in, on entering a cell or reaching the waypoint; views zoomed on each run",
+        ));
+    let (q11, q11_runs) = q11(world, &s)?;
+    runs.extend(q11_runs);
+    Ok(Driving {
+        figures: vec![("q8".into(), q8(&s)?), ("q9".into(), q9), ("q10".into(), q10), ("q11".into(), q11)],
+        runs,
+    })
 }
 
 /// One line of the coarse-versus-fine table: a case on a grid over many seeds.

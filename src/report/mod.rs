@@ -6,12 +6,15 @@
 //! shared with `gridnav plan` and `gridnav drive`.
 
 mod driving;
+mod html;
 pub mod panels;
 mod planning;
+pub mod robustness;
 
-pub use driving::{ComparisonRow, comparison_csv, driving_figures, grid_comparison};
+pub use driving::{ComparisonRow, DriveRow, Driving, comparison_csv, driving, grid_comparison};
 pub use panels::{drive_panel, offline_panel, online_panel, trajectory_layer};
-pub use planning::{CaseRun, first_online_plan, planning_figures, run_case};
+pub use planning::{CaseRun, HeuristicRow, Planning, PlanningRow, first_online_plan, planning, run_case};
+pub use robustness::Robustness;
 
 use crate::control::StudyController;
 use crate::error::Result;
@@ -21,10 +24,11 @@ use crate::plan::online::OnlinePlannerKind;
 use crate::plan::{CostModel, Heuristic};
 use crate::sim::{DriveConfig, NoiseLevels};
 use crate::world::World;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Everything a study run is set up with.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize)]
 pub struct StudySettings {
     pub model: CostModel,
     pub heuristic: Heuristic,
@@ -42,6 +46,8 @@ pub struct StudySettings {
     pub seed: u64,
     /// Seeds per case and grid in the coarse-versus-fine table.
     pub runs: u64,
+    /// Seeds per setting in the Q12 batches.
+    pub q12_runs: u64,
     /// The fine grid of Q11 for set A: the set-B cell size and inflation.
     pub fine_cell_m: f64,
     pub fine_inflation_m: f64,
@@ -62,52 +68,119 @@ impl Default for StudySettings {
             drive_noise: NoiseLevels::speeds(0.2, 0.2),
             seed: 1,
             runs: 50,
+            q12_runs: 20,
             fine_cell_m: 0.1,
             fine_inflation_m: 0.3,
         }
     }
 }
 
-/// The study's results: its figures by name, and the Q11 table.
+/// The study's results: its figures by name and every number the page quotes.
+#[derive(Serialize)]
 pub struct Study {
+    pub world: String,
+    pub source: String,
+    pub landmarks: usize,
+    pub settings: StudySettings,
+    #[serde(skip)]
     pub figures: Vec<(String, Figure)>,
+    pub grids: Vec<GridRow>,
+    pub planning: Vec<PlanningRow>,
+    pub heuristics: Vec<HeuristicRow>,
+    pub drives: Vec<DriveRow>,
     pub comparison: Vec<ComparisonRow>,
+    pub robustness: Robustness,
+}
+
+/// A grid of the study and what it holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct GridRow {
+    pub name: String,
+    pub cols: u32,
+    pub rows: u32,
+    pub cell_m: f64,
+    pub inflation_m: f64,
+    pub occupied: usize,
+    pub inflated: usize,
+}
+
+fn grid_rows(world: &World, s: &StudySettings) -> Result<Vec<GridRow>> {
+    let mut rows = Vec::new();
+    for (name, cell, rho) in
+        [("set A (coarse)", 1.0, 0.0), ("set B (fine)", s.fine_cell_m, s.fine_inflation_m)]
+    {
+        let g = world.grid(cell, crate::grid::Inflation::new(rho, crate::grid::InflationShape::Square)?)?;
+        rows.push(GridRow {
+            name: name.into(),
+            cols: g.spec().cols(),
+            rows: g.spec().rows(),
+            cell_m: cell,
+            inflation_m: rho,
+            occupied: g.count(crate::grid::CellState::Occupied),
+            inflated: g.count(crate::grid::CellState::Inflated),
+        });
+    }
+    Ok(rows)
 }
 
 /// Runs every question of the study on `world`.
 pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)) -> Result<Study> {
-    progress("Q3-Q7: planning offline and online");
-    let mut figures = planning_figures(world, settings)?;
-    progress("Q8-Q11: driving");
-    figures.extend(driving_figures(world, settings)?);
-    progress(&format!(
-        "Q11: coarse versus fine over {} seeds",
-        settings.runs
-    ));
+    progress("Q1-Q7: grids, A*, heuristics, online A*");
+    let planning = planning(world, settings)?;
+    progress("Q8-Q11: the controller and the drives");
+    let driving = driving(world, settings)?;
+    progress(&format!("Q11: coarse versus fine over {} seeds", settings.runs));
     let comparison = grid_comparison(world, settings)?;
+    progress(&format!(
+        "Q12: noise, localisation error, sensing range ({} seeds per setting)",
+        settings.q12_runs
+    ));
+    let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
+    let mut figures = planning.figures;
+    figures.extend(driving.figures);
     Ok(Study {
+        world: world.name.clone(),
+        source: world.source.clone(),
+        landmarks: world.landmarks.len(),
+        settings,
         figures,
+        grids: grid_rows(world, &settings)?,
+        planning: planning.rows,
+        heuristics: planning.heuristics,
+        drives: driving.runs,
         comparison,
+        robustness,
     })
 }
 
-/// Writes each figure as `NAME.svg` and `NAME.png` into `dir`; returns the files written.
+/// Writes each figure as `NAME.svg` and `NAME.png` into `dir` (rendered in parallel); returns
+/// the files written.
 pub fn write_figures(dir: &Path, figures: &[(String, Figure)]) -> Result<Vec<PathBuf>> {
+    use rayon::prelude::*;
     ensure_dir(dir)?;
+    let rendered: Vec<Result<Vec<PathBuf>>> = figures
+        .par_iter()
+        .map(|(name, fig)| {
+            let svg = fig.to_svg();
+            let png = crate::figure::render_png(&svg)?;
+            let mut written = Vec::new();
+            for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
+                let path = dir.join(format!("{name}.{ext}"));
+                write_atomic(&path, bytes)?;
+                written.push(path);
+            }
+            Ok(written)
+        })
+        .collect();
     let mut written = Vec::new();
-    for (name, fig) in figures {
-        let svg = fig.to_svg();
-        let png = crate::figure::render_png(&svg)?;
-        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
-            let path = dir.join(format!("{name}.{ext}"));
-            write_atomic(&path, bytes)?;
-            written.push(path);
-        }
+    for r in rendered {
+        written.extend(r?);
     }
     Ok(written)
 }
 
-/// Runs the study on `world` and writes its figures and `q11.csv` into `dir`.
+/// Runs the study on `world` and writes into `dir`: the figures, `q11.csv`, `report.json` and
+/// `index.html` (last, so that the page never points at missing files).
 pub fn write_study(
     world: &World,
     settings: StudySettings,
@@ -120,5 +193,13 @@ pub fn write_study(
     let csv = dir.join("q11.csv");
     write_atomic(&csv, comparison_csv(&study.comparison).as_bytes())?;
     written.push(csv);
+    let json = dir.join("report.json");
+    let text =
+        serde_json::to_string_pretty(&study).map_err(|e| crate::error::Error::Figure(e.to_string()))?;
+    write_atomic(&json, text.as_bytes())?;
+    written.push(json);
+    let page = dir.join("index.html");
+    write_atomic(&page, html::render(&study).as_bytes())?;
+    written.push(page);
     Ok(written)
 }

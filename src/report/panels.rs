@@ -8,11 +8,7 @@ use crate::sim::{DriveMode, DriveRun};
 use crate::world::{Case, Problem, World};
 
 fn fmt_cost(c: f64) -> String {
-    if c.fract() == 0.0 {
-        format!("{c:.0}")
-    } else {
-        format!("{c:.3}")
-    }
+    if c.fract() == 0.0 { format!("{c:.0}") } else { format!("{c:.3}") }
 }
 
 /// A panel of a plan made with full knowledge of the map.
@@ -45,16 +41,8 @@ pub fn online_panel(
     first: Option<&Plan>,
 ) -> Panel {
     let spec = problem.grid.spec();
-    let centres = |cells: &[Cell]| {
-        cells
-            .iter()
-            .map(|&c| spec.cell_to_world(c))
-            .collect::<Vec<_>>()
-    };
-    let length: f64 = centres(&run.cells)
-        .windows(2)
-        .map(|w| w[0].distance(w[1]))
-        .sum();
+    let centres = |cells: &[Cell]| cells.iter().map(|&c| spec.cell_to_world(c)).collect::<Vec<_>>();
+    let length: f64 = centres(&run.cells).windows(2).map(|w| w[0].distance(w[1])).sum();
     let outcome = match &run.failure {
         None => format!("{} moves, {:.2} m", run.cells.len() - 1, length),
         Some(e) => format!("FAILED: {e}"),
@@ -72,11 +60,7 @@ pub fn online_panel(
         .with_landmarks(world.landmark_points())
         .with_endpoints(case.start, case.goal);
     if let Some(first) = first {
-        panel = panel.with_path(
-            "first plan (nothing known)",
-            first.waypoints(spec),
-            PathStyle::FirstPlan,
-        );
+        panel = panel.with_path("first plan (nothing known)", first.waypoints(spec), PathStyle::FirstPlan);
     }
     panel.with_path("traversed cells", centres(&run.cells), PathStyle::Traversed)
 }
@@ -87,11 +71,7 @@ pub const TRAJECTORY_COLOUR: &str = "#e65100";
 pub const SECOND_TRAJECTORY_COLOUR: &str = "#8e24aa";
 
 /// A drive's pose and heading at every step, as a figure layer.
-pub fn trajectory_layer(
-    label: impl Into<String>,
-    run: &DriveRun,
-    colour: &'static str,
-) -> TrajectoryLayer {
+pub fn trajectory_layer(label: impl Into<String>, run: &DriveRun, colour: &'static str) -> TrajectoryLayer {
     TrajectoryLayer {
         label: label.into(),
         poses: run.poses().map(|p| (p.position(), p.theta)).collect(),
@@ -113,10 +93,7 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
     );
     let planned: Vec<_> = run.planned.iter().map(|&c| spec.cell_to_world(c)).collect();
     let (label, style) = match run.mode {
-        DriveMode::Follow => (
-            "path planned first (online A*, perfect motion)",
-            PathStyle::Planned,
-        ),
+        DriveMode::Follow => ("path planned first (online A*, perfect motion)", PathStyle::Planned),
         DriveMode::PlanWhileDriving => ("first plan (nothing known)", PathStyle::FirstPlan),
     };
     Panel::new(title, problem.grid.clone())
@@ -140,12 +117,8 @@ pub fn view_around(
 ) -> crate::grid::Bounds {
     let b = spec.bounds();
     let r = spec.cell_m();
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for p in points {
         x0 = x0.min(p.x);
         x1 = x1.max(p.x);
@@ -157,18 +130,7 @@ pub fn view_around(
     }
     let snap_down = |v: f64, min: f64| (min + ((v - min) / r).floor() * r).max(min);
     let snap_up = |v: f64, min: f64, max: f64| (min + ((v - min) / r).ceil() * r).min(max);
-    let (x0, x1) = (
-        snap_down(x0 - margin_m, b.xmin),
-        snap_up(x1 + margin_m, b.xmin, b.xmax),
-    );
-    let (y0, y1) = (
-        snap_down(y0 - margin_m, b.ymin),
-        snap_up(y1 + margin_m, b.ymin, b.ymax),
-    );
-    crate::grid::Bounds {
-        xmin: x0,
-        xmax: x1,
-        ymin: y0,
-        ymax: y1,
-    }
+    let (x0, x1) = (snap_down(x0 - margin_m, b.xmin), snap_up(x1 + margin_m, b.xmin, b.xmax));
+    let (y0, y1) = (snap_down(y0 - margin_m, b.ymin), snap_up(y1 + margin_m, b.ymin, b.ymax));
+    crate::grid::Bounds { xmin: x0, xmax: x1, ymin: y0, ymax: y1 }
 }

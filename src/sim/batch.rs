@@ -29,19 +29,11 @@ impl Stat {
             return None;
         }
         let mean = values.iter().sum::<f64>() / n as f64;
-        let var = if n > 1 {
-            values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64
-        } else {
-            0.0
-        };
+        let var =
+            if n > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
         let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
         let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        Some(Stat {
-            mean,
-            sd: var.sqrt(),
-            min,
-            max,
-        })
+        Some(Stat { mean, sd: var.sqrt(), min, max })
     }
 }
 
@@ -68,11 +60,7 @@ pub fn summarise(runs: &[DriveRun]) -> Summary {
     Summary {
         runs: runs.len(),
         reached: ok.len(),
-        success_rate: if runs.is_empty() {
-            0.0
-        } else {
-            ok.len() as f64 / runs.len() as f64
-        },
+        success_rate: if runs.is_empty() { 0.0 } else { ok.len() as f64 / runs.len() as f64 },
         time_s: of_ok(|r| r.time_s()),
         distance_m: of_ok(|r| r.distance_m),
         min_clearance_m: of_all(|r| r.min_clearance_m),

@@ -35,45 +35,28 @@ impl<C: Controller> Robot<C> {
 
     /// One control period toward `target`.
     fn step(&mut self, target: Point) {
-        let command = self
-            .controller
-            .command(self.pose, self.twist, target, self.dt);
+        let command = self.controller.command(self.pose, self.twist, target, self.dt);
         let executed = self.noise.executed(command);
-        let next = self
-            .noise
-            .disturb(motion_model::step(self.pose, executed, self.dt));
+        let next = self.noise.disturb(motion_model::step(self.pose, executed, self.dt));
         self.distance_m += next.position().distance(self.pose.position());
         self.pose = next;
         self.twist = command;
         // Time as a product, not a running sum, so it does not drift over long drives.
         self.t = (self.trajectory.len() + 1) as f64 * self.dt;
-        self.trajectory.push(TrajectoryRow {
-            t: self.t,
-            pose: next,
-            command,
-        });
+        self.trajectory.push(TrajectoryRow { t: self.t, pose: next, command });
     }
 }
 
 /// The starting pose: at the start point, facing `first_target` unless a heading is given.
 fn start_pose(start: Point, first_target: Point, theta0: Option<f64>) -> Pose {
-    let theta =
-        theta0.unwrap_or_else(|| (first_target.y - start.y).atan2(first_target.x - start.x));
+    let theta = theta0.unwrap_or_else(|| (first_target.y - start.y).atan2(first_target.x - start.x));
     Pose::new(start.x, start.y, theta)
 }
 
 /// Where the robot is steering, and how the next target is chosen.
 enum Guide<'a, P> {
-    Follow {
-        waypoints: Vec<Point>,
-        next: usize,
-        known: OccupancyGrid,
-    },
-    Plan {
-        session: OnlineSession<'a, P>,
-        goal: Cell,
-        replanned_here: bool,
-    },
+    Follow { waypoints: Vec<Point>, next: usize, known: OccupancyGrid },
+    Plan { session: OnlineSession<'a, P>, goal: Cell, replanned_here: bool },
 }
 
 /// Drives `problem` from its start point (`start`, in metres) to its goal cell.
@@ -96,30 +79,16 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
 
     let (mut guide, planned, mut target) = match config.mode {
         DriveMode::Follow => {
-            let online = OnlineConfig {
-                sense_radius: config.sense_radius,
-                ..OnlineConfig::for_grid(truth)
-            };
+            let online = OnlineConfig { sense_radius: config.sense_radius, ..OnlineConfig::for_grid(truth) };
             let run = run_online(truth, problem.start, problem.goal, planner, online);
             replans = run.replans();
             expanded = run.expanded();
             if let Some(reason) = run.failure.clone() {
-                failure = Some(DriveFailure::NoPath {
-                    cell: *run.cells.last().unwrap_or(&cell),
-                    reason,
-                });
+                failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
             }
             let waypoints: Vec<Point> = run.cells.iter().skip(1).map(|&c| centre(c)).collect();
             let target = waypoints.first().copied().unwrap_or(centre(problem.goal));
-            (
-                Guide::Follow {
-                    waypoints,
-                    next: 0,
-                    known: run.known,
-                },
-                run.cells,
-                target,
-            )
+            (Guide::Follow { waypoints, next: 0, known: run.known }, run.cells, target)
         }
         DriveMode::PlanWhileDriving => {
             let mut session = OnlineSession::new(truth, planner, config.sense_radius);
@@ -128,10 +97,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                 Ok(plan) => {
                     replans += 1;
                     expanded += plan.expanded;
-                    let target = plan
-                        .cells
-                        .get(1)
-                        .map_or(centre(problem.goal), |&c| centre(c));
+                    let target = plan.cells.get(1).map_or(centre(problem.goal), |&c| centre(c));
                     (plan.cells, target)
                 }
                 Err(reason) => {
@@ -139,15 +105,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     (vec![cell], centre(problem.goal))
                 }
             };
-            (
-                Guide::Plan {
-                    session,
-                    goal: problem.goal,
-                    replanned_here: false,
-                },
-                planned,
-                target,
-            )
+            (Guide::Plan { session, goal: problem.goal, replanned_here: false }, planned, target)
         }
     };
 
@@ -187,9 +145,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         }
         cell = now;
         match &mut guide {
-            Guide::Follow {
-                waypoints, next, ..
-            } => {
+            Guide::Follow { waypoints, next, .. } => {
                 while *next + 1 < waypoints.len() && p.distance(waypoints[*next]) < reach {
                     *next += 1;
                 }
@@ -197,11 +153,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     target = w;
                 }
             }
-            Guide::Plan {
-                session,
-                goal,
-                replanned_here,
-            } => {
+            Guide::Plan { session, goal, replanned_here } => {
                 let reached = p.distance(target) < reach && !*replanned_here;
                 if (entered || reached) && cell != *goal {
                     session.sense(cell);
@@ -271,11 +223,7 @@ pub fn drive_points<C: Controller>(
 
 /// Whether every command of a trajectory obeys `limits` relative to the one before it (the
 /// first relative to standing still).
-pub fn obeys_limits(
-    trajectory: &[TrajectoryRow],
-    limits: &crate::control::Limits,
-    dt: f64,
-) -> bool {
+pub fn obeys_limits(trajectory: &[TrajectoryRow], limits: &crate::control::Limits, dt: f64) -> bool {
     let mut previous = Twist::ZERO;
     trajectory.iter().all(|row| {
         let ok = limits.allows(previous, row.command, dt);

@@ -38,7 +38,7 @@ impl DriveMode {
 }
 
 /// How a drive is simulated. Units in the field names' docs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DriveConfig {
     pub mode: DriveMode,
     /// Control period, s.
@@ -89,10 +89,7 @@ pub enum DriveFailure {
     #[error("did not reach the goal within {0} s of simulated time")]
     TimedOut(f64),
     #[error("no path from cell ({}, {}): {reason}", .cell.col, .cell.row)]
-    NoPath {
-        cell: Cell,
-        reason: crate::error::PlanError,
-    },
+    NoPath { cell: Cell, reason: crate::error::PlanError },
     #[error("left the map at ({:.3}, {:.3})", .0.x, .0.y)]
     LeftMap(Point),
 }

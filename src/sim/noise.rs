@@ -23,11 +23,7 @@ pub struct NoiseLevels {
 impl NoiseLevels {
     /// Noise on the executed speeds only, as in the study.
     pub fn speeds(v: f64, omega: f64) -> Self {
-        NoiseLevels {
-            v,
-            omega,
-            ..NoiseLevels::default()
-        }
+        NoiseLevels { v, omega, ..NoiseLevels::default() }
     }
 
     pub fn is_zero(&self) -> bool {
@@ -43,19 +39,12 @@ pub struct Noise {
 
 fn gauss(rng: &mut ChaCha8Rng, sd: f64) -> f64 {
     // Normal::new fails only for a negative or NaN sd; the levels are validated by their users.
-    if sd > 0.0 {
-        Normal::new(0.0, sd).map(|n| n.sample(rng)).unwrap_or(0.0)
-    } else {
-        0.0
-    }
+    if sd > 0.0 { Normal::new(0.0, sd).map(|n| n.sample(rng)).unwrap_or(0.0) } else { 0.0 }
 }
 
 impl Noise {
     pub fn new(levels: NoiseLevels, seed: u64) -> Self {
-        Noise {
-            levels,
-            rng: ChaCha8Rng::seed_from_u64(seed),
-        }
+        Noise { levels, rng: ChaCha8Rng::seed_from_u64(seed) }
     }
 
     /// What the wheels actually do when `command` is asked for.

@@ -45,9 +45,7 @@ pub struct World {
 
 impl World {
     pub fn case(&self, name: &str) -> Option<&Case> {
-        self.cases
-            .iter()
-            .find(|c| c.name.eq_ignore_ascii_case(name))
+        self.cases.iter().find(|c| c.name.eq_ignore_ascii_case(name))
     }
 
     pub fn landmark_points(&self) -> Vec<Point> {
@@ -57,19 +55,12 @@ impl World {
     /// The true occupancy grid of this world at a cell size and inflation.
     pub fn grid(&self, cell_m: f64, inflation: Inflation) -> Result<OccupancyGrid, GridError> {
         let spec = GridSpec::new(self.bounds, cell_m)?;
-        Ok(OccupancyGrid::from_points(
-            spec,
-            &self.landmark_points(),
-            inflation,
-        ))
+        Ok(OccupancyGrid::from_points(spec, &self.landmark_points(), inflation))
     }
 
     /// The distance from `p` to the nearest landmark point (infinite when there is none).
     pub fn clearance(&self, p: Point) -> f64 {
-        self.landmarks
-            .iter()
-            .map(|l| l.position.distance(p))
-            .fold(f64::INFINITY, f64::min)
+        self.landmarks.iter().map(|l| l.position.distance(p)).fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -97,8 +88,7 @@ impl Case {
 
 /// The study's world: the ds1 landmarks, bounds x [-2, 5] y [-6, 6], cases A1-A3 and B1-B3.
 pub fn builtin() -> World {
-    scenario::parse(BUILTIN_TOML, "built-in ds1 scenario")
-        .expect("the built-in scenario parses (tested)")
+    scenario::parse(BUILTIN_TOML, "built-in ds1 scenario").expect("the built-in scenario parses (tested)")
 }
 
 /// The built-in world as a scenario file; also shipped as `scenarios/ds1.toml`.
@@ -117,10 +107,6 @@ mod tests {
         let coarse = w.grid(1.0, Inflation::NONE).unwrap();
         assert_eq!((coarse.spec().cols(), coarse.spec().rows()), (7, 12));
         // 15 landmarks, each in a cell of its own on the 1 m grid.
-        assert_eq!(
-            coarse.count(crate::grid::CellState::Occupied),
-            15,
-            "\n{coarse}"
-        );
+        assert_eq!(coarse.count(crate::grid::CellState::Occupied), 15, "\n{coarse}");
     }
 }

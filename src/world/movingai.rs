@@ -34,23 +34,17 @@ fn passable(c: u8) -> Option<bool> {
 /// Parses a `.map` into an occupancy grid of 1 m cells (obstacles `Occupied`).
 pub fn parse_map(text: &str, source_name: &str) -> Result<OccupancyGrid, ParseError> {
     let err = |line: usize, msg: String| ParseError::new(source_name, msg).at_line(line);
-    let mut lines = text
-        .split('\n')
-        .map(|l| l.strip_suffix('\r').unwrap_or(l))
-        .enumerate();
+    let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).enumerate();
     let mut header = |want: &str| -> Result<String, ParseError> {
-        let (n, line) = lines.next().ok_or_else(|| {
-            ParseError::new(source_name, format!("ends before the `{want}` line"))
-        })?;
+        let (n, line) = lines
+            .next()
+            .ok_or_else(|| ParseError::new(source_name, format!("ends before the `{want}` line")))?;
         let mut parts = line.split_whitespace();
         match parts.next() {
             Some(k) if k == want => Ok(parts.collect::<Vec<_>>().join(" ")),
             _ => Err(err(
                 n + 1,
-                format!(
-                    "expected `{want}`, found `{}`",
-                    line.chars().take(40).collect::<String>()
-                ),
+                format!("expected `{want}`, found `{}`", line.chars().take(40).collect::<String>()),
             )),
         }
     };
@@ -64,11 +58,7 @@ pub fn parse_map(text: &str, source_name: &str) -> Result<OccupancyGrid, ParseEr
     }
     let number = |v: String, line: usize, what: &str| -> Result<u32, ParseError> {
         v.parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(|| {
-            err(
-                line,
-                format!("{what} must be a positive whole number, found `{v}`"),
-            )
-            .field(what)
+            err(line, format!("{what} must be a positive whole number, found `{v}`")).field(what)
         })
     };
     let height = number(header("height")?, 2, "height")?;
@@ -77,20 +67,14 @@ pub fn parse_map(text: &str, source_name: &str) -> Result<OccupancyGrid, ParseEr
     let spec = GridSpec::with_size(width, height, 1.0).map_err(|e| err(3, e.to_string()))?;
     let mut grid = OccupancyGrid::filled(spec, CellState::Free);
     for y in 0..height {
-        let (n, line) = lines.next().ok_or_else(|| {
-            err(
-                5 + y as usize,
-                format!("the map has {y} rows, the header says {height}"),
-            )
-        })?;
+        let (n, line) = lines
+            .next()
+            .ok_or_else(|| err(5 + y as usize, format!("the map has {y} rows, the header says {height}")))?;
         let bytes = line.as_bytes();
         if bytes.len() != width as usize {
             return Err(err(
                 n + 1,
-                format!(
-                    "row {y} has {} characters, the header says width {width}",
-                    bytes.len()
-                ),
+                format!("row {y} has {} characters, the header says width {width}", bytes.len()),
             ));
         }
         for (x, &c) in bytes.iter().enumerate() {
@@ -110,22 +94,14 @@ pub fn parse_map(text: &str, source_name: &str) -> Result<OccupancyGrid, ParseEr
     if let Some((n, extra)) = lines.find(|(_, l)| !l.trim().is_empty()) {
         return Err(err(
             n + 1,
-            format!(
-                "text after the last map row: `{}`",
-                extra.chars().take(40).collect::<String>()
-            ),
+            format!("text after the last map row: `{}`", extra.chars().take(40).collect::<String>()),
         ));
     }
     Ok(grid)
 }
 
 /// Parses a `.map.scen` for a map of `width` x `height` cells.
-pub fn parse_scen(
-    text: &str,
-    source_name: &str,
-    width: u32,
-    height: u32,
-) -> Result<Vec<Query>, ParseError> {
+pub fn parse_scen(text: &str, source_name: &str, width: u32, height: u32) -> Result<Vec<Query>, ParseError> {
     let mut queries = Vec::new();
     for (n, raw) in text.lines().enumerate() {
         let line_no = n + 1;
@@ -133,16 +109,8 @@ pub fn parse_scen(
         if line.is_empty() || (n == 0 && line.starts_with("version")) {
             continue;
         }
-        let err = |field: &str, msg: String| {
-            ParseError::new(source_name, msg)
-                .at_line(line_no)
-                .field(field)
-        };
-        let cols: Vec<&str> = line
-            .split('\t')
-            .flat_map(|c| c.split(' '))
-            .filter(|c| !c.is_empty())
-            .collect();
+        let err = |field: &str, msg: String| ParseError::new(source_name, msg).at_line(line_no).field(field);
+        let cols: Vec<&str> = line.split('\t').flat_map(|c| c.split(' ')).filter(|c| !c.is_empty()).collect();
         if cols.len() != 9 {
             return Err(ParseError::new(
                 source_name,
@@ -153,55 +121,31 @@ pub fn parse_scen(
             )
             .at_line(line_no));
         }
-        const NAMES: [&str; 9] = [
-            "bucket", "map", "width", "height", "start_x", "start_y", "goal_x", "goal_y", "optimal",
-        ];
+        const NAMES: [&str; 9] =
+            ["bucket", "map", "width", "height", "start_x", "start_y", "goal_x", "goal_y", "optimal"];
         let int = |k: usize| {
-            cols[k].parse::<u32>().map_err(|_| {
-                err(
-                    NAMES[k],
-                    format!("expected a whole number, found `{}`", cols[k]),
-                )
-            })
+            cols[k]
+                .parse::<u32>()
+                .map_err(|_| err(NAMES[k], format!("expected a whole number, found `{}`", cols[k])))
         };
-        let (bucket, w, h, sx, sy, gx, gy) = (
-            int(0)?,
-            int(2)?,
-            int(3)?,
-            int(4)?,
-            int(5)?,
-            int(6)?,
-            int(7)?,
-        );
+        let (bucket, w, h, sx, sy, gx, gy) = (int(0)?, int(2)?, int(3)?, int(4)?, int(5)?, int(6)?, int(7)?);
         if (w, h) != (width, height) {
             return Err(err(
                 "width",
                 format!("the scenario is for a {w} x {h} map, the map is {width} x {height}"),
             ));
         }
-        for (name, v, limit) in [
-            ("start_x", sx, w),
-            ("start_y", sy, h),
-            ("goal_x", gx, w),
-            ("goal_y", gy, h),
-        ] {
+        for (name, v, limit) in [("start_x", sx, w), ("start_y", sy, h), ("goal_x", gx, w), ("goal_y", gy, h)]
+        {
             if v >= limit {
-                return Err(err(
-                    name,
-                    format!("{name} {v} is outside the {w} x {h} map"),
-                ));
+                return Err(err(name, format!("{name} {v} is outside the {w} x {h} map")));
             }
         }
         let optimal = cols[8]
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite() && *v >= 0.0)
-            .ok_or_else(|| {
-                err(
-                    "optimal",
-                    format!("expected a length >= 0, found `{}`", cols[8]),
-                )
-            })?;
+            .ok_or_else(|| err("optimal", format!("expected a length >= 0, found `{}`", cols[8])))?;
         queries.push(Query {
             bucket,
             start: Cell::new(sx, h - 1 - sy),
@@ -223,12 +167,7 @@ pub fn load_scen(path: &Path) -> crate::error::Result<(OccupancyGrid, Vec<Query>
     let map_path = path.with_extension("");
     let grid = load_map(&map_path)?;
     let text = super::utias::read_text(path)?;
-    let queries = parse_scen(
-        &text,
-        &path.display().to_string(),
-        grid.spec().cols(),
-        grid.spec().rows(),
-    )?;
+    let queries = parse_scen(&text, &path.display().to_string(), grid.spec().cols(), grid.spec().rows())?;
     Ok((grid, queries))
 }
 
@@ -244,13 +183,7 @@ mod tests {
         assert_eq!(g.get(Cell::new(1, 1)), CellState::Occupied, "\n{g}");
         assert_eq!(g.get(Cell::new(2, 0)), CellState::Occupied);
         assert_eq!(g.to_string(), ".#.\n..#\n");
-        let q = parse_scen(
-            "version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.41421356\n",
-            "m.scen",
-            3,
-            2,
-        )
-        .unwrap();
+        let q = parse_scen("version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.41421356\n", "m.scen", 3, 2).unwrap();
         assert_eq!((q[0].start, q[0].goal), (Cell::new(0, 1), Cell::new(2, 0)));
     }
 
@@ -265,13 +198,7 @@ mod tests {
         assert_eq!(e.line, Some(5), "{e}");
         let e = parse_map("type octile\nheight 1\nwidth 3\nmap\n.x.\n", "m.map").unwrap_err();
         assert!(e.to_string().contains("unknown terrain `x`"), "{e}");
-        let e = parse_scen(
-            "version 1\n0\tm.map\t3\t2\t5\t0\t2\t1\t2.4\n",
-            "m.scen",
-            3,
-            2,
-        )
-        .unwrap_err();
+        let e = parse_scen("version 1\n0\tm.map\t3\t2\t5\t0\t2\t1\t2.4\n", "m.scen", 3, 2).unwrap_err();
         assert_eq!(e.field.as_deref(), Some("start_x"), "{e}");
     }
 }

@@ -59,9 +59,7 @@ struct RawCase {
 pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
     let line_of = |span: Range<usize>| text[..span.start.min(text.len())].matches('\n').count() + 1;
     let err = |span: Range<usize>, field: &str, message: String| {
-        ParseError::new(source_name, message)
-            .at_line(line_of(span))
-            .field(field)
+        ParseError::new(source_name, message).at_line(line_of(span)).field(field)
     };
     let file: File = toml::from_str(text).map_err(|e| {
         let pe = ParseError::new(source_name, e.message().to_string());
@@ -73,8 +71,8 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
 
     let span = file.bounds.span();
     let b = file.bounds.into_inner();
-    let bounds = Bounds::new(b.xmin, b.xmax, b.ymin, b.ymax)
-        .map_err(|e| err(span, "bounds", e.to_string()))?;
+    let bounds =
+        Bounds::new(b.xmin, b.xmax, b.ymin, b.ymax).map_err(|e| err(span, "bounds", e.to_string()))?;
 
     let mut landmarks = Vec::with_capacity(file.landmark.len());
     for raw in file.landmark {
@@ -82,17 +80,10 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         let l = raw.into_inner();
         for (field, v) in [("x", l.x), ("y", l.y)] {
             if !v.is_finite() {
-                return Err(err(
-                    span,
-                    field,
-                    format!("landmark {} has a non-finite {field}: {v}", l.id),
-                ));
+                return Err(err(span, field, format!("landmark {} has a non-finite {field}: {v}", l.id)));
             }
         }
-        landmarks.push(Landmark {
-            id: l.id,
-            position: Point::new(l.x, l.y),
-        });
+        landmarks.push(Landmark { id: l.id, position: Point::new(l.x, l.y) });
     }
 
     let mut cases: Vec<Case> = Vec::with_capacity(file.case.len());
@@ -100,22 +91,11 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         let span = raw.span();
         let c = raw.into_inner();
         if cases.iter().any(|o| o.name.eq_ignore_ascii_case(&c.name)) {
-            return Err(err(
-                span,
-                "name",
-                format!("duplicate case name `{}`", c.name),
-            ));
+            return Err(err(span, "name", format!("duplicate case name `{}`", c.name)));
         }
-        let numbers = [
-            ("start", c.start[0]),
-            ("start", c.start[1]),
-            ("goal", c.goal[0]),
-            ("goal", c.goal[1]),
-        ];
-        for (field, v) in numbers
-            .into_iter()
-            .chain([("cell", c.cell), ("inflation", c.inflation)])
-        {
+        let numbers =
+            [("start", c.start[0]), ("start", c.start[1]), ("goal", c.goal[0]), ("goal", c.goal[1])];
+        for (field, v) in numbers.into_iter().chain([("cell", c.cell), ("inflation", c.inflation)]) {
             if !v.is_finite() {
                 return Err(err(
                     span.clone(),
@@ -125,18 +105,10 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
             }
         }
         if c.cell <= 0.0 {
-            return Err(err(
-                span,
-                "cell",
-                format!("case `{}`: cell must be > 0 m, got {}", c.name, c.cell),
-            ));
+            return Err(err(span, "cell", format!("case `{}`: cell must be > 0 m, got {}", c.name, c.cell)));
         }
         if c.inflation < 0.0 {
-            return Err(err(
-                span,
-                "inflation",
-                format!("case `{}`: inflation must be >= 0 m", c.name),
-            ));
+            return Err(err(span, "inflation", format!("case `{}`: inflation must be >= 0 m", c.name)));
         }
         let start = Point::new(c.start[0], c.start[1]);
         let goal = Point::new(c.goal[0], c.goal[1]);
@@ -145,10 +117,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
                 return Err(err(
                     span.clone(),
                     field,
-                    format!(
-                        "case `{}`: {field} ({}, {}) is outside the bounds",
-                        c.name, p.x, p.y
-                    ),
+                    format!("case `{}`: {field} ({}, {}) is outside the bounds", c.name, p.x, p.y),
                 ));
             }
         }
@@ -162,13 +131,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         });
     }
 
-    Ok(World {
-        name: file.name,
-        source: file.source,
-        bounds,
-        landmarks,
-        cases,
-    })
+    Ok(World { name: file.name, source: file.source, bounds, landmarks, cases })
 }
 
 /// Reads and parses a scenario file.
@@ -181,8 +144,7 @@ pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
 mod tests {
     use super::*;
 
-    const MINI: &str =
-        "name = \"mini\"\n[bounds]\nxmin = 0.0\nxmax = 4.0\nymin = 0.0\nymax = 4.0\n";
+    const MINI: &str = "name = \"mini\"\n[bounds]\nxmin = 0.0\nxmax = 4.0\nymin = 0.0\nymax = 4.0\n";
 
     #[test]
     fn unknown_keys_are_named_with_their_line() {
@@ -209,11 +171,8 @@ mod tests {
 
     #[test]
     fn inverted_bounds_are_an_error() {
-        let e = parse(
-            "name = \"x\"\n[bounds]\nxmin = 1.0\nxmax = 0.0\nymin = 0.0\nymax = 1.0\n",
-            "s.toml",
-        )
-        .unwrap_err();
+        let e = parse("name = \"x\"\n[bounds]\nxmin = 1.0\nxmax = 0.0\nymin = 0.0\nymax = 1.0\n", "s.toml")
+            .unwrap_err();
         assert_eq!(e.field.as_deref(), Some("bounds"), "{e}");
     }
 }

@@ -11,12 +11,7 @@ use gridnav::plan::{CostModel, Obstacles};
 pub const SCALE: f64 = 1e9;
 
 /// The optimal cost from `start` to `goal` per SPEC's move rules, or `None` when unreachable.
-pub fn reference_cost(
-    grid: &OccupancyGrid,
-    model: CostModel,
-    start: Cell,
-    goal: Cell,
-) -> Option<f64> {
+pub fn reference_cost(grid: &OccupancyGrid, model: CostModel, start: Cell, goal: Cell) -> Option<f64> {
     let spec = *grid.spec();
     let (cols, rows) = (spec.cols() as i64, spec.rows() as i64);
     let blocked: Vec<bool> = (0..spec.len()).map(|i| grid.at(i).is_obstacle()).collect();
@@ -46,9 +41,8 @@ pub fn reference_cost(
                         }
                     }
                     CostModel::Octile { corner_cutting } => {
-                        let corner_ok = !diagonal
-                            || corner_cutting
-                            || (!is_blocked(nc, rw) && !is_blocked(c, nr));
+                        let corner_ok =
+                            !diagonal || corner_cutting || (!is_blocked(nc, rw) && !is_blocked(c, nr));
                         if is_blocked(nc, nr) || !corner_ok {
                             None
                         } else if diagonal {
@@ -66,10 +60,8 @@ pub fn reference_cost(
         out
     };
     let goal = (goal.col as i64, goal.row as i64);
-    pathfinding::prelude::dijkstra(&(start.col as i64, start.row as i64), successors, |&n| {
-        n == goal
-    })
-    .map(|(_, cost)| cost as f64 / SCALE)
+    pathfinding::prelude::dijkstra(&(start.col as i64, start.row as i64), successors, |&n| n == goal)
+        .map(|(_, cost)| cost as f64 / SCALE)
 }
 
 /// Costs agree to within floating-point rounding of a long sum.
@@ -78,24 +70,13 @@ pub fn same_cost(a: f64, b: f64) -> bool {
 }
 
 pub const MODELS: [CostModel; 4] = [
-    CostModel::Unit {
-        obstacles: Obstacles::Costly,
-    },
-    CostModel::Unit {
-        obstacles: Obstacles::Blocked,
-    },
-    CostModel::Octile {
-        corner_cutting: true,
-    },
-    CostModel::Octile {
-        corner_cutting: false,
-    },
+    CostModel::Unit { obstacles: Obstacles::Costly },
+    CostModel::Unit { obstacles: Obstacles::Blocked },
+    CostModel::Octile { corner_cutting: true },
+    CostModel::Octile { corner_cutting: false },
 ];
 
 /// Property-test cases: `default`, or `PROPTEST_CASES` from the environment for longer runs.
 pub fn cases(default: u32) -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
+    std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }

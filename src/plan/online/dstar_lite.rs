@@ -90,11 +90,7 @@ impl DStarLite {
             CostModel::Unit { .. } => TICKS,
             CostModel::Octile { .. } => (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64,
         };
-        let ticks = StepCosts {
-            straight: TICKS,
-            diagonal,
-            obstacle: OBSTACLE_COST as u64 * TICKS,
-        };
+        let ticks = StepCosts { straight: TICKS, diagonal, obstacle: OBSTACLE_COST as u64 * TICKS };
         let unit = model.step_costs(&spec).straight / TICKS as f64;
         let mut d = DStarLite {
             model,
@@ -134,19 +130,12 @@ impl DStarLite {
 
     fn key(&self, i: usize, start: Cell) -> Key {
         let m = self.g[i].min(self.rhs[i]);
-        (
-            m.saturating_add(self.h(start, self.spec.cell(i)))
-                .saturating_add(self.km),
-            m,
-        )
+        (m.saturating_add(self.h(start, self.spec.cell(i))).saturating_add(self.km), m)
     }
 
     fn push(&mut self, i: usize, key: Key) {
         self.queued[i] = Some(key);
-        self.open.push(Open {
-            key,
-            index: i as u32,
-        });
+        self.open.push(Open { key, index: i as u32 });
     }
 
     /// The smallest live entry of the open list, dropping stale ones on the way.
@@ -162,9 +151,7 @@ impl DStarLite {
 
     #[inline]
     fn cost(&self, known: &OccupancyGrid, from: Cell, to: Cell, diagonal: bool) -> u64 {
-        self.model
-            .move_cost(known, self.ticks, from, to, diagonal)
-            .unwrap_or(INF)
+        self.model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
     }
 
     /// `min over successors s' of c(u, s') + g(s')`.
@@ -236,9 +223,7 @@ impl DStarLite {
                     };
                     let i = self.spec.index(s);
                     if s != self.goal
-                        && (s == u
-                            || self.rhs[i]
-                                == self.cost(known, s, u, diagonal).saturating_add(g_old))
+                        && (s == u || self.rhs[i] == self.cost(known, s, u, diagonal).saturating_add(g_old))
                     {
                         self.rhs[i] = self.lookahead(known, s);
                     }
@@ -255,9 +240,7 @@ impl DStarLite {
             let Some(s) = self.spec.offset(at, dc, dr) else {
                 continue;
             };
-            let total = self
-                .cost(known, at, s, diagonal)
-                .saturating_add(self.g[self.spec.index(s)]);
+            let total = self.cost(known, at, s, diagonal).saturating_add(self.g[self.spec.index(s)]);
             if total < best.map_or(INF, |b| b.0) {
                 best = Some((total, s));
             }
@@ -312,11 +295,7 @@ impl OnlinePlanner for DStarLite {
 
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
         if from == self.goal {
-            return Ok(Plan {
-                cells: vec![from],
-                cost: 0.0,
-                expanded: 0,
-            });
+            return Ok(Plan { cells: vec![from], cost: 0.0, expanded: 0 });
         }
         if self.model.blocks() && known.is_obstacle(self.goal) {
             return Err(PlanError::GoalOccupied(self.goal));
@@ -332,11 +311,8 @@ impl OnlinePlanner for DStarLite {
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
         let pending = std::mem::take(&mut self.pending);
         for x in pending {
-            let around = std::iter::once(x).chain(
-                MOVES
-                    .iter()
-                    .filter_map(|&(dc, dr, _)| self.spec.offset(x, dc, dr)),
-            );
+            let around =
+                std::iter::once(x).chain(MOVES.iter().filter_map(|&(dc, dr, _)| self.spec.offset(x, dc, dr)));
             for u in around.collect::<Vec<_>>() {
                 let ui = self.spec.index(u);
                 if u != self.goal {
@@ -354,11 +330,7 @@ impl OnlinePlanner for DStarLite {
             return Err(PlanError::NoPath);
         }
         let cells = self.extract(known, from).ok_or(PlanError::NoPath)?;
-        Ok(Plan {
-            cells,
-            cost: ticks as f64 * self.unit,
-            expanded,
-        })
+        Ok(Plan { cells, cost: ticks as f64 * self.unit, expanded })
     }
 
     fn name(&self) -> &'static str {

@@ -50,6 +50,7 @@ pub enum OnlinePlannerKind {
     Replan,
     /// D* Lite: the same plans, repaired incrementally.
     #[default]
+    #[serde(rename = "dstar-lite")]
     DStarLite,
 }
 
@@ -69,11 +70,7 @@ impl OnlinePlannerKind {
             OnlinePlannerKind::Replan => Box::new(Replanner::new(astar(), goal)),
             OnlinePlannerKind::DStarLite => Box::new(DStarLite::new(model, heuristic, spec, goal)),
         };
-        if verify {
-            Box::new(Verified::new(planner, astar(), goal))
-        } else {
-            planner
-        }
+        if verify { Box::new(Verified::new(planner, astar(), goal)) } else { planner }
     }
 
     pub fn name(self) -> &'static str {
@@ -95,12 +92,7 @@ pub struct OnlineSession<'a, P> {
 impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
     pub fn new(truth: &'a OccupancyGrid, planner: P, sense_radius: u32) -> Self {
         let known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
-        OnlineSession {
-            truth,
-            known,
-            planner,
-            sense_radius,
-        }
+        OnlineSession { truth, known, planner, sense_radius }
     }
 
     /// Senses around `at`, tells the planner, and returns how many obstacle cells were new.
@@ -191,10 +183,7 @@ pub struct OnlineConfig {
 impl OnlineConfig {
     /// Radius 1 and a step limit generous for any grid: every cell four times over.
     pub fn for_grid(grid: &OccupancyGrid) -> Self {
-        OnlineConfig {
-            sense_radius: 1,
-            max_steps: 4 * grid.spec().len() + 16,
-        }
+        OnlineConfig { sense_radius: 1, max_steps: 4 * grid.spec().len() + 16 }
     }
 }
 
@@ -224,23 +213,12 @@ pub fn run_online<P: OnlinePlanner>(
             Ok(plan) => plan,
             Err(e) => break Some(e),
         };
-        steps.push(OnlineStep {
-            cell: at,
-            plan_cost: plan.cost,
-            expanded: plan.expanded,
-            discovered,
-        });
+        steps.push(OnlineStep { cell: at, plan_cost: plan.cost, expanded: plan.expanded, discovered });
         at = plan.cells[1];
         if truth.is_obstacle(at) {
             entered_occupied += 1;
         }
         cells.push(at);
     };
-    OnlineRun {
-        cells,
-        steps,
-        known: session.known,
-        entered_occupied,
-        failure,
-    }
+    OnlineRun { cells, steps, known: session.known, entered_occupied, failure }
 }

@@ -42,18 +42,9 @@ mod tests {
         truth.set(Cell::new(2, 3), CellState::Occupied);
         truth.set(Cell::new(4, 4), CellState::Occupied);
         let mut known = OccupancyGrid::filled(spec, CellState::Unknown);
-        assert_eq!(
-            sense(&truth, &mut known, Cell::new(2, 2), 1),
-            vec![Cell::new(2, 3)]
-        );
+        assert_eq!(sense(&truth, &mut known, Cell::new(2, 2), 1), vec![Cell::new(2, 3)]);
         assert_eq!(known.count(CellState::Unknown), 25 - 9);
-        assert!(
-            sense(&truth, &mut known, Cell::new(2, 2), 1).is_empty(),
-            "seen before"
-        );
-        assert_eq!(
-            sense(&truth, &mut known, Cell::new(0, 0), 4),
-            vec![Cell::new(4, 4)]
-        );
+        assert!(sense(&truth, &mut known, Cell::new(2, 2), 1).is_empty(), "seen before");
+        assert_eq!(sense(&truth, &mut known, Cell::new(0, 0), 4), vec![Cell::new(4, 4)]);
     }
 }

@@ -17,12 +17,7 @@ pub struct Verified<P> {
 
 impl<P: OnlinePlanner> Verified<P> {
     pub fn new(inner: P, reference: AStar, goal: Cell) -> Self {
-        Verified {
-            inner,
-            reference,
-            goal,
-            checked: 0,
-        }
+        Verified { inner, reference, goal, checked: 0 }
     }
 }
 

@@ -1,0 +1,450 @@
+//! The report page: one section per question of the study, its figures, equations and tables,
+//! every number taken from the [`Study`] that `report.json` also holds. No script, font or style
+//! from outside: the folder can be copied anywhere and opened from disk.
+
+use super::Study;
+use crate::plan::Heuristic;
+use std::fmt::Write;
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+fn f(v: f64, digits: usize) -> String {
+    format!("{v:.digits$}")
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |v| f(v, digits))
+}
+
+fn table(head: &[&str], rows: Vec<Vec<String>>) -> String {
+    let mut s = String::from("<table><thead><tr>");
+    for h in head {
+        let _ = write!(s, "<th>{}</th>", esc(h));
+    }
+    s.push_str("</tr></thead><tbody>");
+    for row in rows {
+        s.push_str("<tr>");
+        for cell in row {
+            let _ = write!(s, "<td>{cell}</td>");
+        }
+        s.push_str("</tr>");
+    }
+    s.push_str("</tbody></table>");
+    s
+}
+
+fn figure(name: &str, alt: &str) -> String {
+    format!(
+        r#"<figure><a href="{name}.svg"><img src="{name}.png" alt="{}"></a><figcaption>{name}.png (click for SVG)</figcaption></figure>"#,
+        esc(alt)
+    )
+}
+
+const STYLE: &str = "body{font-family:DejaVu Sans,Verdana,sans-serif;max-width:1180px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
+h1{font-size:1.7em}h2{margin-top:2em;border-bottom:2px solid #ddd;padding-bottom:.2em}\
+table{border-collapse:collapse;margin:1em 0;font-size:.9em}th,td{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
+th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}\
+pre{background:#f7f7f7;border:1px solid #e3e3e3;padding:.8em;overflow-x:auto;font-size:.95em}\
+figure{margin:1em 0}figure img{max-width:100%;border:1px solid #eee}figcaption{font-size:.8em;color:#666}\
+.note{color:#555;font-size:.9em}";
+
+/// The page.
+pub fn render(study: &Study) -> String {
+    let s = &study.settings;
+    let mut h = String::with_capacity(64 * 1024);
+    let _ = write!(
+        h,
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>gridnav report: {name}</title><style>{STYLE}</style></head><body>\
+<h1>gridnav report: the study on {name}</h1>\
+<p>{n} landmarks from {src}. Every number on this page was computed in this run (seed {seed}) and is in <a href=\"report.json\">report.json</a>; \
+the coarse-versus-fine table is also <a href=\"q11.csv\">q11.csv</a>.</p>",
+        name = esc(&study.world),
+        n = study.landmarks,
+        src = esc(&study.source),
+        seed = s.seed
+    );
+
+    // Q1
+    h.push_str("<h2>Q1. The grid</h2><p>Column <i>i</i> covers [xmin + i r, xmin + (i+1) r), row <i>j</i> covers [ymin + j r, ymin + (j+1) r); the upper bound belongs to the last cell. A landmark occupies the cell that contains it; with inflation ρ it also occupies every cell whose interior meets the interior of the square of half-side ρ around it.</p>");
+    h.push_str(&table(
+        &["grid", "cells", "cell [m]", "inflation [m]", "occupied", "inflated"],
+        study
+            .grids
+            .iter()
+            .map(|g| {
+                vec![
+                    esc(&g.name),
+                    format!("{} x {}", g.cols, g.rows),
+                    f(g.cell_m, 1),
+                    f(g.inflation_m, 1),
+                    g.occupied.to_string(),
+                    g.inflated.to_string(),
+                ]
+            })
+            .collect(),
+    ));
+    h.push_str(&figure("q1", "the coarse and the fine grid with occupied and inflated cells"));
+
+    // Q2
+    h.push_str("<h2>Q2. A* and its heuristics</h2><p>A* expands the open cell with the smallest f(n) = g(n) + h(n). With dx, dy the column and row distances to the goal, M = max(dx, dy), m = min(dx, dy) and s the cost of a straight move (1 under the unit model, r under the octile model):</p><pre>\
+study      h(n) = s · sqrt(dx² + dy²) / √2\n\
+chebyshev  h(n) = s · M\n\
+octile     h(n) = s · (M + (√2 − 1) · m)\n\
+euclidean  h(n) = s · sqrt(dx² + dy²)\n\
+zero       h(n) = 0                      (Dijkstra)</pre>\
+<p><b>Why the study's heuristic never overestimates.</b> Under the unit model every move costs at least 1 and changes the column and the row by at most 1, so it covers at most √2 cells of Euclidean distance: reaching a goal d = sqrt(dx² + dy²) cells away takes at least d/√2 moves, so h(n) = d/√2 ≤ h*(n). Obstacles only add cost. One move changes d by at most √2, hence h by at most 1 ≤ the move's cost: it is also consistent.</p>\
+<p><b>Tighter.</b> Without obstacles the unit model needs exactly M moves, so Chebyshev distance is admissible, consistent and never below the study's (d ≤ √2 M). Under the octile model the obstacle-free cost is the octile distance itself, the tightest admissible heuristic; Euclidean, Chebyshev and the study's lie below it. Under the unit model, octile and Euclidean charge a diagonal √2 while it costs 1: they overestimate.</p>");
+    for model in [s.model.name(), crate::plan::CostModel::Octile { corner_cutting: false }.name()] {
+        let mut head = vec!["case".to_string()];
+        let hs: Vec<Heuristic> = Heuristic::ALL.to_vec();
+        for hh in &hs {
+            head.push(format!("{} expanded", hh.name()));
+        }
+        head.push("cost".into());
+        let rows = study
+            .planning
+            .iter()
+            .map(|p| {
+                let mut row = vec![esc(&p.case)];
+                for hh in &hs {
+                    let r = study
+                        .heuristics
+                        .iter()
+                        .find(|r| r.case == p.case && r.model == model && r.heuristic == hh.name());
+                    row.push(r.map_or("–".into(), |r| {
+                        let e = r.expanded.map_or("–".into(), |e| e.to_string());
+                        if r.admissible {
+                            e
+                        } else {
+                            format!("{e} (cost {}, not admissible)", opt(r.cost, 3))
+                        }
+                    }));
+                }
+                let zero = study
+                    .heuristics
+                    .iter()
+                    .find(|r| r.case == p.case && r.model == model && r.heuristic == "zero");
+                row.push(opt(zero.and_then(|r| r.cost), 3));
+                row
+            })
+            .collect();
+        let head: Vec<&str> = head.iter().map(String::as_str).collect();
+        let _ = write!(
+            h,
+            "<p>Nodes expanded under the <b>{}</b> model (the cost column is the optimal cost, from Dijkstra):</p>",
+            esc(model)
+        );
+        h.push_str(&table(&head, rows));
+    }
+
+    // Q3, Q4, Q5
+    let rows_for = |prefix: char| {
+        study
+            .planning
+            .iter()
+            .filter(|p| p.case.starts_with(prefix))
+            .map(|p| {
+                vec![
+                    esc(&p.case),
+                    opt(p.offline_cost, 0),
+                    opt(p.offline_length_m, 2),
+                    p.offline_expanded.map_or("–".into(), |e| e.to_string()),
+                    opt(p.online_cost, 0),
+                    f(p.online_length_m, 2),
+                    p.replans.to_string(),
+                    p.online_expanded.to_string(),
+                    p.discovered.to_string(),
+                ]
+            })
+            .collect::<Vec<_>>()
+    };
+    let head = [
+        "case",
+        "offline cost",
+        "offline length [m]",
+        "offline expanded",
+        "online cost",
+        "online length [m]",
+        "replans",
+        "online expanded",
+        "obstacle cells found",
+    ];
+    let _ = write!(
+        h,
+        "<h2>Q3. Set A with the full map</h2><p>A* under the {} model with the {} heuristic on the 1 m grid.</p>",
+        esc(s.model.name()),
+        s.heuristic.name()
+    );
+    h.push_str(&figure("q3", "A* paths of set A"));
+    let _ = write!(
+        h,
+        "<h2>Q4. Online A*</h2><p>The robot starts knowing no obstacle (unknown cells count as free). At each step it senses the cells within {} cell(s) of its own in the true map, replans from its cell to the goal on what it knows, and moves one cell. Q5 and Q7 replan from scratch, as the study does; gridnav's default online planner, D* Lite, makes plans of the same cost at every step with far less work (<code>gridnav bench online</code>).</p>",
+        s.sense_radius
+    );
+    h.push_str("<h2>Q5. Online A* on set A</h2>");
+    h.push_str(&figure("q5", "online A* on set A"));
+    h.push_str(&table(&head, rows_for('A')));
+
+    // Q6, Q7
+    h.push_str("<h2>Q6. The fine grid and inflation</h2>");
+    let _ = write!(
+        h,
+        "<p>Cells of {} m; every landmark inflated by {} m. Obstacle cells on the fine grid by inflation shape:</p>",
+        s.fine_cell_m, s.fine_inflation_m
+    );
+    h.push_str(&table(
+        &["shape", "obstacle cells"],
+        study.robustness.shapes.iter().map(|r| vec![r.shape.into(), r.obstacle_cells.to_string()]).collect(),
+    ));
+    h.push_str("<h2>Q7. Online A* on set B</h2>");
+    h.push_str(&figure("q7", "online A* on set B"));
+    h.push_str(&table(&head, rows_for('B')));
+
+    // Q8
+    let g = s.controller.gains;
+    let l = s.controller.limits;
+    let _ = write!(
+        h,
+        "<h2>Q8. The controller</h2><p>The unicycle velocity motion model moves the robot along the exact arc of (v, ω) held for dt = {dt} s. The study's two proportional laws, with the limits applied to every command:</p><pre>\
+e_d  = |target − position|,    e_θ = angle_diff(atan2(dy, dx), θ)\n\
+v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} · dt\n\
+ω*   = Kw · e_θ + w0           |ω| ≤ {wmax} rad/s,  |ω − ω_prev| ≤ {dw} · dt</pre>",
+        dt = s.drive.dt,
+        vmax = l.v_max,
+        dv = l.dv_max,
+        wmax = l.omega_max,
+        dw = l.domega_max
+    );
+    h.push_str(&table(
+        &[
+            "Kv [1/s]",
+            "v0 [m/s]",
+            "Kw [1/s]",
+            "w0 [rad/s]",
+            "dv_max [m/s²]",
+            "dω_max [rad/s²]",
+            "waypoint radius [cells]",
+        ],
+        vec![vec![
+            g.kv.to_string(),
+            g.v0.to_string(),
+            g.kw.to_string(),
+            g.w0.to_string(),
+            l.dv_max.to_string(),
+            l.domega_max.to_string(),
+            s.drive.waypoint_radius_cells.to_string(),
+        ]],
+    ));
+    h.push_str(&figure("q8", "the controller alone through five waypoints at three noise levels"));
+
+    // Q9, Q10, Q11 single runs
+    let drive_rows = |q: &str| {
+        study
+            .drives
+            .iter()
+            .filter(|r| r.question == q)
+            .map(|r| {
+                vec![
+                    esc(&r.case),
+                    r.grid.into(),
+                    if r.reached {
+                        "yes".into()
+                    } else {
+                        format!("no: {}", esc(r.failure.as_deref().unwrap_or("")))
+                    },
+                    f(r.time_s, 1),
+                    f(r.distance_m, 2),
+                    r.replans.to_string(),
+                    f(r.min_clearance_m, 3),
+                    f(r.time_in_occupied_s, 1),
+                    f(r.time_near_landmarks_s, 1),
+                ]
+            })
+            .collect::<Vec<_>>()
+    };
+    let dhead = [
+        "case",
+        "grid",
+        "reached",
+        "time [s]",
+        "distance [m]",
+        "replans",
+        "min clearance [m]",
+        "in inflated cells [s]",
+        &format!("closer than {} m [s]", s.drive.safety_radius_m),
+    ];
+    let _ = write!(
+        h,
+        "<h2>Q9. Following the planned path with noise</h2><p>Set B: the path planned first by online A* under perfect motion, then driven with noise of standard deviation {} m/s on v and {} rad/s on ω added to what is executed. The robot's position and a heading tick are drawn at every step.</p>",
+        s.follow_noise.v, s.follow_noise.omega
+    );
+    h.push_str(&figure("q9", "set B driven along the planned paths"));
+    h.push_str(&table(&dhead, drive_rows("q9")));
+    let _ = write!(
+        h,
+        "<h2>Q10. Planning while driving</h2><p>Set B with noise {} m/s and {} rad/s: the robot senses, replans from the cell it is actually in, and steers to the next cell's centre; it replans on entering a cell or reaching the waypoint.</p>",
+        s.drive_noise.v, s.drive_noise.omega
+    );
+    h.push_str(&figure("q10", "set B planned while driving"));
+    h.push_str(&table(&dhead, drive_rows("q10")));
+    let _ = write!(
+        h,
+        "<h2>Q11. Coarse against fine</h2><p>Set A planned while driving on the fine grid ({} m cells, {} m inflation) and on the coarse grid (1 m), noise as in Q10. One run each:</p>",
+        s.fine_cell_m, s.fine_inflation_m
+    );
+    h.push_str(&figure("q11", "set A on the fine and on the coarse grid"));
+    h.push_str(&table(&dhead, drive_rows("q11")));
+    let _ = write!(
+        h,
+        "<p>Over {} seeds per case and grid (time and distance over the runs that reached the goal; mean ± standard deviation):</p>",
+        s.runs
+    );
+    let pm = |x: &Option<crate::sim::Stat>, d: usize| {
+        x.map_or("–".into(), |x| format!("{} ± {}", f(x.mean, d), f(x.sd, d)))
+    };
+    h.push_str(&table(
+        &[
+            "case",
+            "grid",
+            "reached",
+            "time [s]",
+            "distance [m]",
+            "min clearance [m]",
+            "in obstacle cells [s]",
+            &format!("closer than {} m [s]", s.drive.safety_radius_m),
+            "replans",
+        ],
+        study
+            .comparison
+            .iter()
+            .map(|r| {
+                let m = &r.summary;
+                vec![
+                    esc(&r.case),
+                    r.grid.into(),
+                    format!("{}/{}", m.reached, m.runs),
+                    pm(&m.time_s, 1),
+                    pm(&m.distance_m, 2),
+                    pm(&m.min_clearance_m, 3),
+                    pm(&m.time_in_occupied_s, 2),
+                    pm(&m.time_near_landmarks_s, 2),
+                    pm(&m.replans, 1),
+                ]
+            })
+            .collect(),
+    ));
+    h.push_str(&comparison_text(study));
+
+    // Q12
+    let r = &study.robustness;
+    let _ = write!(
+        h,
+        "<h2>Q12. What a real robot would add</h2><p class=\"note\">Batches below: plan while driving on set B, {} seeds per setting.</p>",
+        r.runs_per_setting
+    );
+    h.push_str("<p><b>Noisier motion.</b> Success rate and time closer than the safety radius as the noise on the executed speeds grows (a robot pushed off the grid counts as failed, in the column <i>left the map</i>):</p>");
+    h.push_str(&batch_table(&r.speed_noise, "speed noise sd"));
+    h.push_str("<p><b>Localisation error.</b> The study's robot always knows its pose. A pose error that accumulates each step (position noise added after every step, on top of the Q10 speed noise):</p>");
+    h.push_str(&batch_table(&r.pose_noise, "position noise sd [m/step]"));
+    let moves_at =
+        |radius: u32| r.sensing.iter().filter(|x| x.radius == radius).map(|x| x.moves).sum::<usize>();
+    let found_at =
+        |radius: u32| r.sensing.iter().filter(|x| x.radius == radius).map(|x| x.discovered).sum::<usize>();
+    let _ = write!(
+        h,
+        "<p><b>Obstacles seen only up close.</b> Online planning (no driving) on set B at three sensing radii. The robot sees every obstacle only when it is already near; with radius 1, 3 and 5 the three routes take {}, {} and {} moves in all and find {}, {} and {} obstacle cells: in these open maps the landmarks are far apart, so seeing further mostly costs more sensing and replanning work, not a shorter route.</p>",
+        moves_at(1),
+        moves_at(3),
+        moves_at(5),
+        found_at(1),
+        found_at(3),
+        found_at(5)
+    );
+    h.push_str(&table(
+        &["radius [cells]", "case", "moves", "replans", "expanded", "obstacle cells found"],
+        r.sensing
+            .iter()
+            .map(|x| {
+                vec![
+                    x.radius.to_string(),
+                    esc(&x.case),
+                    x.moves.to_string(),
+                    x.replans.to_string(),
+                    x.expanded.to_string(),
+                    x.discovered.to_string(),
+                ]
+            })
+            .collect(),
+    ));
+    let _ = write!(
+        h,
+        "<p><b>Sharp or concave obstacles.</b> Point landmarks grown into squares are convex and far apart; real obstacles form corridors and dead ends where online planning backtracks. The square inflation blocks {} cells where a disc of the same radius blocks {} (Q6): the square is safe for a round robot but closes gaps a disc would leave open.</p>",
+        r.shapes.first().map_or(0, |x| x.obstacle_cells),
+        r.shapes.get(1).map_or(0, |x| x.obstacle_cells)
+    );
+    let _ = write!(
+        h,
+        "<p><b>Turning in place and reversing.</b> The study's controller always drives forward (v ≥ v0 = {} m/s), so its tightest turn has a radius of v0/ω_max = {} m; a real differential-drive base can turn on the spot and reverse, which a controller that sets v = 0 for large heading errors would use.</p>",
+        g.v0,
+        f(r.min_turn_radius_m, 3)
+    );
+    h.push_str("<p><b>Terrain with graded costs.</b> The unit model knows only free and occupied (1 or 1000). Graded costs (grass, ramps, a costmap's inflation gradient as in Nav2) would enter as a per-cell cost in the cost model; A* and D* Lite stay exact as long as every move costs at least the heuristic's straight-move cost.</p>");
+    h.push_str("<p class=\"note\">Landmark positions: UTIAS Multi-Robot Cooperative Localization and Mapping Dataset, ds1 (Leung, Halpern, Barfoot and Liu, IJRR 2011). Made by gridnav.</p></body></html>\n");
+    h
+}
+
+fn batch_table(rows: &[super::robustness::BatchRow], label: &str) -> String {
+    table(
+        &[
+            label,
+            "case",
+            "reached",
+            "left the map",
+            "mean time [s]",
+            "mean time in inflated cells [s]",
+            "mean time closer than safety radius [s]",
+        ],
+        rows.iter()
+            .map(|r| {
+                vec![
+                    r.value.to_string(),
+                    esc(&r.case),
+                    format!("{}/{} ({:.0}%)", r.reached, r.runs, 100.0 * r.success_rate),
+                    r.left_map.to_string(),
+                    opt(r.mean_time_s, 1),
+                    f(r.mean_time_in_occupied_s, 2),
+                    f(r.mean_time_near_landmarks_s, 2),
+                ]
+            })
+            .collect(),
+    )
+}
+
+/// What the table says, in words, with its own numbers.
+fn comparison_text(study: &Study) -> String {
+    let mean = |grid: &str, f: fn(&crate::sim::Summary) -> Option<f64>| {
+        let v: Vec<f64> =
+            study.comparison.iter().filter(|r| r.grid == grid).filter_map(|r| f(&r.summary)).collect();
+        if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+    };
+    let t = |s: &crate::sim::Summary| s.time_s.map(|x| x.mean);
+    let d = |s: &crate::sim::Summary| s.distance_m.map(|x| x.mean);
+    let c = |s: &crate::sim::Summary| s.min_clearance_m.map(|x| x.mean);
+    let n = |s: &crate::sim::Summary| s.time_near_landmarks_s.map(|x| x.mean);
+    format!(
+        "<p>Averaged over the three cases: the fine grid takes {} s against {} s on the coarse grid and drives {} m against {} m, \
+because its waypoints are 0.1 m apart (the P-law's speed Kv·e_d + v0 stays near v0) and its unit-cost paths zigzag; \
+its mean smallest clearance is {} m against {} m, and it spends {} s closer than the safety radius against {} s. \
+The coarse grid is faster and smoother but knows only which 1 m cell holds a landmark, so its paths pass corners close by.</p>",
+        f(mean("fine", t), 1),
+        f(mean("coarse", t), 1),
+        f(mean("fine", d), 2),
+        f(mean("coarse", d), 2),
+        f(mean("fine", c), 3),
+        f(mean("coarse", c), 3),
+        f(mean("fine", n), 2),
+        f(mean("coarse", n), 2)
+    )
+}
