@@ -21,6 +21,15 @@ pub enum BenchCommand {
     Movingai(MovingaiArgs),
     /// A generated random map (4096 x 4096 by default) planned corner to corner.
     Large(LargeArgs),
+    /// The whole report, written several times into a temporary folder, timed.
+    Report(ReportBenchArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReportBenchArgs {
+    /// How many times to write it.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    repeat: u64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -72,6 +81,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Online(a) => online(a),
         BenchCommand::Movingai(a) => movingai(a),
         BenchCommand::Large(a) => large(a),
+        BenchCommand::Report(a) => report(a),
     }
 }
 
@@ -326,5 +336,26 @@ fn large(a: LargeArgs) -> Result<ExitCode> {
             show(&q)
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(a: ReportBenchArgs) -> Result<ExitCode> {
+    let world = gridnav::world::builtin();
+    let dir = std::env::temp_dir().join(format!("gridnav-bench-report-{}", std::process::id()));
+    let mut times = Vec::new();
+    for _ in 0..a.repeat {
+        let t = std::time::Instant::now();
+        gridnav::report::write_study(&world, gridnav::report::StudySettings::default(), &dir, &|_| {})?;
+        times.push(t.elapsed().as_secs_f64());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let median = gridnav::bench::movingai::median(times.clone());
+    let threads = rayon::current_num_threads();
+    println!(
+        "gridnav report on the built-in world, {} runs on {threads} threads: median {median:.2} s (min {:.2} s, max {:.2} s)",
+        a.repeat,
+        times.iter().cloned().fold(f64::INFINITY, f64::min),
+        times.iter().cloned().fold(0.0, f64::max)
+    );
     Ok(ExitCode::SUCCESS)
 }
