@@ -2,49 +2,24 @@
 //!
 //! The search state lives in a [`SearchSpace`] that is reused between queries: a generation
 //! stamp per cell marks which `g` values belong to the current search, so starting a new query
-//! costs nothing per cell and no node is ever allocated.
+//! costs nothing per cell and no node is ever allocated. Costs are integer ticks
+//! ([`TICKS`](super::cost::TICKS)), so a successor whose `f` equals the node just expanded is
+//! exactly a minimum of the open list: it goes on a short stack and is expanded next without
+//! passing through the heap, which is a radix heap ([`open_list`](super::open_list)).
 
+use super::open_list::{Open, OpenList};
 use super::{CostModel, Heuristic, MOVES, Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
-/// An open-list entry. Lower `f` first, then higher `g` (deeper nodes, fewer ties expanded),
-/// then lower index, so the order never depends on the heap's internals.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Open {
-    pub(crate) f: f64,
-    pub(crate) g: f64,
-    pub(crate) index: u32,
-}
-
-impl PartialEq for Open {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: "greater" pops first.
-        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g)).then(other.index.cmp(&self.index))
-    }
-}
 
 /// A* search state, reusable across queries on grids of any size.
 #[derive(Debug, Default, Clone)]
 pub struct SearchSpace {
-    g: Vec<f64>,
+    g: Vec<u64>,
     pub(crate) parent: Vec<u32>,
     stamp: Vec<u32>,
     generation: u32,
-    pub(crate) open: BinaryHeap<Open>,
+    open: OpenList,
 }
 
 impl SearchSpace {
@@ -54,7 +29,7 @@ impl SearchSpace {
 
     pub(crate) fn begin(&mut self, cells: usize) {
         if self.stamp.len() != cells {
-            self.g = vec![f64::INFINITY; cells];
+            self.g = vec![u64::MAX; cells];
             self.parent = vec![u32::MAX; cells];
             self.stamp = vec![0; cells];
             self.generation = 0;
@@ -67,13 +42,30 @@ impl SearchSpace {
         self.open.clear();
     }
 
+    /// The next node to expand.
     #[inline]
-    pub(crate) fn g(&self, i: usize) -> f64 {
-        if self.stamp[i] == self.generation { self.g[i] } else { f64::INFINITY }
+    pub(crate) fn pop(&mut self) -> Option<Open> {
+        self.open.pop()
+    }
+
+    /// Queues the first node of a search.
+    pub(crate) fn push_start(&mut self, entry: Open) {
+        self.open.push_heap(entry);
+    }
+
+    /// Queues a node; `f_min` is the `f` of the node being expanded (the open list's minimum).
+    #[inline]
+    pub(crate) fn push(&mut self, entry: Open, f_min: u64) {
+        self.open.push(entry, f_min);
     }
 
     #[inline]
-    pub(crate) fn set(&mut self, i: usize, g: f64, parent: u32) {
+    pub(crate) fn g(&self, i: usize) -> u64 {
+        if self.stamp[i] == self.generation { self.g[i] } else { u64::MAX }
+    }
+
+    #[inline]
+    pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
         self.stamp[i] = self.generation;
         self.g[i] = g;
         self.parent[i] = parent;
@@ -101,21 +93,27 @@ impl AStar {
 impl Planner for AStar {
     fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
         let spec = *grid.spec();
-        let steps = self.model.step_costs(&spec);
+        let ticks = self.model.step_ticks();
         if self.model.blocks() && goal != start && grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
+        let heuristic = self.heuristic;
         let h = |c: Cell| {
-            steps.straight * self.heuristic.moves(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row))
+            heuristic.ticks(
+                c.col.abs_diff(goal.col),
+                c.row.abs_diff(goal.row),
+                ticks.straight,
+                ticks.diagonal,
+            )
         };
         let space = &mut self.space;
         space.begin(spec.len());
         let start_i = spec.index(start);
         let goal_i = spec.index(goal);
-        space.set(start_i, 0.0, u32::MAX);
-        space.open.push(Open { f: h(start), g: 0.0, index: start_i as u32 });
+        space.set(start_i, 0, u32::MAX);
+        space.push_start(Open { f: h(start), g: 0, index: start_i as u32 });
         let mut expanded = 0;
-        while let Some(Open { g, index, .. }) = space.open.pop() {
+        while let Some(Open { f, g, index }) = space.pop() {
             let i = index as usize;
             if g > space.g(i) {
                 continue; // stale entry: a cheaper one was pushed later
@@ -128,7 +126,7 @@ impl Planner for AStar {
                     cells.push(spec.cell(at));
                 }
                 cells.reverse();
-                return Ok(Plan { cells, cost: g, expanded });
+                return Ok(Plan { cells, cost: g as f64 * self.model.tick_value(&spec), expanded });
             }
             expanded += 1;
             let cell = spec.cell(i);
@@ -136,14 +134,14 @@ impl Planner for AStar {
                 let Some(next) = spec.offset(cell, dc, dr) else {
                     continue;
                 };
-                let Some(step) = self.model.move_cost(grid, steps, cell, next, diagonal) else {
+                let Some(step) = self.model.move_cost(grid, ticks, cell, next, diagonal) else {
                     continue;
                 };
                 let j = spec.index(next);
                 let g_next = g + step;
                 if g_next < space.g(j) {
                     space.set(j, g_next, index);
-                    space.open.push(Open { f: g_next + h(next), g: g_next, index: j as u32 });
+                    space.push(Open { f: g_next + h(next), g: g_next, index: j as u32 }, f);
                 }
             }
         }

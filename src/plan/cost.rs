@@ -46,7 +46,27 @@ pub struct StepCosts<T = f64> {
     pub obstacle: T,
 }
 
+/// Integer costs ("ticks"): every planner searches in them, so that sums equal in exact
+/// arithmetic compare equal (floating-point sums taken in different orders differ in the last
+/// bit, which breaks true ties the wrong way). A straight move is [`TICKS`]; a diagonal of the
+/// octile model `ceil(sqrt 2 TICKS)`, within 2.4e-10 of sqrt 2.
+pub const TICKS: u64 = 1 << 32;
+
 impl CostModel {
+    /// Move costs in ticks.
+    pub fn step_ticks(&self) -> StepCosts<u64> {
+        let diagonal = match self {
+            CostModel::Unit { .. } => TICKS,
+            CostModel::Octile { .. } => (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64,
+        };
+        StepCosts { straight: TICKS, diagonal, obstacle: OBSTACLE_COST as u64 * TICKS }
+    }
+
+    /// What one tick is worth: moves (unit model) or metres (octile) per tick on `spec`.
+    pub fn tick_value(&self, spec: &GridSpec) -> f64 {
+        self.step_costs(spec).straight / TICKS as f64
+    }
+
     pub fn step_costs(&self, spec: &GridSpec) -> StepCosts {
         match self {
             CostModel::Unit { .. } => StepCosts { straight: 1.0, diagonal: 1.0, obstacle: OBSTACLE_COST },

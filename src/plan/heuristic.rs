@@ -61,6 +61,20 @@ impl Heuristic {
         }
     }
 
+    /// The estimate in ticks, for moves costing `straight` and `diagonal` ticks. Chebyshev and
+    /// octile are exact sums of move ticks, so they stay consistent in integers; the others are
+    /// rounded down.
+    #[inline]
+    pub fn ticks(self, dx: u32, dy: u32, straight: u64, diagonal: u64) -> u64 {
+        let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
+        match self {
+            Heuristic::Chebyshev => big * straight,
+            Heuristic::Octile => (big - small) * straight + small * diagonal,
+            Heuristic::Zero => 0,
+            h => (h.moves(dx, dy) * straight as f64).floor() as u64,
+        }
+    }
+
     /// Whether h never overestimates (and, for all of these, is consistent) under `model`.
     pub fn is_admissible_for(self, model: &CostModel) -> bool {
         match self {

@@ -12,11 +12,12 @@
 //!
 //! [`CostModel::Octile`]: super::CostModel::Octile
 
-use super::astar::{Open, SearchSpace};
+use super::astar::SearchSpace;
+use super::cost::StepCosts;
+use super::open_list::Open;
 use super::{Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
-use std::f64::consts::SQRT_2;
 
 /// JPS with its own reusable search space.
 #[derive(Debug, Clone, Default)]
@@ -125,9 +126,10 @@ impl Walk<'_> {
     }
 }
 
-fn octile(dx: u32, dy: u32) -> f64 {
-    let (big, small) = (dx.max(dy), dx.min(dy));
-    (big - small) as f64 + SQRT_2 * small as f64
+/// The octile distance in ticks: the exact cost of a straight or diagonal run.
+fn octile(dx: u32, dy: u32, ticks: StepCosts<u64>) -> u64 {
+    let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
+    (big - small) * ticks.straight + small * ticks.diagonal
 }
 
 impl Planner for Jps {
@@ -135,7 +137,8 @@ impl Planner for Jps {
     /// costs in metres (`r` per straight move).
     fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
         let spec = *grid.spec();
-        let r = spec.cell_m();
+        let model = super::CostModel::Octile { corner_cutting: false };
+        let ticks = model.step_ticks();
         if start == goal {
             return Ok(Plan { cells: vec![start], cost: 0.0, expanded: 0 });
         }
@@ -144,23 +147,24 @@ impl Planner for Jps {
         }
         let walk = Walk { grid, cols: spec.cols() as i32, rows: spec.rows() as i32 };
         let g_xy = (goal.col as i32, goal.row as i32);
-        let h = |x: i32, y: i32| r * octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
+        let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1), ticks);
         let index = |x: i32, y: i32| (y * walk.cols + x) as usize;
         let space = &mut self.space;
         space.begin(spec.len());
         let si = spec.index(start);
-        space.set(si, 0.0, u32::MAX);
-        space.open.push(Open { f: h(start.col as i32, start.row as i32), g: 0.0, index: si as u32 });
+        space.set(si, 0, u32::MAX);
+        space.push_start(Open { f: h(start.col as i32, start.row as i32), g: 0, index: si as u32 });
         let mut expanded = 0;
         let mut dirs = Vec::with_capacity(8);
         let goal_i = spec.index(goal);
-        while let Some(Open { g, index: ui, .. }) = space.open.pop() {
+        while let Some(Open { f, g, index: ui }) = space.pop() {
             let ui = ui as usize;
             if g > space.g(ui) {
                 continue;
             }
             if ui == goal_i {
-                return Ok(Plan { cells: unfold(space, &spec, goal_i), cost: g, expanded });
+                let cost = g as f64 * model.tick_value(&spec);
+                return Ok(Plan { cells: unfold(space, &spec, goal_i), cost, expanded });
             }
             expanded += 1;
             let (x, y) = ((ui % spec.cols() as usize) as i32, (ui / spec.cols() as usize) as i32);
@@ -178,10 +182,10 @@ impl Planner for Jps {
             for &(ex, ey) in &dirs {
                 let Some((jx, jy)) = walk.jump(x + ex, y + ey, ex, ey, g_xy) else { continue };
                 let ji = index(jx, jy);
-                let g_next = g + r * octile(jx.abs_diff(x), jy.abs_diff(y));
+                let g_next = g + octile(jx.abs_diff(x), jy.abs_diff(y), ticks);
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
-                    space.open.push(Open { f: g_next + h(jx, jy), g: g_next, index: ji as u32 });
+                    space.push(Open { f: g_next + h(jx, jy), g: g_next, index: ji as u32 }, f);
                 }
             }
         }

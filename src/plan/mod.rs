@@ -22,6 +22,7 @@ pub mod cost;
 pub mod heuristic;
 mod jps;
 pub mod online;
+mod open_list;
 
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};

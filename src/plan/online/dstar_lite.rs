@@ -12,23 +12,18 @@
 //! Plans have the cost that A* from scratch finds on the same known map, at every step (property
 //! tests check it; `gridnav plan --online --verify` checks it inside a run).
 //!
-//! Costs and keys are integers ("ticks", [`TICKS`] per straight move): D* Lite decides when to
-//! stop by comparing keys, and in floating point two sums that are equal in exact arithmetic can
-//! differ in the last bit, which breaks true ties the wrong way and stops the search while a cell
-//! that changes the start's value is still queued. A diagonal is `ceil(sqrt 2 TICKS)` ticks, a
-//! relative error below 2.4e-10; the octile and Chebyshev heuristics are then exact sums of
-//! move ticks, hence consistent in integers too.
+//! Costs and keys are integer ticks ([`TICKS`](crate::plan::cost::TICKS)): D* Lite decides
+//! when to stop by comparing keys, and in floating point two sums that are equal in exact
+//! arithmetic can differ in the last bit, which breaks true ties the wrong way and stops the
+//! search while a cell that changes the start's value is still queued.
 
 use super::OnlinePlanner;
 use crate::error::PlanError;
 use crate::grid::{Cell, GridSpec, OccupancyGrid};
-use crate::plan::cost::{OBSTACLE_COST, StepCosts};
+use crate::plan::cost::StepCosts;
 use crate::plan::{CostModel, Heuristic, MOVES, Plan};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-
-/// Ticks per straight move.
-pub const TICKS: u64 = 1 << 32;
 
 /// No path (yet): larger than any sum of move costs, and saturating additions stay here.
 const INF: u64 = u64::MAX;
@@ -86,12 +81,8 @@ impl DStarLite {
     /// not be shortest.
     pub fn new(model: CostModel, heuristic: Heuristic, spec: GridSpec, goal: Cell) -> Self {
         let n = spec.len();
-        let diagonal = match model {
-            CostModel::Unit { .. } => TICKS,
-            CostModel::Octile { .. } => (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64,
-        };
-        let ticks = StepCosts { straight: TICKS, diagonal, obstacle: OBSTACLE_COST as u64 * TICKS };
-        let unit = model.step_costs(&spec).straight / TICKS as f64;
+        let ticks = model.step_ticks();
+        let unit = model.tick_value(&spec);
         let mut d = DStarLite {
             model,
             heuristic,
@@ -115,17 +106,13 @@ impl DStarLite {
         d
     }
 
-    /// The heuristic in ticks. Octile and Chebyshev are sums of move ticks; the others are
-    /// rounded down.
     fn h(&self, a: Cell, b: Cell) -> u64 {
-        let (dx, dy) = (a.col.abs_diff(b.col) as u64, a.row.abs_diff(b.row) as u64);
-        let (big, small) = (dx.max(dy), dx.min(dy));
-        match self.heuristic {
-            Heuristic::Chebyshev => big * TICKS,
-            Heuristic::Octile => (big - small) * TICKS + small * self.ticks.diagonal,
-            Heuristic::Zero => 0,
-            h => (h.moves(dx as u32, dy as u32) * TICKS as f64).floor() as u64,
-        }
+        self.heuristic.ticks(
+            a.col.abs_diff(b.col),
+            a.row.abs_diff(b.row),
+            self.ticks.straight,
+            self.ticks.diagonal,
+        )
     }
 
     fn key(&self, i: usize, start: Cell) -> Key {
