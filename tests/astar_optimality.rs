@@ -96,3 +96,47 @@ proptest! {
         }
     }
 }
+
+/// Grids whose width or height sits at JPS's 64-cell word boundaries.
+fn wide_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
+    (
+        prop::sample::select(vec![1u32, 63, 64, 65, 127, 128, 129]),
+        prop::sample::select(vec![2u32, 63, 64, 65]),
+        0.0f64..0.4,
+    )
+        .prop_flat_map(|(cols, rows, density)| {
+            let n = (cols * rows) as usize;
+            (prop::collection::vec(0.0f64..1.0, n), 0..cols, 0..rows, 0..cols, 0..rows).prop_map(
+                move |(noise, sc, sr, gc, gr)| {
+                    let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
+                    let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+                    for (i, v) in noise.into_iter().enumerate() {
+                        if v < density {
+                            grid.set(spec.cell(i), CellState::Occupied);
+                        }
+                    }
+                    (grid, Cell::new(sc, sr), Cell::new(gc, gr))
+                },
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(120), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn jps_is_exact_across_word_boundaries((grid, start, goal) in wide_grid()) {
+        let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
+        let reference = reference_cost(&grid, model, start, goal);
+        let mut jps = gridnav::plan::Jps::new();
+        let got = jps.plan(&grid, start, goal).ok().map(|p| p.cost);
+        prop_assert_eq!(reference.is_some(), got.is_some(), "{:?} vs {:?}", reference, got);
+        if let (Some(a), Some(b)) = (reference, got) {
+            prop_assert!(same_cost(a, b), "{} vs {}", a, b);
+        }
+        // The same planner again on a changed grid must not reuse stale bit rows.
+        let mut changed = grid.clone();
+        changed.set(goal, CellState::Occupied);
+        prop_assert!(start == goal || jps.plan(&changed, start, goal).is_err());
+    }
+}

@@ -195,7 +195,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         ModeArg::PlanWhileDriving => DriveMode::PlanWhileDriving,
     };
     let config = a.sim.config(mode, a.online.sense_radius)?;
-    let problem = case.problem(&world)?;
+    let problem = a.world.problem(&world, &case)?;
     if !a.allow_occupied {
         super::plan::check_endpoints(&case, &problem)?;
     }

@@ -133,10 +133,41 @@ pub struct WorldArgs {
     /// Replaces the bounds, in metres.
     #[arg(long, value_name = "XMIN,XMAX,YMIN,YMAX", value_parser = parse_bounds, allow_hyphen_values = true)]
     bounds: Option<Bounds>,
+    /// A Moving AI `.map` as the grid (1 m cells; cell x, y of the file has its centre at
+    /// x + 0.5, height - y - 0.5 metres). Give --start and --goal.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "landmarks", "bounds"])]
+    map: Option<PathBuf>,
 }
 
 impl WorldArgs {
+    /// The case's grid, start and goal: the world's landmarks rasterised, or the map.
+    pub fn problem(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
+        match &self.map {
+            None => Ok(case.problem(world)?),
+            Some(path) => {
+                if case.cell_m != 1.0 || case.inflation_m != 0.0 {
+                    bail!(usage("a Moving AI map has 1 m cells and no inflation: drop --cell and --inflate"));
+                }
+                let grid = gridnav::world::movingai::load_map(path)?;
+                let start = grid.spec().locate("start", case.start)?;
+                let goal = grid.spec().locate("goal", case.goal)?;
+                Ok(gridnav::world::Problem { grid, start, goal })
+            }
+        }
+    }
+
     pub fn world(&self) -> Result<World> {
+        if let Some(path) = &self.map {
+            // The map's obstacles are cells, not landmarks: an empty world over its bounds.
+            let grid = gridnav::world::movingai::load_map(path)?;
+            return Ok(World {
+                name: path.display().to_string(),
+                source: format!("Moving AI map {}", path.display()),
+                bounds: grid.spec().bounds(),
+                landmarks: Vec::new(),
+                cases: Vec::new(),
+            });
+        }
         let mut world = match &self.scenario {
             Some(path) => world::scenario::load(path)?,
             None => world::builtin(),

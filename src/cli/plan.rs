@@ -6,7 +6,7 @@ use gridnav::error::PlanError;
 use gridnav::figure::Figure;
 use gridnav::grid::Cell;
 use gridnav::plan::online::{OnlineConfig, run_online};
-use gridnav::plan::{AStar, Plan, Planner, path_cost};
+use gridnav::plan::{AStar, CostModel, Heuristic, Jps, Plan, Planner, path_cost};
 use gridnav::report::{offline_panel, online_panel};
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -32,6 +32,9 @@ pub struct PlanArgs {
     /// 1000 to enter the goal; a blocking model reports no path to an occupied goal).
     #[arg(long)]
     allow_occupied: bool,
+    /// Offline: use A* even where Jump Point Search applies (octile, no corner cutting).
+    #[arg(long)]
+    no_jps: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -52,7 +55,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     let case = a.case.case(&world)?;
     let model = a.search.model()?;
     let heuristic = a.search.heuristic(&model);
-    let problem = case.problem(&world)?;
+    let problem = a.world.problem(&world, &case)?;
     let spec = *problem.grid.spec();
     if !a.allow_occupied {
         check_endpoints(&case, &problem)?;
@@ -138,7 +141,16 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             text,
         )
     } else {
-        let result = AStar::new(model, heuristic).plan(&problem.grid, problem.start, problem.goal);
+        // JPS where it applies: uniform octile costs without corner cutting, octile heuristic.
+        let jps = !a.no_jps
+            && model == (CostModel::Octile { corner_cutting: false })
+            && heuristic == Heuristic::Octile;
+        let result = if jps {
+            Jps::new().plan(&problem.grid, problem.start, problem.goal)
+        } else {
+            AStar::new(model, heuristic).plan(&problem.grid, problem.start, problem.goal)
+        };
+        super::merge(&mut out, json!({ "planner": if jps { "jps" } else { "astar" } }));
         match result {
             Ok(plan) => {
                 super::merge(&mut out, plan_json(&plan, &spec));

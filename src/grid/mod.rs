@@ -252,15 +252,43 @@ impl CellState {
 }
 
 /// A grid of [`CellState`]s, one byte per cell.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Each grid has an identity and a revision that every change bumps, so that a planner can keep
+/// something it derived from a grid (JPS's bit rows) and know when it is stale.
+#[derive(Debug)]
 pub struct OccupancyGrid {
     spec: GridSpec,
     states: Vec<CellState>,
+    id: u64,
+    revision: u64,
+}
+
+fn next_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+impl Clone for OccupancyGrid {
+    /// A copy is a new grid: its own identity, so changes to either never look like the other's.
+    fn clone(&self) -> Self {
+        OccupancyGrid { spec: self.spec, states: self.states.clone(), id: next_id(), revision: 0 }
+    }
+}
+
+impl PartialEq for OccupancyGrid {
+    fn eq(&self, other: &Self) -> bool {
+        self.spec == other.spec && self.states == other.states
+    }
 }
 
 impl OccupancyGrid {
+    /// (identity, revision): equal pairs mean the same cells.
+    pub fn version(&self) -> (u64, u64) {
+        (self.id, self.revision)
+    }
+
     pub fn filled(spec: GridSpec, state: CellState) -> Self {
-        OccupancyGrid { spec, states: vec![state; spec.len()] }
+        OccupancyGrid { spec, states: vec![state; spec.len()], id: next_id(), revision: 0 }
     }
 
     /// Rasterises point obstacles (landmarks) with the given inflation (see [`Inflation`]).
@@ -294,6 +322,7 @@ impl OccupancyGrid {
     pub fn set(&mut self, c: Cell, state: CellState) {
         let i = self.spec.index(c);
         self.states[i] = state;
+        self.revision += 1;
     }
 
     /// Cells in flat-index order with their states.

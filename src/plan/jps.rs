@@ -19,10 +19,11 @@ use super::{Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 
-/// JPS with its own reusable search space.
+/// JPS with its own reusable search space and the bit rows of the last grid it planned on.
 #[derive(Debug, Clone, Default)]
 pub struct Jps {
     space: SearchSpace,
+    bits: Option<Bits>,
 }
 
 impl Jps {
@@ -31,50 +32,154 @@ impl Jps {
     }
 }
 
-/// The grid seen as walkable cells at signed coordinates (outside is a wall).
+/// Free cells as bits, 64 to a word, row by row, and again column by column (the transpose), so
+/// that a straight scan tests 64 cells at a time. Bits beyond the grid are walls.
+#[derive(Debug, Clone)]
+struct Bits {
+    version: (u64, u64),
+    rows: BitRows,
+    cols: BitRows,
+}
+
+#[derive(Debug, Clone)]
+struct BitRows {
+    /// Cells per line.
+    len: i32,
+    lines: i32,
+    words: usize,
+    bits: Vec<u64>,
+}
+
+impl BitRows {
+    fn new(len: i32, lines: i32, free: impl Fn(i32, i32) -> bool) -> Self {
+        let words = (len as usize).div_ceil(64);
+        let mut bits = vec![0u64; words * lines as usize];
+        for line in 0..lines {
+            for x in 0..len {
+                if free(x, line) {
+                    bits[line as usize * words + (x as usize >> 6)] |= 1 << (x & 63);
+                }
+            }
+        }
+        BitRows { len, lines, words, bits }
+    }
+
+    /// Word `w` of line `line`; lines outside are walls.
+    #[inline(always)]
+    fn word(&self, line: i32, w: usize) -> u64 {
+        if line < 0 || line >= self.lines || w >= self.words {
+            0
+        } else {
+            self.bits[line as usize * self.words + w]
+        }
+    }
+
+    #[inline(always)]
+    fn free(&self, x: i32, line: i32) -> bool {
+        x >= 0 && x < self.len && (self.word(line, x as usize >> 6) >> (x & 63)) & 1 == 1
+    }
+
+    /// Scans line `line` from `x` in direction `d` (+1 or -1): the first cell that has a forced
+    /// neighbour in an adjacent line (free there, blocked behind it), or `goal_x`, before a wall.
+    fn scan(&self, line: i32, x: i32, d: i32, goal_x: Option<i32>) -> Option<i32> {
+        if x < 0 || x >= self.len {
+            return None;
+        }
+        let mut w = (x as usize) >> 6;
+        let first = (x & 63) as u32;
+        loop {
+            let here = self.word(line, w);
+            let (up, down) = (self.word(line + 1, w), self.word(line - 1, w));
+            let stop = if d > 0 {
+                // Behind is x - 1: shift up, carrying the previous word's top bit.
+                let behind = |cur: u64, prev_line: i32| {
+                    (cur << 1) | if w > 0 { self.word(prev_line, w - 1) >> 63 } else { 0 }
+                };
+                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
+                let mask = if w == (x as usize) >> 6 { u64::MAX << first } else { u64::MAX };
+                (!here | forced) & mask
+            } else {
+                let behind = |cur: u64, next_line: i32| (cur >> 1) | (self.word(next_line, w + 1) << 63);
+                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
+                let mask = if w == (x as usize) >> 6 { u64::MAX >> (63 - first) } else { u64::MAX };
+                (!here | forced) & mask
+            };
+            if stop != 0 {
+                let bit = if d > 0 { stop.trailing_zeros() } else { 63 - stop.leading_zeros() };
+                let at = (w as i32) * 64 + bit as i32;
+                let blocked = (here >> bit) & 1 == 0;
+                // The goal, if it lies on the way, comes first.
+                if let Some(g) = goal_x
+                    && ((d > 0 && g >= x && g <= at) || (d < 0 && g <= x && g >= at))
+                    && (g != at || !blocked)
+                {
+                    return Some(g);
+                }
+                return if blocked || at < 0 || at >= self.len { None } else { Some(at) };
+            }
+            // Off the edge with every cell free on the way: only the goal can stop the scan.
+            let off_edge = if d > 0 {
+                w += 1;
+                w >= self.words
+            } else if w == 0 {
+                true
+            } else {
+                w -= 1;
+                false
+            };
+            if off_edge {
+                return goal_x.filter(|&g| if d > 0 { g >= x && g < self.len } else { g <= x && g >= 0 });
+            }
+        }
+    }
+}
+
+/// The grid seen through its bit rows, at signed coordinates (outside is a wall).
 struct Walk<'a> {
-    grid: &'a OccupancyGrid,
-    cols: i32,
-    rows: i32,
+    bits: &'a Bits,
+    goal: (i32, i32),
 }
 
 impl Walk<'_> {
     #[inline(always)]
     fn free(&self, x: i32, y: i32) -> bool {
-        x >= 0
-            && y >= 0
-            && x < self.cols
-            && y < self.rows
-            && !self.grid.at((y * self.cols + x) as usize).is_obstacle()
+        self.bits.rows.free(x, y)
+    }
+
+    /// A horizontal scan along row `y` from `x`.
+    #[inline]
+    fn scan_x(&self, x: i32, y: i32, dx: i32) -> Option<(i32, i32)> {
+        let goal = (self.goal.1 == y).then_some(self.goal.0);
+        self.bits.rows.scan(y, x, dx, goal).map(|x| (x, y))
+    }
+
+    /// A vertical scan along column `x` from `y` (a horizontal one in the transpose).
+    #[inline]
+    fn scan_y(&self, x: i32, y: i32, dy: i32) -> Option<(i32, i32)> {
+        let goal = (self.goal.0 == x).then_some(self.goal.1);
+        self.bits.cols.scan(x, y, dy, goal).map(|y| (x, y))
     }
 
     /// Scans from (x, y) in direction (dx, dy); the first jump point, if any.
-    fn jump(&self, mut x: i32, mut y: i32, dx: i32, dy: i32, goal: (i32, i32)) -> Option<(i32, i32)> {
+    fn jump(&self, mut x: i32, mut y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
+        if dy == 0 {
+            return self.scan_x(x, y, dx);
+        }
+        if dx == 0 {
+            return self.scan_y(x, y, dy);
+        }
         loop {
             if !self.free(x, y) {
                 return None;
             }
-            if (x, y) == goal {
+            if (x, y) == self.goal {
                 return Some((x, y));
             }
-            if dx != 0 && dy != 0 {
-                if self.jump(x + dx, y, dx, 0, goal).is_some() || self.jump(x, y + dy, 0, dy, goal).is_some()
-                {
-                    return Some((x, y));
-                }
-                if !(self.free(x + dx, y) && self.free(x, y + dy)) {
-                    return None;
-                }
-            } else if dx != 0 {
-                if (self.free(x, y - 1) && !self.free(x - dx, y - 1))
-                    || (self.free(x, y + 1) && !self.free(x - dx, y + 1))
-                {
-                    return Some((x, y));
-                }
-            } else if (self.free(x - 1, y) && !self.free(x - 1, y - dy))
-                || (self.free(x + 1, y) && !self.free(x + 1, y - dy))
-            {
+            if self.scan_x(x + dx, y, dx).is_some() || self.scan_y(x, y + dy, dy).is_some() {
                 return Some((x, y));
+            }
+            if !(self.free(x + dx, y) && self.free(x, y + dy)) {
+                return None;
             }
             x += dx;
             y += dy;
@@ -145,10 +250,20 @@ impl Planner for Jps {
         if grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
-        let walk = Walk { grid, cols: spec.cols() as i32, rows: spec.rows() as i32 };
         let g_xy = (goal.col as i32, goal.row as i32);
+        if self.bits.as_ref().is_none_or(|b| b.version != grid.version()) {
+            let (c, r) = (spec.cols() as i32, spec.rows() as i32);
+            let free = |x: i32, y: i32| !grid.at((y * c + x) as usize).is_obstacle();
+            self.bits = Some(Bits {
+                version: grid.version(),
+                rows: BitRows::new(c, r, free),
+                cols: BitRows::new(r, c, |y, x| free(x, y)),
+            });
+        }
+        let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
+        let walk = Walk { bits, goal: g_xy };
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1), ticks);
-        let index = |x: i32, y: i32| (y * walk.cols + x) as usize;
+        let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
         space.begin(spec.len());
         let si = spec.index(start);
@@ -180,7 +295,7 @@ impl Planner for Jps {
             };
             walk.directions(x, y, dx, dy, &mut dirs);
             for &(ex, ey) in &dirs {
-                let Some((jx, jy)) = walk.jump(x + ex, y + ey, ex, ey, g_xy) else { continue };
+                let Some((jx, jy)) = walk.jump(x + ex, y + ey, ex, ey) else { continue };
                 let ji = index(jx, jy);
                 let g_next = g + octile(jx.abs_diff(x), jy.abs_diff(y), ticks);
                 if g_next < space.g(ji) {
