@@ -101,6 +101,9 @@ impl ControlArgs {
     }
 }
 
+/// The most control steps one drive may take (its trajectory is kept in memory).
+const MAX_DRIVE_STEPS: u64 = 5_000_000;
+
 /// Simulation: time step, time limit, noise, seed.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimArgs {
@@ -138,6 +141,13 @@ pub struct SimArgs {
 
 impl SimArgs {
     pub fn config(&self, mode: DriveMode, sense_radius: u32) -> Result<DriveConfig> {
+        let steps = self.max_time / self.dt;
+        if steps > MAX_DRIVE_STEPS as f64 {
+            return Err(usage(format!(
+                "--max-time {} s at --dt {} s would be {steps:.3e} steps; at most {MAX_DRIVE_STEPS}",
+                self.max_time, self.dt
+            )));
+        }
         if let Some(t) = self.theta0
             && !t.is_finite()
         {

@@ -138,10 +138,11 @@ impl Planner for AStar {
                     continue;
                 };
                 let j = spec.index(next);
-                let g_next = g + step;
+                // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
+                let g_next = g.saturating_add(step);
                 if g_next < space.g(j) {
                     space.set(j, g_next, index);
-                    space.push(Open { f: g_next + h(next), g: g_next, index: j as u32 }, f);
+                    space.push(Open { f: g_next.saturating_add(h(next)), g: g_next, index: j as u32 }, f);
                 }
             }
         }

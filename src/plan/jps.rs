@@ -297,10 +297,10 @@ impl Planner for Jps {
             for &(ex, ey) in &dirs {
                 let Some((jx, jy)) = walk.jump(x + ex, y + ey, ex, ey) else { continue };
                 let ji = index(jx, jy);
-                let g_next = g + octile(jx.abs_diff(x), jy.abs_diff(y), ticks);
+                let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y), ticks));
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
-                    space.push(Open { f: g_next + h(jx, jy), g: g_next, index: ji as u32 }, f);
+                    space.push(Open { f: g_next.saturating_add(h(jx, jy)), g: g_next, index: ji as u32 }, f);
                 }
             }
         }

@@ -34,7 +34,7 @@ fn passable(c: u8) -> Option<bool> {
 /// Parses a `.map` into an occupancy grid of 1 m cells (obstacles `Occupied`).
 pub fn parse_map(text: &str, source_name: &str) -> Result<OccupancyGrid, ParseError> {
     let err = |line: usize, msg: String| ParseError::new(source_name, msg).at_line(line);
-    let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).enumerate();
+    let mut lines = text.lines().enumerate();
     let mut header = |want: &str| -> Result<String, ParseError> {
         let (n, line) = lines
             .next()

@@ -8,16 +8,14 @@ use crate::grid::{Cell, CellState, OccupancyGrid};
 pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius: u32) -> Vec<Cell> {
     let spec = *truth.spec();
     let r = radius as i64;
+    // Clipped to the grid first: a huge radius costs the grid's size, not the radius squared.
+    let (c0, c1) = ((at.col as i64 - r).max(0), (at.col as i64 + r).min(spec.cols() as i64 - 1));
+    let (r0, r1) = ((at.row as i64 - r).max(0), (at.row as i64 + r).min(spec.rows() as i64 - 1));
     let mut changed = Vec::new();
-    for dr in -r..=r {
-        for dc in -r..=r {
-            let (col, row) = (at.col as i64 + dc, at.row as i64 + dr);
-            if col < 0 || row < 0 || col >= spec.cols() as i64 || row >= spec.rows() as i64 {
-                continue;
-            }
+    for row in r0..=r1 {
+        for col in c0..=c1 {
             let cell = Cell::new(col as u32, row as u32);
-            let was = known.get(cell);
-            if was != CellState::Unknown {
+            if known.get(cell) != CellState::Unknown {
                 continue;
             }
             let now = truth.get(cell);
