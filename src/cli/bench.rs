@@ -50,8 +50,8 @@ pub struct LargeArgs {
     /// Cells per side.
     #[arg(long, default_value_t = 4096)]
     size: u32,
-    /// Fraction of obstacle cells.
-    #[arg(long, default_value_t = 0.2)]
+    /// Fraction of obstacle cells (the 3 x 3 corners at the start and goal are kept free).
+    #[arg(long, default_value_t = 0.1)]
     density: f64,
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -303,8 +303,11 @@ fn large(a: LargeArgs) -> Result<ExitCode> {
         }
     }
     let (start, goal) = (Cell::new(0, 0), Cell::new(a.size - 1, a.size - 1));
-    grid.set(start, CellState::Free);
-    grid.set(goal, CellState::Free);
+    for d in 0..9u32 {
+        let (dc, dr) = (d % 3, d / 3);
+        grid.set(Cell::new(dc.min(a.size - 1), dr.min(a.size - 1)), CellState::Free);
+        grid.set(Cell::new(a.size - 1 - dc.min(a.size - 1), a.size - 1 - dr.min(a.size - 1)), CellState::Free);
+    }
     println!(
         "random {0} x {0} map, {1:.0}% obstacles, seed {2}: {3} cells, about {4} MB of grid and A* state ({5} bytes per cell)",
         a.size,
@@ -317,7 +320,7 @@ fn large(a: LargeArgs) -> Result<ExitCode> {
     let model = CostModel::Octile { corner_cutting: false };
     let mut astar = AStar::new(model, Heuristic::Octile);
     let mut jps = Jps::new();
-    for round in ["first query (allocates)", "second query (reuses)"] {
+    for round in ["first query (allocates the search state, JPS builds its bit rows)", "second query (reuses them)"] {
         let t = std::time::Instant::now();
         let p = astar.plan(&grid, start, goal);
         let ta = t.elapsed();

@@ -51,17 +51,14 @@ struct BitRows {
 }
 
 impl BitRows {
-    fn new(len: i32, lines: i32, free: impl Fn(i32, i32) -> bool) -> Self {
+    fn empty(len: i32, lines: i32) -> Self {
         let words = (len as usize).div_ceil(64);
-        let mut bits = vec![0u64; words * lines as usize];
-        for line in 0..lines {
-            for x in 0..len {
-                if free(x, line) {
-                    bits[line as usize * words + (x as usize >> 6)] |= 1 << (x & 63);
-                }
-            }
-        }
-        BitRows { len, lines, words, bits }
+        BitRows { len, lines, words, bits: vec![0u64; words * lines as usize] }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, x: i32, line: i32) {
+        self.bits[line as usize * self.words + (x as usize >> 6)] |= 1 << (x & 63);
     }
 
     /// Word `w` of line `line`; lines outside are walls.
@@ -252,13 +249,17 @@ impl Planner for Jps {
         }
         let g_xy = (goal.col as i32, goal.row as i32);
         if self.bits.as_ref().is_none_or(|b| b.version != grid.version()) {
+            // One pass in memory order, filling the rows and their transpose together.
             let (c, r) = (spec.cols() as i32, spec.rows() as i32);
-            let free = |x: i32, y: i32| !grid.at((y * c + x) as usize).is_obstacle();
-            self.bits = Some(Bits {
-                version: grid.version(),
-                rows: BitRows::new(c, r, free),
-                cols: BitRows::new(r, c, |y, x| free(x, y)),
-            });
+            let (mut rows, mut cols) = (BitRows::empty(c, r), BitRows::empty(r, c));
+            for (i, (_, state)) in grid.iter().enumerate() {
+                if !state.is_obstacle() {
+                    let (x, y) = ((i % c as usize) as i32, (i / c as usize) as i32);
+                    rows.set(x, y);
+                    cols.set(y, x);
+                }
+            }
+            self.bits = Some(Bits { version: grid.version(), rows, cols });
         }
         let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
         let walk = Walk { bits, goal: g_xy };
