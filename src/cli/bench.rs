@@ -306,7 +306,10 @@ fn large(a: LargeArgs) -> Result<ExitCode> {
     for d in 0..9u32 {
         let (dc, dr) = (d % 3, d / 3);
         grid.set(Cell::new(dc.min(a.size - 1), dr.min(a.size - 1)), CellState::Free);
-        grid.set(Cell::new(a.size - 1 - dc.min(a.size - 1), a.size - 1 - dr.min(a.size - 1)), CellState::Free);
+        grid.set(
+            Cell::new(a.size - 1 - dc.min(a.size - 1), a.size - 1 - dr.min(a.size - 1)),
+            CellState::Free,
+        );
     }
     println!(
         "random {0} x {0} map, {1:.0}% obstacles, seed {2}: {3} cells, about {4} MB of grid and A* state ({5} bytes per cell)",
@@ -320,7 +323,9 @@ fn large(a: LargeArgs) -> Result<ExitCode> {
     let model = CostModel::Octile { corner_cutting: false };
     let mut astar = AStar::new(model, Heuristic::Octile);
     let mut jps = Jps::new();
-    for round in ["first query (allocates the search state, JPS builds its bit rows)", "second query (reuses them)"] {
+    for round in
+        ["first query (allocates the search state, JPS builds its bit rows)", "second query (reuses them)"]
+    {
         let t = std::time::Instant::now();
         let p = astar.plan(&grid, start, goal);
         let ta = t.elapsed();

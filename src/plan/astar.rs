@@ -15,11 +15,18 @@ use crate::grid::{Cell, OccupancyGrid};
 /// A* search state, reusable across queries on grids of any size.
 #[derive(Debug, Default, Clone)]
 pub struct SearchSpace {
-    g: Vec<u64>,
-    pub(crate) parent: Vec<u32>,
-    stamp: Vec<u32>,
+    /// One record per cell, so that a cell's g, parent and stamp share a cache line.
+    nodes: Vec<Node>,
     generation: u32,
     open: OpenList,
+}
+
+/// A cell's search state; valid only when `stamp` is the current generation.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    g: u64,
+    parent: u32,
+    stamp: u32,
 }
 
 impl SearchSpace {
@@ -28,18 +35,22 @@ impl SearchSpace {
     }
 
     pub(crate) fn begin(&mut self, cells: usize) {
-        if self.stamp.len() != cells {
-            self.g = vec![u64::MAX; cells];
-            self.parent = vec![u32::MAX; cells];
-            self.stamp = vec![0; cells];
+        if self.nodes.len() != cells {
+            self.nodes = vec![Node { g: u64::MAX, parent: u32::MAX, stamp: 0 }; cells];
             self.generation = 0;
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
-            self.stamp.fill(0);
+            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
             self.generation = 1;
         }
         self.open.clear();
+    }
+
+    /// The parent of a cell reached in this search (`u32::MAX` for the start).
+    #[inline]
+    pub(crate) fn parent(&self, i: usize) -> u32 {
+        self.nodes[i].parent
     }
 
     /// The next node to expand.
@@ -61,14 +72,13 @@ impl SearchSpace {
 
     #[inline]
     pub(crate) fn g(&self, i: usize) -> u64 {
-        if self.stamp[i] == self.generation { self.g[i] } else { u64::MAX }
+        let n = self.nodes[i];
+        if n.stamp == self.generation { n.g } else { u64::MAX }
     }
 
     #[inline]
     pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
-        self.stamp[i] = self.generation;
-        self.g[i] = g;
-        self.parent[i] = parent;
+        self.nodes[i] = Node { g, parent, stamp: self.generation };
     }
 }
 
@@ -121,8 +131,8 @@ impl Planner for AStar {
             if i == goal_i {
                 let mut cells = vec![goal];
                 let mut at = i;
-                while space.parent[at] != u32::MAX {
-                    at = space.parent[at] as usize;
+                while space.parent(at) != u32::MAX {
+                    at = space.parent(at) as usize;
                     cells.push(spec.cell(at));
                 }
                 cells.reverse();

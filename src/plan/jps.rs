@@ -284,7 +284,7 @@ impl Planner for Jps {
             }
             expanded += 1;
             let (x, y) = ((ui % spec.cols() as usize) as i32, (ui / spec.cols() as usize) as i32);
-            let (dx, dy) = match space.parent[ui] {
+            let (dx, dy) = match space.parent(ui) {
                 u32::MAX => (0, 0),
                 p => {
                     let (px, py) = (
@@ -314,7 +314,7 @@ impl Planner for Jps {
 fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec<Cell> {
     let mut jumps = vec![goal];
     while let Some(&last) = jumps.last() {
-        match space.parent[last] {
+        match space.parent(last) {
             u32::MAX => break,
             p => jumps.push(p as usize),
         }
