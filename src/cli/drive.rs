@@ -2,7 +2,7 @@
 //! batch of seeds summarised.
 
 use super::{
-    CaseArgs, OnlineArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage, write_file,
+    CaseArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage,
 };
 use anyhow::Result;
 use clap::ValueEnum;
@@ -14,7 +14,6 @@ use gridnav::sim::{
 };
 use gridnav::world::Case;
 use serde_json::{Value, json};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
@@ -41,15 +40,8 @@ pub struct DriveArgs {
     /// Drive even when the start or goal lies in an obstacle cell.
     #[arg(long)]
     allow_occupied: bool,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    json: bool,
-    /// Write the figure as SVG (single runs).
-    #[arg(long, value_name = "FILE")]
-    svg: Option<PathBuf>,
-    /// Write the figure as PNG (single runs).
-    #[arg(long, value_name = "FILE")]
-    png: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy)]
@@ -232,7 +224,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         }
         let runs = monte_carlo(config.seed..config.seed + n, one);
         let summary = summarise(&runs);
-        if a.json {
+        if a.output.json {
             let mut out = header;
             super::merge(
                 &mut out,
@@ -248,21 +240,16 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     if let Some(DriveFailure::NoPath { reason: e @ PlanError::Disagreement { .. }, .. }) = &run.failure {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
     }
-    if a.svg.is_some() || a.png.is_some() {
+    if a.output.wants_figure() {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
         let fig = Figure::new(title, vec![gridnav::report::drive_panel(&world, &case, &problem, &run)])
             .with_caption(format!(
                 "Landmarks: {}. Noise sd: v {} m/s, w {} rad/s.",
                 world.source, config.noise.v, config.noise.omega
             ));
-        if let Some(p) = &a.svg {
-            write_file(p, fig.to_svg().as_bytes())?;
-        }
-        if let Some(p) = &a.png {
-            write_file(p, &fig.to_png()?)?;
-        }
+        a.output.write_figure(&fig)?;
     }
-    if a.json {
+    if a.output.json {
         let mut out = header;
         super::merge(&mut out, run_json(&run));
         println!("{}", serde_json::to_string(&out)?);

@@ -392,6 +392,37 @@ fn merge(into: &mut serde_json::Value, from: serde_json::Value) {
     }
 }
 
+/// Where a command writes what it made: JSON on stdout, the figure as SVG and PNG.
+#[derive(clap::Args, Debug, Clone)]
+pub struct OutputArgs {
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the figure as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write the figure as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    pub fn wants_figure(&self) -> bool {
+        self.svg.is_some() || self.png.is_some()
+    }
+
+    /// Writes the figure to the files asked for (atomically).
+    pub fn write_figure(&self, figure: &gridnav::figure::Figure) -> Result<()> {
+        if let Some(path) = &self.svg {
+            write_file(path, figure.to_svg().as_bytes())?;
+        }
+        if let Some(path) = &self.png {
+            write_file(path, &figure.to_png()?)?;
+        }
+        Ok(())
+    }
+}
+
 /// Context for a file the CLI writes.
 fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     gridnav::output::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))

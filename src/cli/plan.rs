@@ -1,6 +1,6 @@
 //! `gridnav plan`: one path, offline or online, as text, JSON and figures.
 
-use super::{CaseArgs, OnlineArgs, SearchArgs, WorldArgs, usage, write_file};
+use super::{CaseArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs, usage};
 use anyhow::Result;
 use gridnav::error::PlanError;
 use gridnav::figure::Figure;
@@ -9,7 +9,6 @@ use gridnav::plan::online::{OnlineConfig, run_online};
 use gridnav::plan::{AStar, CostModel, Heuristic, Jps, Plan, Planner, path_cost};
 use gridnav::report::{offline_panel, online_panel};
 use serde_json::{Value, json};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
@@ -35,15 +34,8 @@ pub struct PlanArgs {
     /// Offline: use A* even where Jump Point Search applies (octile, no corner cutting).
     #[arg(long)]
     no_jps: bool,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    json: bool,
-    /// Write the figure as SVG.
-    #[arg(long, value_name = "FILE")]
-    svg: Option<PathBuf>,
-    /// Write the figure as PNG.
-    #[arg(long, value_name = "FILE")]
-    png: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 fn cell_json(c: Cell) -> Value {
@@ -180,13 +172,8 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         }
     };
     let figure = figure.with_caption(format!("Landmarks: {}", world.source));
-    if let Some(path) = &a.svg {
-        write_file(path, figure.to_svg().as_bytes())?;
-    }
-    if let Some(path) = &a.png {
-        write_file(path, &figure.to_png()?)?;
-    }
-    if a.json {
+    a.output.write_figure(&figure)?;
+    if a.output.json {
         println!("{}", serde_json::to_string(&out)?);
     } else if found {
         println!("{text}");
