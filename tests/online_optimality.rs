@@ -88,3 +88,27 @@ fn an_enclosed_goal_is_a_clear_failure_not_a_loop() {
     assert_eq!(run.failure, Some(gridnav::error::PlanError::NoPath));
     assert!(run.cells.len() < 40, "it gave up soon after seeing the wall: {} cells", run.cells.len());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(128), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// D* Lite's paths (kept from step to step where they stay valid) cost what it says.
+    #[test]
+    fn dstar_lite_paths_are_walkable_and_cost_what_they_say((truth, start, goal, radius) in random_world()) {
+        use gridnav::plan::online::OnlineSession;
+        for model in MODELS {
+            let planner = DStarLite::new(model, Heuristic::tightest(&model), *truth.spec(), goal);
+            let mut session = OnlineSession::new(&truth, planner, radius);
+            let mut at = start;
+            for _ in 0..4 * truth.spec().len() {
+                session.sense(at);
+                let Ok(plan) = session.plan_from(at) else { break };
+                let walked = gridnav::plan::path_cost(&model, session.known(), &plan.cells);
+                prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{model:?}: {walked:?} vs {}", plan.cost);
+                prop_assert_eq!(plan.cells.last(), Some(&goal));
+                if at == goal { break; }
+                at = plan.cells[1];
+            }
+        }
+    }
+}

@@ -238,7 +238,9 @@ impl DStarLite {
     /// A shortest path from `start`: the kept part of the last one while each of its moves
     /// still satisfies `c(a, b) + g(b) = g(a)` (`rhs` at the start), so that its cost telescopes
     /// to the start's value; then the cheapest successor, cell by cell, down to the goal.
-    fn extract(&mut self, known: &OccupancyGrid, start: Cell) -> Option<Vec<Cell>> {
+    /// With `unchanged` (no cell changed and nothing was expanded since the last path), the kept
+    /// part needs no check: it is the rest of a shortest path, on the same costs.
+    fn extract(&mut self, known: &OccupancyGrid, start: Cell, unchanged: bool) -> Option<Vec<Cell>> {
         let mut path = std::mem::take(&mut self.path);
         match path.iter().position(|&c| c == start) {
             Some(j) => {
@@ -246,7 +248,7 @@ impl DStarLite {
             }
             None => path.clear(),
         }
-        let mut kept = 1;
+        let mut kept = if unchanged && !path.is_empty() { path.len() } else { 1 };
         let mut value = self.rhs[self.spec.index(start)];
         while kept < path.len() {
             let (a, b) = (path[kept - 1], path[kept]);
@@ -297,6 +299,7 @@ impl OnlinePlanner for DStarLite {
         // A changed cell alters the edges into it and (octile without corner cutting) the
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
         let pending = std::mem::take(&mut self.pending);
+        let changed = !pending.is_empty();
         for x in pending {
             let around =
                 std::iter::once(x).chain(MOVES.iter().filter_map(|&(dc, dr, _)| self.spec.offset(x, dc, dr)));
@@ -316,7 +319,7 @@ impl OnlinePlanner for DStarLite {
         if ticks == INF {
             return Err(PlanError::NoPath);
         }
-        let cells = self.extract(known, from).ok_or(PlanError::NoPath)?;
+        let cells = self.extract(known, from, !changed && expanded == 0).ok_or(PlanError::NoPath)?;
         Ok(Plan { cells, cost: ticks as f64 * self.unit, expanded })
     }
 
