@@ -94,10 +94,16 @@ fn default_scens() -> Vec<PathBuf> {
         eprintln!("gridnav: {SHARED} is absent: benchmarking the study's set B only");
         return Vec::new();
     };
+    // The 512 x 512 maps, by their headers.
+    let is_512 = |scen: &std::path::Path| {
+        let map = scen.with_extension("");
+        std::fs::read_to_string(&map)
+            .map(|t| t.lines().take(3).filter(|l| *l == "height 512" || *l == "width 512").count() == 2)
+            .unwrap_or(false)
+    };
     let mut scens: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with("512.map.scen") || p.to_string_lossy().contains("512-"))
-        .filter(|p| p.to_string_lossy().ends_with(".map.scen"))
+        .filter(|p| p.to_string_lossy().ends_with(".map.scen") && is_512(p))
         .collect();
     scens.sort();
     scens

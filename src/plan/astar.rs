@@ -139,20 +139,26 @@ impl Planner for AStar {
                 return Ok(Plan { cells, cost: g as f64 * self.model.tick_value(&spec), expanded });
             }
             expanded += 1;
-            let cell = spec.cell(i);
+            // Neighbours by index arithmetic: no Cell round trips in the hot loop.
+            let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
+            let (col, row) = (i % cols, i / cols);
             for &(dc, dr, diagonal) in &MOVES {
-                let Some(next) = spec.offset(cell, dc, dr) else {
+                let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
+                if c >= cols || r >= rows {
+                    continue;
+                }
+                let j = r * cols + c;
+                let sides = [row * cols + c, r * cols + col];
+                let Some(step) = self.model.move_cost_at(grid, ticks, j, sides, diagonal) else {
                     continue;
                 };
-                let Some(step) = self.model.move_cost(grid, ticks, cell, next, diagonal) else {
-                    continue;
-                };
-                let j = spec.index(next);
                 // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
                 let g_next = g.saturating_add(step);
                 if g_next < space.g(j) {
                     space.set(j, g_next, index);
-                    space.push(Open { f: g_next.saturating_add(h(next)), g: g_next, index: j as u32 }, f);
+                    let (dx, dy) = ((c as u32).abs_diff(goal.col), (r as u32).abs_diff(goal.row));
+                    let h = heuristic.ticks(dx, dy, ticks.straight, ticks.diagonal);
+                    space.push(Open { f: g_next.saturating_add(h), g: g_next, index: j as u32 }, f);
                 }
             }
         }

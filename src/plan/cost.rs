@@ -93,23 +93,34 @@ impl CostModel {
         to: Cell,
         diagonal: bool,
     ) -> Option<T> {
+        let spec = grid.spec();
+        let side_a = spec.index(Cell::new(to.col, from.row));
+        let side_b = spec.index(Cell::new(from.col, to.row));
+        self.move_cost_at(grid, steps, spec.index(to), [side_a, side_b], diagonal)
+    }
+
+    /// [`move_cost`](Self::move_cost) by flat indices: `to`, and the two cells beside a diagonal
+    /// move (read only for a diagonal without corner cutting). The move rules live here.
+    #[inline(always)]
+    pub fn move_cost_at<T: Copy>(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<T>,
+        to: usize,
+        sides: [usize; 2],
+        diagonal: bool,
+    ) -> Option<T> {
         let base = if diagonal { steps.diagonal } else { steps.straight };
+        let blocked = |i: usize| grid.at(i).is_obstacle();
         match *self {
-            CostModel::Unit { obstacles } => match (grid.is_obstacle(to), obstacles) {
+            CostModel::Unit { obstacles } => match (blocked(to), obstacles) {
                 (false, _) => Some(base),
                 (true, Obstacles::Costly) => Some(steps.obstacle),
                 (true, Obstacles::Blocked) => None,
             },
             CostModel::Octile { corner_cutting } => {
-                if grid.is_obstacle(to) {
+                if blocked(to) || (diagonal && !corner_cutting && (blocked(sides[0]) || blocked(sides[1]))) {
                     return None;
-                }
-                if diagonal && !corner_cutting {
-                    let side_a = Cell::new(to.col, from.row);
-                    let side_b = Cell::new(from.col, to.row);
-                    if grid.is_obstacle(side_a) || grid.is_obstacle(side_b) {
-                        return None;
-                    }
                 }
                 Some(base)
             }
