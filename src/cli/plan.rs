@@ -188,7 +188,7 @@ pub fn check_endpoints(case: &gridnav::world::Case, problem: &gridnav::world::Pr
     for (what, cell, p) in [("start", problem.start, case.start), ("goal", problem.goal, case.goal)] {
         if problem.grid.is_obstacle(cell) {
             return Err(usage(format!(
-                "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {} m); pass --allow-occupied to go anyway",
+                "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {:?} m); pass --allow-occupied to go anyway",
                 p.x,
                 p.y,
                 cell.col,
