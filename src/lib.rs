@@ -2,14 +2,19 @@
 //!
 //! The pipeline, one module per stage:
 //!
-//! - [`world`]: landmarks, bounds and named cases, from the built-in study, TOML scenarios or
-//!   UTIAS MRCLAM files;
+//! - [`world`]: landmarks, bounds and named cases, from the built-in study (UTIAS MRCLAM ds1,
+//!   Leung et al. 2011), TOML scenarios, MRCLAM landmark files or Moving AI maps;
 //! - [`grid`]: the occupancy grid, cells and metres, obstacle inflation (square or disc);
 //! - [`plan`]: cost models, heuristics and planners:
-//!   - A* (Hart, Nilsson & Raphael, 1968) over flat arrays;
-//!   - online planning that senses as it goes, replanning from scratch ([`plan::online`]);
+//!   - A* (Hart, Nilsson & Raphael, 1968) on integer costs with a radix-heap open list;
+//!   - Jump Point Search (Harabor & Grastien, AAAI 2011) for octile grids without corner cutting;
+//!   - online planning that senses as it goes: replanning from scratch, and D* Lite (Koenig &
+//!     Likhachev, AAAI 2002) ([`plan::online`]);
+//! - [`control`]: the unicycle motion model and the study's acceleration-limited P-controller;
+//! - [`sim`]: drives (follow a path, or plan while driving) with seeded noise, and batches;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
-//! - [`report`]: the study's figures from one call.
+//! - [`report`]: the whole study as figures, tables and an HTML page;
+//! - [`bench`]: the benchmarks behind `gridnav bench`.
 //!
 //! ```
 //! use gridnav::plan::{AStar, CostModel, Heuristic, Planner};
