@@ -14,7 +14,7 @@
 //! - [`sim`]: drives (follow a path, or plan while driving) with seeded noise, and batches;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
 //! - [`report`]: the whole study as figures, tables and an HTML page;
-//! - [`bench`]: the benchmarks behind `gridnav bench`.
+//! - [`bench`](mod@bench): the benchmarks behind `gridnav bench`.
 //!
 //! ```
 //! use gridnav::plan::{AStar, CostModel, Heuristic, Planner};
