@@ -119,13 +119,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 format!("{}: online planning failed after {} moves: {e}", case.name, run.cells.len() - 1)
             }
         };
-        let first = AStar::new(model, heuristic)
-            .plan(
-                &gridnav::grid::OccupancyGrid::filled(spec, gridnav::grid::CellState::Unknown),
-                problem.start,
-                problem.goal,
-            )
-            .ok();
+        let first = gridnav::report::first_online_plan(&problem, model, heuristic);
         let panel = online_panel(&world, &case, &problem, &run, first.as_ref());
         (
             run.reached(),

@@ -31,9 +31,9 @@ pub fn run_case(world: &World, case: &Case, settings: StudySettings) -> Result<C
 }
 
 /// The first plan of an online run: the plan on a map with nothing known yet.
-pub fn first_online_plan(run: &CaseRun, settings: StudySettings) -> Option<Plan> {
-    let empty = crate::grid::OccupancyGrid::filled(*run.problem.grid.spec(), crate::grid::CellState::Unknown);
-    AStar::new(settings.model, settings.heuristic).plan(&empty, run.problem.start, run.problem.goal).ok()
+pub fn first_online_plan(problem: &Problem, model: CostModel, heuristic: Heuristic) -> Option<Plan> {
+    let empty = crate::grid::OccupancyGrid::filled(*problem.grid.spec(), crate::grid::CellState::Unknown);
+    AStar::new(model, heuristic).plan(&empty, problem.start, problem.goal).ok()
 }
 
 /// One case offline and online, as the report's table shows it.
@@ -182,7 +182,13 @@ pub fn planning(world: &World, settings: StudySettings) -> Result<Planning> {
     let online = |runs: &[CaseRun]| -> Vec<Panel> {
         runs.iter()
             .map(|r| {
-                online_panel(world, &r.case, &r.problem, &r.online, first_online_plan(r, settings).as_ref())
+                online_panel(
+                    world,
+                    &r.case,
+                    &r.problem,
+                    &r.online,
+                    first_online_plan(&r.problem, settings.model, settings.heuristic).as_ref(),
+                )
             })
             .collect()
     };
