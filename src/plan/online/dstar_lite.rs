@@ -141,15 +141,23 @@ impl DStarLite {
         self.model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
     }
 
-    /// `min over successors s' of c(u, s') + g(s')`.
+    /// `min over successors s' of c(u, s') + g(s')`, walking the neighbours by index.
     fn lookahead(&self, known: &OccupancyGrid, u: Cell) -> u64 {
+        let (cols, rows) = (self.spec.cols() as usize, self.spec.rows() as usize);
+        let (col, row) = (u.col as usize, u.row as usize);
         let mut best = INF;
         for &(dc, dr, diagonal) in &MOVES {
-            if let Some(s) = self.spec.offset(u, dc, dr) {
-                let g = self.g[self.spec.index(s)];
-                if g < INF {
-                    best = best.min(self.cost(known, u, s, diagonal).saturating_add(g));
-                }
+            let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
+            if c >= cols || r >= rows {
+                continue;
+            }
+            let j = r * cols + c;
+            let g = self.g[j];
+            if g < INF
+                && let Some(step) =
+                    self.model.move_cost_at(known, self.ticks, j, [row * cols + c, r * cols + col], diagonal)
+            {
+                best = best.min(step.saturating_add(g));
             }
         }
         best
@@ -301,9 +309,12 @@ impl OnlinePlanner for DStarLite {
         let pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
         for x in pending {
-            let around =
-                std::iter::once(x).chain(MOVES.iter().filter_map(|&(dc, dr, _)| self.spec.offset(x, dc, dr)));
-            for u in around.collect::<Vec<_>>() {
+            let mut around = [None; 9];
+            around[8] = Some(x);
+            for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+                around[k] = self.spec.offset(x, dc, dr);
+            }
+            for u in around.into_iter().flatten() {
                 let ui = self.spec.index(u);
                 if u != self.goal {
                     self.rhs[ui] = self.lookahead(known, u);
