@@ -41,8 +41,9 @@ impl<C: Controller> Robot<C> {
         self.distance_m += next.position().distance(self.pose.position());
         self.pose = next;
         self.twist = command;
-        // Time as a product, not a running sum, so it does not drift over long drives.
-        self.t = (self.trajectory.len() + 1) as f64 * self.dt;
+        // Time as a product, not a running sum, so it does not drift over long drives; rounded to
+        // the nanosecond so that 87 steps of 0.1 s read 8.7 s, not 8.700000000000001.
+        self.t = ((self.trajectory.len() + 1) as f64 * self.dt * 1e9).round() / 1e9;
         self.trajectory.push(TrajectoryRow { t: self.t, pose: next, command });
     }
 }
