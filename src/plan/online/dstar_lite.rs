@@ -22,8 +22,6 @@ use crate::error::PlanError;
 use crate::grid::{Cell, GridSpec, OccupancyGrid};
 use crate::plan::cost::StepCosts;
 use crate::plan::{CostModel, Heuristic, MOVES, Plan};
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// No path (yet): larger than any sum of move costs, and saturating additions stay here.
 const INF: u64 = u64::MAX;
@@ -31,22 +29,113 @@ const INF: u64 = u64::MAX;
 /// `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`, compared lexicographically.
 type Key = (u64, u64);
 
-/// An open-list entry; stale when the cell's current key differs (lazy deletion).
+/// An open-list entry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Open {
     key: Key,
     index: u32,
 }
 
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
+/// A binary min-heap of cells that knows where each cell sits, so that a cell's key is changed
+/// or removed in place: D* Lite requeues cells far more often than it expands them, and lazy
+/// deletion would fill the heap with stale entries.
+#[derive(Debug, Clone)]
+struct IndexedHeap {
+    heap: Vec<Open>,
+    /// Position of each cell in `heap`, `u32::MAX` when absent.
+    pos: Vec<u32>,
 }
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // A max-heap that pops the smallest key, then the lowest index.
-        (other.key, other.index).cmp(&(self.key, self.index))
+
+impl IndexedHeap {
+    fn new(cells: usize) -> Self {
+        IndexedHeap { heap: Vec::new(), pos: vec![u32::MAX; cells] }
+    }
+
+    #[inline]
+    fn less(a: &Open, b: &Open) -> bool {
+        (a.key, a.index) < (b.key, b.index)
+    }
+
+    fn top(&self) -> Option<Open> {
+        self.heap.first().copied()
+    }
+
+    fn key(&self, i: usize) -> Option<Key> {
+        match self.pos[i] {
+            u32::MAX => None,
+            p => Some(self.heap[p as usize].key),
+        }
+    }
+
+    /// Inserts cell `i` with `key`, or moves it to `key`.
+    fn set(&mut self, i: usize, key: Key) {
+        let entry = Open { key, index: i as u32 };
+        match self.pos[i] {
+            u32::MAX => {
+                self.heap.push(entry);
+                let at = self.heap.len() - 1;
+                self.pos[i] = at as u32;
+                self.sift_up(at);
+            }
+            p => {
+                let at = p as usize;
+                let old = self.heap[at];
+                self.heap[at] = entry;
+                if Self::less(&entry, &old) { self.sift_up(at) } else { self.sift_down(at) }
+            }
+        }
+    }
+
+    fn remove(&mut self, i: usize) {
+        let p = self.pos[i];
+        if p == u32::MAX {
+            return;
+        }
+        let at = p as usize;
+        self.pos[i] = u32::MAX;
+        let last = self.heap.pop().expect("a cell with a position is in the heap");
+        if at < self.heap.len() {
+            self.heap[at] = last;
+            self.pos[last.index as usize] = at as u32;
+            self.sift_down(at);
+            self.sift_up(at);
+        }
+    }
+
+    fn sift_up(&mut self, mut at: usize) {
+        while at > 0 {
+            let parent = (at - 1) / 2;
+            if !Self::less(&self.heap[at], &self.heap[parent]) {
+                break;
+            }
+            self.swap(at, parent);
+            at = parent;
+        }
+    }
+
+    fn sift_down(&mut self, mut at: usize) {
+        loop {
+            let (l, r) = (2 * at + 1, 2 * at + 2);
+            let mut best = at;
+            if l < self.heap.len() && Self::less(&self.heap[l], &self.heap[best]) {
+                best = l;
+            }
+            if r < self.heap.len() && Self::less(&self.heap[r], &self.heap[best]) {
+                best = r;
+            }
+            if best == at {
+                break;
+            }
+            self.swap(at, best);
+            at = best;
+        }
+    }
+
+    #[inline]
+    fn swap(&mut self, a: usize, b: usize) {
+        self.heap.swap(a, b);
+        self.pos[self.heap[a].index as usize] = a as u32;
+        self.pos[self.heap[b].index as usize] = b as u32;
     }
 }
 
@@ -62,9 +151,8 @@ pub struct DStarLite {
     goal: Cell,
     g: Vec<u64>,
     rhs: Vec<u64>,
-    /// The key a cell is queued under, if it is in the open list.
-    queued: Vec<Option<Key>>,
-    open: BinaryHeap<Open>,
+    /// The inconsistent cells, by key.
+    open: IndexedHeap,
     km: u64,
     last_start: Option<Cell>,
     /// Cells that became obstacles since the last plan.
@@ -92,8 +180,7 @@ impl DStarLite {
             goal,
             g: vec![INF; n],
             rhs: vec![INF; n],
-            queued: vec![None; n],
-            open: BinaryHeap::new(),
+            open: IndexedHeap::new(n),
             km: 0,
             last_start: None,
             pending: Vec::new(),
@@ -121,19 +208,11 @@ impl DStarLite {
     }
 
     fn push(&mut self, i: usize, key: Key) {
-        self.queued[i] = Some(key);
-        self.open.push(Open { key, index: i as u32 });
+        self.open.set(i, key);
     }
 
-    /// The smallest live entry of the open list, dropping stale ones on the way.
     fn top(&mut self) -> Option<Open> {
-        while let Some(&top) = self.open.peek() {
-            if self.queued[top.index as usize] == Some(top.key) {
-                return Some(top);
-            }
-            self.open.pop();
-        }
-        None
+        self.open.top()
     }
 
     #[inline]
@@ -167,11 +246,11 @@ impl DStarLite {
     fn update_vertex(&mut self, i: usize, start: Cell) {
         if self.g[i] != self.rhs[i] {
             let key = self.key(i, start);
-            if self.queued[i] != Some(key) {
+            if self.open.key(i) != Some(key) {
                 self.push(i, key);
             }
         } else {
-            self.queued[i] = None;
+            self.open.remove(i);
         }
     }
 
@@ -192,7 +271,7 @@ impl DStarLite {
             if self.g[ui] > self.rhs[ui] {
                 // Overconsistent: settle u, and offer it to its predecessors.
                 self.g[ui] = self.rhs[ui];
-                self.queued[ui] = None;
+                self.open.remove(ui);
                 for &(dc, dr, diagonal) in &MOVES {
                     let Some(s) = self.spec.offset(u, dc, dr) else {
                         continue;
