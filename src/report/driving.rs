@@ -2,7 +2,7 @@
 //! planning while driving (Q10), and the coarse grid against the fine one (Q11).
 
 use super::StudySettings;
-use super::panels::{SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, view_around};
+use super::panels::{SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel};
 use crate::error::Result;
 use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
 use crate::geometry::Point;
@@ -97,11 +97,7 @@ fn set_b(
     for case in cases(world, 'B') {
         let problem = case.problem(world)?;
         let run = drive_case(world, case, &problem, s, config(s, mode, noise, s.seed));
-        let mut panel = drive_panel(world, case, &problem, &run);
-        let mut around: Vec<Point> = run.poses().map(|p| p.position()).collect();
-        around.extend(run.planned.iter().map(|&c| problem.grid.spec().cell_to_world(c)));
-        panel.view = Some(view_around(problem.grid.spec(), &around, 0.6));
-        panels.push(panel);
+        panels.push(drive_panel(world, case, &problem, &run));
         rows.push(DriveRow::of(question, case, "fine", &run));
     }
     Ok((panels, rows))

@@ -96,7 +96,12 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
         DriveMode::Follow => ("path planned first (online A*, perfect motion)", PathStyle::Planned),
         DriveMode::PlanWhileDriving => ("first plan (nothing known)", PathStyle::FirstPlan),
     };
-    Panel::new(title, problem.grid.clone())
+    // On fine grids the whole map would make the steps a pixel apart: zoom on the run.
+    let view = (spec.cell_m() < 0.5).then(|| {
+        let around: Vec<_> = run.poses().map(|p| p.position()).chain(planned.iter().copied()).collect();
+        view_around(spec, &around, 0.6)
+    });
+    let mut panel = Panel::new(title, problem.grid.clone())
         .with_known(run.known.clone())
         .with_landmarks(world.landmark_points())
         .with_endpoints(case.start, case.goal)
@@ -105,7 +110,9 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
             "robot: position and heading tick every step, arrows spaced",
             run,
             TRAJECTORY_COLOUR,
-        ))
+        ));
+    panel.view = view;
+    panel
 }
 
 /// A view of `spec` around `points`, `margin_m` wider on every side, on cell edges and inside
