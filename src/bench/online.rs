@@ -30,15 +30,13 @@ pub fn lockstep(
     truth: &OccupancyGrid,
     start: Cell,
     goal: Cell,
-    planners: [&mut dyn OnlinePlanner; 2],
+    mut planners: [&mut dyn OnlinePlanner; 2],
     sense_radius: u32,
     max_steps: usize,
 ) -> Lockstep {
     let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
     let mut out = Lockstep::default();
     let mut at = start;
-    let [a, b] = planners;
-    let mut planners: [&mut dyn OnlinePlanner; 2] = [a, b];
     while at != goal && out.steps < max_steps {
         let changed = sensing::sense(truth, &mut known, at, sense_radius);
         let mut plans = Vec::with_capacity(2);

@@ -137,9 +137,20 @@ pub struct WorldArgs {
     /// x + 0.5, height - y - 0.5 metres). Give --start and --goal.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "landmarks", "bounds"])]
     map: Option<PathBuf>,
+    /// The --map file once read: `world` and `problem` both need it.
+    #[arg(skip)]
+    map_grid: std::cell::OnceCell<gridnav::grid::OccupancyGrid>,
 }
 
 impl WorldArgs {
+    /// The --map grid, read from its file the first time.
+    fn map_grid(&self, path: &std::path::Path) -> Result<&gridnav::grid::OccupancyGrid> {
+        if self.map_grid.get().is_none() {
+            let _ = self.map_grid.set(gridnav::world::movingai::load_map(path)?);
+        }
+        Ok(self.map_grid.get().expect("set just above"))
+    }
+
     /// The case's grid, start and goal: the world's landmarks rasterised, or the map.
     pub fn problem(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
         match &self.map {
@@ -148,7 +159,7 @@ impl WorldArgs {
                 if case.cell_m != 1.0 || case.inflation_m != 0.0 {
                     bail!(usage("a Moving AI map has 1 m cells and no inflation: drop --cell and --inflate"));
                 }
-                let grid = gridnav::world::movingai::load_map(path)?;
+                let grid = self.map_grid(path)?.clone();
                 let start = grid.spec().locate("start", case.start)?;
                 let goal = grid.spec().locate("goal", case.goal)?;
                 Ok(gridnav::world::Problem { grid, start, goal })
@@ -159,7 +170,7 @@ impl WorldArgs {
     pub fn world(&self) -> Result<World> {
         if let Some(path) = &self.map {
             // The map's obstacles are cells, not landmarks: an empty world over its bounds.
-            let grid = gridnav::world::movingai::load_map(path)?;
+            let grid = self.map_grid(path)?;
             return Ok(World {
                 name: path.display().to_string(),
                 source: format!("Moving AI map {}", path.display()),

@@ -79,7 +79,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         }
         let cost = path_cost(&model, &problem.grid, &run.cells);
         let waypoints: Vec<_> = run.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
-        let length: f64 = waypoints.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let length = run.length_m();
         let fields = json!({
             "found": run.reached(),
             "planner": a.online_args.planner_name(),

@@ -98,7 +98,7 @@ zero       h(n) = 0                      (Dijkstra)</pre>\
 <p><b>Tighter.</b> Without obstacles the unit model needs exactly M moves, so Chebyshev distance is admissible, consistent and never below the study's (d ≤ √2 M). Under the octile model the obstacle-free cost is the octile distance itself, the tightest admissible heuristic; Euclidean, Chebyshev and the study's lie below it. Under the unit model, octile and Euclidean charge a diagonal √2 while it costs 1: they overestimate.</p>");
     for model in [s.model.name(), crate::plan::CostModel::Octile { corner_cutting: false }.name()] {
         let mut head = vec!["case".to_string()];
-        let hs: Vec<Heuristic> = Heuristic::ALL.to_vec();
+        let hs = Heuristic::ALL;
         for hh in &hs {
             head.push(format!("{} expanded", hh.name()));
         }

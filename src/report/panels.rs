@@ -42,7 +42,7 @@ pub fn online_panel(
 ) -> Panel {
     let spec = problem.grid.spec();
     let centres = |cells: &[Cell]| cells.iter().map(|&c| spec.cell_to_world(c)).collect::<Vec<_>>();
-    let length: f64 = centres(&run.cells).windows(2).map(|w| w[0].distance(w[1])).sum();
+    let length = run.length_m();
     let outcome = match &run.failure {
         None => format!("{} moves, {:.2} m", run.cells.len() - 1, length),
         Some(e) => format!("FAILED: {e}"),

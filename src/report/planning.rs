@@ -75,7 +75,6 @@ pub struct Planning {
 
 fn row(r: &CaseRun, settings: &StudySettings) -> PlanningRow {
     let spec = r.problem.grid.spec();
-    let centres: Vec<_> = r.online.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
     PlanningRow {
         case: r.case.name.clone(),
         cell_m: r.case.cell_m,
@@ -85,7 +84,7 @@ fn row(r: &CaseRun, settings: &StudySettings) -> PlanningRow {
         offline_expanded: r.offline.as_ref().ok().map(|p| p.expanded),
         online_reached: r.online.reached(),
         online_cost: path_cost(&settings.model, &r.problem.grid, &r.online.cells),
-        online_length_m: centres.windows(2).map(|w| w[0].distance(w[1])).sum(),
+        online_length_m: r.online.length_m(),
         online_moves: r.online.cells.len() - 1,
         replans: r.online.replans(),
         online_expanded: r.online.expanded(),

@@ -165,6 +165,13 @@ impl OnlineRun {
         self.steps.iter().map(|s| s.expanded).sum()
     }
 
+    /// The length in metres of the polyline through the centres of the cells traversed.
+    pub fn length_m(&self) -> f64 {
+        let spec = self.known.spec();
+        let centres: Vec<_> = self.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
+        centres.windows(2).map(|w| w[0].distance(w[1])).sum()
+    }
+
     /// Obstacle cells known at the end.
     pub fn discovered(&self) -> usize {
         self.known.iter().filter(|(_, s)| s.is_obstacle()).count()
