@@ -5,7 +5,7 @@ mod common;
 
 use common::{MODELS, reference_cost, same_cost};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
-use gridnav::plan::{AStar, Heuristic, Planner, path_cost};
+use gridnav::plan::{AStar, Heuristic, Jps, Planner, Precompute, path_cost};
 use proptest::prelude::*;
 
 fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
@@ -78,21 +78,25 @@ fn the_search_space_is_reused_without_leaking_between_queries() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: common::cases(300), failure_persistence: None, ..ProptestConfig::default() })]
 
-    /// JPS finds A*'s cost under the Moving AI rule, and its unfolded path is legal.
+    /// JPS finds A*'s cost under the Moving AI rule, scanning or with its jump table, and its
+    /// unfolded path is legal.
     #[test]
     fn jps_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
         let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
         let reference = reference_cost(&grid, model, start, goal);
-        let result = gridnav::plan::Jps::new().plan(&grid, start, goal);
-        match (reference, result) {
-            (None, Err(_)) => {}
-            (Some(best), Ok(plan)) => {
-                prop_assert!(same_cost(plan.cost, best), "{} vs {best}\n{grid}", plan.cost);
-                let walked = path_cost(&model, &grid, &plan.cells);
-                prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{walked:?} {:?}", plan.cells);
-                prop_assert_eq!(plan.cells.last(), Some(&goal));
+        for precompute in [Precompute::Never, Precompute::Always] {
+            let result = Jps::with_precompute(precompute).plan(&grid, start, goal);
+            match (reference, result) {
+                (None, Err(_)) => {}
+                (Some(best), Ok(plan)) => {
+                    prop_assert!(same_cost(plan.cost, best), "{precompute:?}: {} vs {best}\n{grid}", plan.cost);
+                    let walked = path_cost(&model, &grid, &plan.cells);
+                    prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{walked:?} {:?}", plan.cells);
+                    prop_assert_eq!(plan.cells.first(), Some(&start));
+                    prop_assert_eq!(plan.cells.last(), Some(&goal));
+                }
+                (r, p) => prop_assert!(false, "{precompute:?}: reference {r:?}, JPS {p:?}\n{grid}"),
             }
-            (r, p) => prop_assert!(false, "reference {r:?}, JPS {p:?}\n{grid}"),
         }
     }
 }
@@ -128,15 +132,30 @@ proptest! {
     fn jps_is_exact_across_word_boundaries((grid, start, goal) in wide_grid()) {
         let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
         let reference = reference_cost(&grid, model, start, goal);
-        let mut jps = gridnav::plan::Jps::new();
-        let got = jps.plan(&grid, start, goal).ok().map(|p| p.cost);
-        prop_assert_eq!(reference.is_some(), got.is_some(), "{:?} vs {:?}", reference, got);
-        if let (Some(a), Some(b)) = (reference, got) {
-            prop_assert!(same_cost(a, b), "{} vs {}", a, b);
+        // The default planner scans on the first query and reads its table on the second.
+        let mut jps = Jps::new();
+        for _ in 0..2 {
+            let got = jps.plan(&grid, start, goal).ok().map(|p| p.cost);
+            prop_assert_eq!(reference.is_some(), got.is_some(), "{:?} vs {:?}", reference, got);
+            if let (Some(a), Some(b)) = (reference, got) {
+                prop_assert!(same_cost(a, b), "{} vs {}", a, b);
+            }
         }
-        // The same planner again on a changed grid must not reuse stale bit rows.
+        // The same planner again on a changed grid must not reuse stale bit rows or table: a
+        // wall across the middle column, open at one cell, moves the path.
         let mut changed = grid.clone();
-        changed.set(goal, CellState::Occupied);
-        prop_assert!(start == goal || jps.plan(&changed, start, goal).is_err());
+        let gap = changed.spec().rows() / 2;
+        let wall = changed.spec().cols() / 2;
+        for row in (0..changed.spec().rows()).filter(|&r| r != gap) {
+            changed.set(Cell::new(wall, row), CellState::Occupied);
+        }
+        let reference = reference_cost(&changed, model, start, goal);
+        for _ in 0..2 {
+            let got = jps.plan(&changed, start, goal).ok().map(|p| p.cost);
+            prop_assert_eq!(reference.is_some(), got.is_some(), "changed: {:?} vs {:?}", reference, got);
+            if let (Some(a), Some(b)) = (reference, got) {
+                prop_assert!(same_cost(a, b), "changed: {} vs {}", a, b);
+            }
+        }
     }
 }

@@ -1,10 +1,11 @@
 //! The Moving AI benchmark: every scenario of a map planned by gridnav's A* and JPS (octile,
 //! no corner cutting) and checked against its published optimal length; a fixed subsample also
-//! planned by the `pathfinding` crate's `astar` in the same process, for timing.
+//! planned by the `pathfinding` crate's `astar` in the same process, for timing. JPS runs twice:
+//! with its jump table (built once per map, timed apart) and scanning bit rows.
 
 use crate::error::Result;
 use crate::grid::{Cell, OccupancyGrid};
-use crate::plan::{AStar, CostModel, Heuristic, Jps, MOVES, Planner};
+use crate::plan::{AStar, CostModel, Heuristic, Jps, MOVES, Planner, Precompute};
 use crate::world::movingai::{Query, load_scen};
 use serde::Serialize;
 use std::path::Path;
@@ -31,16 +32,22 @@ pub struct MapReport {
     pub mismatches: Vec<Mismatch>,
     /// Queries in the timed subsample.
     pub subsample: usize,
-    /// Mean microseconds per query on the subsample.
+    /// Mean microseconds per query on the subsample; `jps_us` includes the jump table's build
+    /// shared out over every query of the map.
     pub astar_us: f64,
     pub jps_us: f64,
+    /// JPS without its table, scanning bit rows.
+    pub jps_scan_us: f64,
     pub peer_us: f64,
+    /// Building JPS's jump table for the map, once.
+    pub table_ms: f64,
     /// Nodes expanded over all queries.
     pub astar_expanded: usize,
     pub jps_expanded: usize,
     /// Peer time over ours, on the subsample.
     pub ratio_astar: f64,
     pub ratio_jps: f64,
+    pub ratio_jps_scan: f64,
 }
 
 /// The peer's integer costs: exact enough (1.414214 for sqrt 2) for the published lengths.
@@ -81,6 +88,10 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
     let model = CostModel::Octile { corner_cutting: false };
     let mut astar = AStar::new(model, Heuristic::Octile);
     let mut jps = Jps::new();
+    let t = Instant::now();
+    jps.precompute(&grid);
+    let table = t.elapsed();
+    let mut scan = Jps::with_precompute(Precompute::Never);
     let mut report = MapReport {
         map: scen.file_name().map(|n| n.to_string_lossy().replace(".map.scen", "")).unwrap_or_default(),
         cells: grid.spec().len(),
@@ -89,13 +100,17 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
         subsample: 0,
         astar_us: 0.0,
         jps_us: 0.0,
+        jps_scan_us: 0.0,
         peer_us: 0.0,
+        table_ms: table.as_secs_f64() * 1e3,
         astar_expanded: 0,
         jps_expanded: 0,
         ratio_astar: 0.0,
         ratio_jps: 0.0,
+        ratio_jps_scan: 0.0,
     };
-    let (mut t_astar, mut t_jps, mut t_peer) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    let (mut t_astar, mut t_jps, mut t_scan, mut t_peer) =
+        (Duration::ZERO, Duration::ZERO, Duration::ZERO, Duration::ZERO);
     for (k, q) in queries.iter().enumerate() {
         let Query { start, goal, optimal, line, .. } = *q;
         let timed = every > 0 && k % every == 0;
@@ -105,9 +120,14 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
         let t = Instant::now();
         let j = jps.plan(&grid, start, goal).ok();
         let tj = t.elapsed();
+        let t = Instant::now();
+        let b = scan.plan(&grid, start, goal).ok();
+        let tb = t.elapsed();
         report.astar_expanded += a.as_ref().map_or(0, |p| p.expanded);
         report.jps_expanded += j.as_ref().map_or(0, |p| p.expanded);
-        for (planner, got) in [("astar", a.map(|p| p.cost)), ("jps", j.map(|p| p.cost))] {
+        for (planner, got) in
+            [("astar", a.map(|p| p.cost)), ("jps", j.map(|p| p.cost)), ("jps-scan", b.map(|p| p.cost))]
+        {
             if mismatch(optimal, got) {
                 report.mismatches.push(Mismatch { line, planner, expected: optimal, got });
             }
@@ -118,6 +138,7 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
             t_peer += t.elapsed();
             t_astar += ta;
             t_jps += tj;
+            t_scan += tb;
             report.subsample += 1;
             if mismatch(optimal, p) {
                 report.mismatches.push(Mismatch { line, planner: "pathfinding", expected: optimal, got: p });
@@ -126,10 +147,12 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
     }
     let per = |t: Duration| t.as_secs_f64() * 1e6 / report.subsample.max(1) as f64;
     report.astar_us = per(t_astar);
-    report.jps_us = per(t_jps);
+    report.jps_us = per(t_jps) + table.as_secs_f64() * 1e6 / report.queries.max(1) as f64;
+    report.jps_scan_us = per(t_scan);
     report.peer_us = per(t_peer);
     report.ratio_astar = report.peer_us / report.astar_us;
     report.ratio_jps = report.peer_us / report.jps_us;
+    report.ratio_jps_scan = report.peer_us / report.jps_scan_us;
     Ok(report)
 }
 

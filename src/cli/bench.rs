@@ -238,47 +238,54 @@ fn movingai(a: MovingaiArgs) -> Result<ExitCode> {
     }
     let med_a = median(reports.iter().map(|r| r.ratio_astar).collect());
     let med_j = median(reports.iter().map(|r| r.ratio_jps).collect());
+    let med_s = median(reports.iter().map(|r| r.ratio_jps_scan).collect());
     let mismatches: usize = reports.iter().map(|r| r.mismatches.len()).sum();
     if a.json {
         println!(
             "{}",
             serde_json::to_string(
-                &json!({ "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "mismatches": mismatches })
+                &json!({ "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "median_ratio_jps_scan": med_s, "mismatches": mismatches })
             )?
         );
     } else {
         println!(
-            "{:<18} {:>8} {:>6} {:>5} {:>10} {:>9} {:>10} {:>8} {:>8} {:>13} {:>11}",
+            "{:<18} {:>8} {:>6} {:>5} {:>10} {:>9} {:>9} {:>8} {:>10} {:>8} {:>8} {:>8} {:>13} {:>11}",
             "map",
             "cells",
             "queries",
             "bad",
             "A* us",
             "JPS us",
+            "scan us",
+            "table ms",
             "peer us",
             "peer/A*",
             "peer/JPS",
+            "p/scan",
             "A* expanded",
             "JPS exp."
         );
         for r in &reports {
             println!(
-                "{:<18} {:>8} {:>6} {:>5} {:>10.1} {:>9.1} {:>10.1} {:>8.1} {:>8.1} {:>13} {:>11}",
+                "{:<18} {:>8} {:>6} {:>5} {:>10.1} {:>9.1} {:>9.1} {:>8.1} {:>10.1} {:>8.1} {:>8.1} {:>8.1} {:>13} {:>11}",
                 r.map,
                 r.cells,
                 r.queries,
                 r.mismatches.len(),
                 r.astar_us,
                 r.jps_us,
+                r.jps_scan_us,
+                r.table_ms,
                 r.peer_us,
                 r.ratio_astar,
                 r.ratio_jps,
+                r.ratio_jps_scan,
                 r.astar_expanded,
                 r.jps_expanded
             );
         }
         println!(
-            "median over {} maps: peer/A* {med_a:.1} x, peer/JPS {med_j:.1} x; {mismatches} mismatches",
+            "median over {} maps: peer/A* {med_a:.1} x, peer/JPS {med_j:.1} x (scanning, no table: {med_s:.1} x); {mismatches} mismatches",
             reports.len()
         );
         for r in &reports {

@@ -27,7 +27,7 @@ mod open_list;
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use heuristic::Heuristic;
-pub use jps::Jps;
+pub use jps::{Jps, Precompute};
 
 use crate::error::PlanError;
 use crate::geometry::Point;

@@ -10,8 +10,17 @@
 //! of its straight scans finds a jump point. Plans are optimal and equal A*'s cost; the returned
 //! cells are the full path, jump points joined by straight and diagonal runs.
 //!
+//! A jump either scans bit rows of the grid 64 cells at a time ([`bits`]) or, once the same
+//! grid is planned on again, reads a table of jump distances built for it ([`table`], JPS+);
+//! [`Precompute`] chooses.
+//!
 //! [`CostModel::Octile`]: super::CostModel::Octile
 
+mod bits;
+mod table;
+
+use self::bits::Bits;
+use self::table::JumpTable;
 use super::astar::SearchSpace;
 use super::cost::StepCosts;
 use super::open_list::Open;
@@ -19,121 +28,76 @@ use super::{Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 
-/// JPS with its own reusable search space and the bit rows of the last grid it planned on.
+/// When JPS builds its table of jump distances for a grid.
+///
+/// The table costs about as much as a few dozen long queries to build (one pass per direction
+/// over every cell) and 16 bytes per cell; afterwards a jump is one read instead of a scan.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Precompute {
+    /// Never: every jump scans the bit rows.
+    Never,
+    /// For the second query on the same grid version: a single plan pays nothing extra, a
+    /// batch of queries on a static map gets the table from its second query on.
+    #[default]
+    OnReuse,
+    /// Before the first query on each grid version.
+    Always,
+}
+
+/// JPS with its own reusable search space, and the bit rows (and perhaps the jump table) of
+/// the last grid it planned on.
 #[derive(Debug, Clone, Default)]
 pub struct Jps {
+    precompute: Precompute,
     space: SearchSpace,
     bits: Option<Bits>,
+    table: Option<JumpTable>,
 }
 
 impl Jps {
     pub fn new() -> Self {
         Self::default()
     }
-}
 
-/// Free cells as bits, 64 to a word, row by row, and again column by column (the transpose), so
-/// that a straight scan tests 64 cells at a time. Bits beyond the grid are walls.
-#[derive(Debug, Clone)]
-struct Bits {
-    version: (u64, u64),
-    rows: BitRows,
-    cols: BitRows,
-}
-
-#[derive(Debug, Clone)]
-struct BitRows {
-    /// Cells per line.
-    len: i32,
-    lines: i32,
-    words: usize,
-    bits: Vec<u64>,
-}
-
-impl BitRows {
-    fn empty(len: i32, lines: i32) -> Self {
-        let words = (len as usize).div_ceil(64);
-        BitRows { len, lines, words, bits: vec![0u64; words * lines as usize] }
+    pub fn with_precompute(precompute: Precompute) -> Self {
+        Jps { precompute, ..Self::default() }
     }
 
-    #[inline(always)]
-    fn set(&mut self, x: i32, line: i32) {
-        self.bits[line as usize * self.words + (x as usize >> 6)] |= 1 << (x & 63);
+    /// Builds the jump table for `grid` now, whatever the policy, so that no query pays for it
+    /// (a grid wider or taller than 32,767 cells keeps scanning).
+    pub fn precompute(&mut self, grid: &OccupancyGrid) {
+        let policy = std::mem::replace(&mut self.precompute, Precompute::Always);
+        self.prepare(grid);
+        self.precompute = policy;
     }
 
-    /// Word `w` of line `line`; lines outside are walls.
-    #[inline(always)]
-    fn word(&self, line: i32, w: usize) -> u64 {
-        if line < 0 || line >= self.lines || w >= self.words {
-            0
-        } else {
-            self.bits[line as usize * self.words + w]
+    /// Brings the bit rows, and the table when the policy asks for it, up to the grid's version.
+    fn prepare(&mut self, grid: &OccupancyGrid) {
+        let version = grid.version();
+        let reused = self.bits.as_ref().is_some_and(|b| b.version == version);
+        if !reused {
+            self.bits = Some(Bits::of(grid));
         }
-    }
-
-    #[inline(always)]
-    fn free(&self, x: i32, line: i32) -> bool {
-        x >= 0 && x < self.len && (self.word(line, x as usize >> 6) >> (x & 63)) & 1 == 1
-    }
-
-    /// Scans line `line` from `x` in direction `d` (+1 or -1): the first cell that has a forced
-    /// neighbour in an adjacent line (free there, blocked behind it), or `goal_x`, before a wall.
-    fn scan(&self, line: i32, x: i32, d: i32, goal_x: Option<i32>) -> Option<i32> {
-        if x < 0 || x >= self.len {
-            return None;
+        if self.table.as_ref().is_some_and(|t| t.version != version) {
+            self.table = None;
         }
-        let mut w = (x as usize) >> 6;
-        let first = (x & 63) as u32;
-        loop {
-            let here = self.word(line, w);
-            let (up, down) = (self.word(line + 1, w), self.word(line - 1, w));
-            let stop = if d > 0 {
-                // Behind is x - 1: shift up, carrying the previous word's top bit.
-                let behind = |cur: u64, prev_line: i32| {
-                    (cur << 1) | if w > 0 { self.word(prev_line, w - 1) >> 63 } else { 0 }
-                };
-                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
-                let mask = if w == (x as usize) >> 6 { u64::MAX << first } else { u64::MAX };
-                (!here | forced) & mask
-            } else {
-                let behind = |cur: u64, next_line: i32| (cur >> 1) | (self.word(next_line, w + 1) << 63);
-                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
-                let mask = if w == (x as usize) >> 6 { u64::MAX >> (63 - first) } else { u64::MAX };
-                (!here | forced) & mask
-            };
-            if stop != 0 {
-                let bit = if d > 0 { stop.trailing_zeros() } else { 63 - stop.leading_zeros() };
-                let at = (w as i32) * 64 + bit as i32;
-                let blocked = (here >> bit) & 1 == 0;
-                // The goal, if it lies on the way, comes first.
-                if let Some(g) = goal_x
-                    && ((d > 0 && g >= x && g <= at) || (d < 0 && g <= x && g >= at))
-                    && (g != at || !blocked)
-                {
-                    return Some(g);
-                }
-                return if blocked || at < 0 || at >= self.len { None } else { Some(at) };
-            }
-            // Off the edge with every cell free on the way: only the goal can stop the scan.
-            let off_edge = if d > 0 {
-                w += 1;
-                w >= self.words
-            } else if w == 0 {
-                true
-            } else {
-                w -= 1;
-                false
-            };
-            if off_edge {
-                return goal_x.filter(|&g| if d > 0 { g >= x && g < self.len } else { g <= x && g >= 0 });
-            }
+        let wanted = match self.precompute {
+            Precompute::Never => false,
+            Precompute::OnReuse => reused,
+            Precompute::Always => true,
+        };
+        if wanted && self.table.is_none() && JumpTable::fits(grid) {
+            self.table = Some(JumpTable::build(grid));
         }
     }
 }
 
-/// The grid seen through its bit rows, at signed coordinates (outside is a wall).
+/// The grid seen through its bit rows, at signed coordinates (outside is a wall), and through
+/// its jump table when there is one.
 struct Walk<'a> {
     bits: &'a Bits,
+    table: Option<&'a JumpTable>,
+    start: (i32, i32),
     goal: (i32, i32),
 }
 
@@ -155,6 +119,16 @@ impl Walk<'_> {
     fn scan_y(&self, x: i32, y: i32, dy: i32) -> Option<(i32, i32)> {
         let goal = (self.goal.0 == x).then_some(self.goal.1);
         self.bits.cols.scan(x, y, dy, goal).map(|y| (x, y))
+    }
+
+    /// The successor of (x, y) in direction (dx, dy): the next jump point or the goal.
+    #[inline]
+    fn successor(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
+        match self.table {
+            // The start may be an obstacle, which the table knows nothing from.
+            Some(table) if (x, y) != self.start => table.jump(x, y, dx, dy, self.goal),
+            _ => self.jump(x + dx, y + dy, dx, dy),
+        }
     }
 
     /// Scans from (x, y) in direction (dx, dy); the first jump point, if any.
@@ -209,12 +183,13 @@ impl Walk<'_> {
                 out.push((dx, dy));
             }
         } else {
-            // Straight: ahead, the two sides, and the diagonals ahead beside free sides.
+            // Straight: ahead, and each forced side (free, with the cell behind it blocked: a
+            // free one there reaches the side as cheaply diagonally) with the diagonal beside it.
             let (sx, sy) = (dy, dx); // a perpendicular
             let ahead = self.free(x + dx, y + dy);
             for side in [1, -1] {
                 let (px, py) = (sx * side, sy * side);
-                if self.free(x + px, y + py) {
+                if self.free(x + px, y + py) && !self.free(x - dx + px, y - dy + py) {
                     out.push((px, py));
                     if ahead && self.free(x + dx + px, y + dy + py) {
                         out.push((dx + px, dy + py));
@@ -248,21 +223,10 @@ impl Planner for Jps {
             return Err(PlanError::GoalOccupied(goal));
         }
         let g_xy = (goal.col as i32, goal.row as i32);
-        if self.bits.as_ref().is_none_or(|b| b.version != grid.version()) {
-            // One pass in memory order, filling the rows and their transpose together.
-            let (c, r) = (spec.cols() as i32, spec.rows() as i32);
-            let (mut rows, mut cols) = (BitRows::empty(c, r), BitRows::empty(r, c));
-            for (i, (_, state)) in grid.iter().enumerate() {
-                if !state.is_obstacle() {
-                    let (x, y) = ((i % c as usize) as i32, (i / c as usize) as i32);
-                    rows.set(x, y);
-                    cols.set(y, x);
-                }
-            }
-            self.bits = Some(Bits { version: grid.version(), rows, cols });
-        }
+        self.prepare(grid);
         let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
-        let walk = Walk { bits, goal: g_xy };
+        let s_xy = (start.col as i32, start.row as i32);
+        let walk = Walk { bits, table: self.table.as_ref(), start: s_xy, goal: g_xy };
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1), ticks);
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
@@ -296,7 +260,7 @@ impl Planner for Jps {
             };
             walk.directions(x, y, dx, dy, &mut dirs);
             for &(ex, ey) in &dirs {
-                let Some((jx, jy)) = walk.jump(x + ex, y + ey, ex, ey) else { continue };
+                let Some((jx, jy)) = walk.successor(x, y, ex, ey) else { continue };
                 let ji = index(jx, jy);
                 let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y), ticks));
                 if g_next < space.g(ji) {

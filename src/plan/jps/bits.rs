@@ -1,0 +1,120 @@
+//! Free cells as bits, 64 to a word, so that a straight scan of JPS tests 64 cells at a time
+//! (the block-based scan of Harabor & Grastien, ICAPS 2014).
+
+use crate::grid::OccupancyGrid;
+
+/// Free cells as bits, 64 to a word, row by row, and again column by column (the transpose), so
+/// that a straight scan tests 64 cells at a time. Bits beyond the grid are walls.
+#[derive(Debug, Clone)]
+pub(super) struct Bits {
+    pub(super) version: (u64, u64),
+    pub(super) rows: BitRows,
+    pub(super) cols: BitRows,
+}
+
+impl Bits {
+    /// One pass in memory order, filling the rows and their transpose together.
+    pub(super) fn of(grid: &OccupancyGrid) -> Self {
+        let spec = grid.spec();
+        let (c, r) = (spec.cols() as i32, spec.rows() as i32);
+        let (mut rows, mut cols) = (BitRows::empty(c, r), BitRows::empty(r, c));
+        for (i, (_, state)) in grid.iter().enumerate() {
+            if !state.is_obstacle() {
+                let (x, y) = ((i % c as usize) as i32, (i / c as usize) as i32);
+                rows.set(x, y);
+                cols.set(y, x);
+            }
+        }
+        Bits { version: grid.version(), rows, cols }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct BitRows {
+    /// Cells per line.
+    len: i32,
+    lines: i32,
+    words: usize,
+    bits: Vec<u64>,
+}
+
+impl BitRows {
+    fn empty(len: i32, lines: i32) -> Self {
+        let words = (len as usize).div_ceil(64);
+        BitRows { len, lines, words, bits: vec![0u64; words * lines as usize] }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, x: i32, line: i32) {
+        self.bits[line as usize * self.words + (x as usize >> 6)] |= 1 << (x & 63);
+    }
+
+    /// Word `w` of line `line`; lines outside are walls.
+    #[inline(always)]
+    fn word(&self, line: i32, w: usize) -> u64 {
+        if line < 0 || line >= self.lines || w >= self.words {
+            0
+        } else {
+            self.bits[line as usize * self.words + w]
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn free(&self, x: i32, line: i32) -> bool {
+        x >= 0 && x < self.len && (self.word(line, x as usize >> 6) >> (x & 63)) & 1 == 1
+    }
+
+    /// Scans line `line` from `x` in direction `d` (+1 or -1): the first cell that has a forced
+    /// neighbour in an adjacent line (free there, blocked behind it), or `goal_x`, before a wall.
+    pub(super) fn scan(&self, line: i32, x: i32, d: i32, goal_x: Option<i32>) -> Option<i32> {
+        if x < 0 || x >= self.len {
+            return None;
+        }
+        let mut w = (x as usize) >> 6;
+        let first = (x & 63) as u32;
+        loop {
+            let here = self.word(line, w);
+            let (up, down) = (self.word(line + 1, w), self.word(line - 1, w));
+            let stop = if d > 0 {
+                // Behind is x - 1: shift up, carrying the previous word's top bit.
+                let behind = |cur: u64, prev_line: i32| {
+                    (cur << 1) | if w > 0 { self.word(prev_line, w - 1) >> 63 } else { 0 }
+                };
+                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
+                let mask = if w == (x as usize) >> 6 { u64::MAX << first } else { u64::MAX };
+                (!here | forced) & mask
+            } else {
+                let behind = |cur: u64, next_line: i32| (cur >> 1) | (self.word(next_line, w + 1) << 63);
+                let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
+                let mask = if w == (x as usize) >> 6 { u64::MAX >> (63 - first) } else { u64::MAX };
+                (!here | forced) & mask
+            };
+            if stop != 0 {
+                let bit = if d > 0 { stop.trailing_zeros() } else { 63 - stop.leading_zeros() };
+                let at = (w as i32) * 64 + bit as i32;
+                let blocked = (here >> bit) & 1 == 0;
+                // The goal, if it lies on the way, comes first.
+                if let Some(g) = goal_x
+                    && ((d > 0 && g >= x && g <= at) || (d < 0 && g <= x && g >= at))
+                    && (g != at || !blocked)
+                {
+                    return Some(g);
+                }
+                return if blocked || at < 0 || at >= self.len { None } else { Some(at) };
+            }
+            // Off the edge with every cell free on the way: only the goal can stop the scan.
+            let off_edge = if d > 0 {
+                w += 1;
+                w >= self.words
+            } else if w == 0 {
+                true
+            } else {
+                w -= 1;
+                false
+            };
+            if off_edge {
+                return goal_x.filter(|&g| if d > 0 { g >= x && g < self.len } else { g <= x && g >= 0 });
+            }
+        }
+    }
+}
