@@ -1,4 +1,4 @@
-//! A* (Hart, Nilsson & Raphael, 1968) over flat per-cell arrays with a binary heap.
+//! A* (Hart, Nilsson & Raphael, 1968) over flat per-cell arrays with a radix-heap open list.
 //!
 //! The search state lives in a [`SearchSpace`] that is reused between queries: a generation
 //! stamp per cell marks which `g` values belong to the current search, so starting a new query
@@ -17,11 +17,12 @@ use crate::grid::{Cell, OccupancyGrid};
 pub struct SearchSpace {
     /// One record per cell, so that a cell's g, parent and stamp share a cache line.
     nodes: Vec<Node>,
+    /// Even; a node stamped `generation` was reached in this search, `generation + 1` expanded.
     generation: u32,
     open: OpenList,
 }
 
-/// A cell's search state; valid only when `stamp` is the current generation.
+/// A cell's search state; valid only when `stamp` is of the current generation.
 #[derive(Debug, Clone, Copy)]
 struct Node {
     g: u64,
@@ -39,10 +40,10 @@ impl SearchSpace {
             self.nodes = vec![Node { g: u64::MAX, parent: u32::MAX, stamp: 0 }; cells];
             self.generation = 0;
         }
-        self.generation = self.generation.wrapping_add(1);
+        self.generation = self.generation.wrapping_add(2);
         if self.generation == 0 {
             self.nodes.iter_mut().for_each(|n| n.stamp = 0);
-            self.generation = 1;
+            self.generation = 2;
         }
         self.open.clear();
     }
@@ -73,12 +74,23 @@ impl SearchSpace {
     #[inline]
     pub(crate) fn g(&self, i: usize) -> u64 {
         let n = self.nodes[i];
-        if n.stamp == self.generation { n.g } else { u64::MAX }
+        if n.stamp | 1 == self.generation | 1 { n.g } else { u64::MAX }
     }
 
+    /// Records a cheaper way to a cell; it is open again if it was expanded.
     #[inline]
     pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
         self.nodes[i] = Node { g, parent, stamp: self.generation };
+    }
+
+    /// Marks a reached cell expanded; false when it already was (its entry was a stale
+    /// duplicate, left in the open list when a cheaper one was pushed).
+    #[inline]
+    pub(crate) fn expand(&mut self, i: usize) -> bool {
+        let stamp = &mut self.nodes[i].stamp;
+        let fresh = *stamp == self.generation;
+        *stamp = self.generation | 1;
+        fresh
     }
 }
 
@@ -121,13 +133,15 @@ impl Planner for AStar {
         let start_i = spec.index(start);
         let goal_i = spec.index(goal);
         space.set(start_i, 0, u32::MAX);
-        space.push_start(Open { f: h(start), g: 0, index: start_i as u32 });
+        space.push_start(Open { f: h(start), index: start_i as u32 });
         let mut expanded = 0;
-        while let Some(Open { f, g, index }) = space.pop() {
+        let cols = spec.cols();
+        while let Some(Open { f, index }) = space.pop() {
             let i = index as usize;
-            if g > space.g(i) {
-                continue; // stale entry: a cheaper one was pushed later
+            if !space.expand(i) {
+                continue;
             }
+            let g = space.g(i);
             if i == goal_i {
                 let mut cells = vec![goal];
                 let mut at = i;
@@ -139,26 +153,21 @@ impl Planner for AStar {
                 return Ok(Plan { cells, cost: g as f64 * self.model.tick_value(&spec), expanded });
             }
             expanded += 1;
-            // Neighbours by index arithmetic: no Cell round trips in the hot loop.
-            let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
-            let (col, row) = (i % cols, i / cols);
-            for &(dc, dr, diagonal) in &MOVES {
-                let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
-                if c >= cols || r >= rows {
-                    continue;
-                }
-                let j = r * cols + c;
-                let sides = [row * cols + c, r * cols + col];
-                let Some(step) = self.model.move_cost_at(grid, ticks, j, sides, diagonal) else {
-                    continue;
-                };
+            let (col, row) = (index % cols, index / cols);
+            for (k, j, step) in self.model.neighbour_costs(grid, ticks, i, col as usize, row as usize) {
                 // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
                 let g_next = g.saturating_add(step);
                 if g_next < space.g(j) {
                     space.set(j, g_next, index);
-                    let (dx, dy) = ((c as u32).abs_diff(goal.col), (r as u32).abs_diff(goal.row));
-                    let h = heuristic.ticks(dx, dy, ticks.straight, ticks.diagonal);
-                    space.push(Open { f: g_next.saturating_add(h), g: g_next, index: j as u32 }, f);
+                    let (dc, dr, _) = MOVES[k];
+                    let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
+                    let h = heuristic.ticks(
+                        c.abs_diff(goal.col),
+                        r.abs_diff(goal.row),
+                        ticks.straight,
+                        ticks.diagonal,
+                    );
+                    space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
                 }
             }
         }

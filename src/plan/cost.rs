@@ -127,6 +127,70 @@ impl CostModel {
         }
     }
 
+    /// The moves out of the cell at `index` (column `col`, row `row`): each of the eight
+    /// [`MOVES`](super::MOVES) that stays on the grid and is allowed, as `(k, neighbour index,
+    /// cost)`, in the order of `MOVES`. Each neighbour is read once, and the rule for diagonals
+    /// is applied to all four at once on bit masks.
+    #[inline(always)]
+    pub fn neighbour_costs<T: Copy>(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<T>,
+        index: usize,
+        col: usize,
+        row: usize,
+    ) -> impl Iterator<Item = (usize, usize, T)> {
+        let cols = grid.spec().cols() as usize;
+        let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
+        let (w, s) = ((col > 0) as u32, (row > 0) as u32);
+        // Bit k: move k stays on the grid (straight moves in bits 0-3, diagonals in 4-7).
+        let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
+        let offsets = [
+            1,
+            cols as isize,
+            -1,
+            -(cols as isize),
+            cols as isize + 1,
+            cols as isize - 1,
+            -(cols as isize) - 1,
+            -(cols as isize) + 1,
+        ];
+        let mut blocked = 0u32;
+        for (k, &offset) in offsets.iter().enumerate() {
+            if inside >> k & 1 == 1 && grid.at(index.wrapping_add_signed(offset)).is_obstacle() {
+                blocked |= 1 << k;
+            }
+        }
+        let free = inside & !blocked;
+        // Bit k + 4: both straight moves beside diagonal k are free (NE: E N, NW: W N, SW: W S,
+        // SE: E S).
+        let (fe, fn_, fw, fs) = (free & 1, free >> 1 & 1, free >> 2 & 1, free >> 3 & 1);
+        let sides = (fe & fn_) | (fw & fn_) << 1 | (fw & fs) << 2 | (fe & fs) << 3;
+        let allowed = match *self {
+            CostModel::Unit { obstacles: Obstacles::Costly } => inside,
+            CostModel::Unit { obstacles: Obstacles::Blocked }
+            | CostModel::Octile { corner_cutting: true } => free,
+            CostModel::Octile { corner_cutting: false } => free & (0x0f | sides << 4),
+        };
+        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
+        let mut left = allowed;
+        std::iter::from_fn(move || {
+            if left == 0 {
+                return None;
+            }
+            let k = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let cost = if costly && blocked >> k & 1 == 1 {
+                steps.obstacle
+            } else if k < 4 {
+                steps.straight
+            } else {
+                steps.diagonal
+            };
+            Some((k, index.wrapping_add_signed(offsets[k]), cost))
+        })
+    }
+
     /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).
     pub fn diagonal_ratio(&self) -> f64 {
         match self {
@@ -157,4 +221,50 @@ pub fn path_cost(model: &CostModel, grid: &OccupancyGrid, cells: &[Cell]) -> Opt
         }
         model.move_cost(grid, steps, a, b, dc == 1 && dr == 1).map(|c| acc + c)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{CellState, GridSpec};
+    use crate::plan::MOVES;
+
+    /// Every cell of small grids of every shape, the 1-wide ones included.
+    #[test]
+    fn neighbour_costs_agree_with_move_cost_everywhere() {
+        let models = [
+            CostModel::Unit { obstacles: Obstacles::Costly },
+            CostModel::Unit { obstacles: Obstacles::Blocked },
+            CostModel::Octile { corner_cutting: true },
+            CostModel::Octile { corner_cutting: false },
+        ];
+        let mut seed = 7u32;
+        for (cols, rows) in [(1, 1), (1, 5), (5, 1), (2, 2), (7, 4), (9, 9)] {
+            let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
+            let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+            for i in 0..spec.len() {
+                seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                if (seed >> 16) % 3 == 0 {
+                    grid.set(spec.cell(i), CellState::Occupied);
+                }
+            }
+            for model in models {
+                let steps = model.step_ticks();
+                for i in 0..spec.len() {
+                    let c = spec.cell(i);
+                    let got: Vec<_> =
+                        model.neighbour_costs(&grid, steps, i, c.col as usize, c.row as usize).collect();
+                    let want: Vec<_> = MOVES
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, &(dc, dr, diagonal))| {
+                            let n = spec.offset(c, dc, dr)?;
+                            model.move_cost(&grid, steps, c, n, diagonal).map(|v| (k, spec.index(n), v))
+                        })
+                        .collect();
+                    assert_eq!(got, want, "{model:?} {cols}x{rows} cell {c:?}");
+                }
+            }
+        }
+    }
 }

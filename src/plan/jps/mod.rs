@@ -233,15 +233,16 @@ impl Planner for Jps {
         space.begin(spec.len());
         let si = spec.index(start);
         space.set(si, 0, u32::MAX);
-        space.push_start(Open { f: h(start.col as i32, start.row as i32), g: 0, index: si as u32 });
+        space.push_start(Open { f: h(start.col as i32, start.row as i32), index: si as u32 });
         let mut expanded = 0;
         let mut dirs = Vec::with_capacity(8);
         let goal_i = spec.index(goal);
-        while let Some(Open { f, g, index: ui }) = space.pop() {
+        while let Some(Open { f, index: ui }) = space.pop() {
             let ui = ui as usize;
-            if g > space.g(ui) {
+            if !space.expand(ui) {
                 continue;
             }
+            let g = space.g(ui);
             if ui == goal_i {
                 let cost = g as f64 * model.tick_value(&spec);
                 return Ok(Plan { cells: unfold(space, &spec, goal_i), cost, expanded });
@@ -265,7 +266,7 @@ impl Planner for Jps {
                 let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y), ticks));
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
-                    space.push(Open { f: g_next.saturating_add(h(jx, jy)), g: g_next, index: ji as u32 }, f);
+                    space.push(Open { f: g_next.saturating_add(h(jx, jy)), index: ji as u32 }, f);
                 }
             }
         }
