@@ -71,10 +71,12 @@ impl SearchSpace {
         self.open.push(entry, f_min);
     }
 
+    /// The cell's cost so far, `u64::MAX` if this search has not reached it.
     #[inline]
     pub(crate) fn g(&self, i: usize) -> u64 {
         let n = self.nodes[i];
-        if n.stamp | 1 == self.generation | 1 { n.g } else { u64::MAX }
+        let unreached = (n.stamp | 1 != self.generation | 1) as u64;
+        n.g | unreached.wrapping_neg()
     }
 
     /// Records a cheaper way to a cell; it is open again if it was expanded.
@@ -154,10 +156,14 @@ impl Planner for AStar {
             }
             expanded += 1;
             let (col, row) = (index % cols, index / cols);
-            for (k, j, step) in self.model.neighbour_costs(grid, ticks, i, col as usize, row as usize) {
+            let moves = self.model.neighbours(grid, ticks, i, col as usize, row as usize);
+            for k in 0..8 {
+                let j = moves.to[k];
                 // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
-                let g_next = g.saturating_add(step);
-                if g_next < space.g(j) {
+                let g_next = g.saturating_add(moves.cost[k]);
+                // One branch per move (`to` is the cell itself where a move is not allowed): which
+                // neighbours improve is a coin toss to the branch predictor.
+                if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
                     space.set(j, g_next, index);
                     let (dc, dr, _) = MOVES[k];
                     let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));

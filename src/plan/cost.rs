@@ -37,6 +37,25 @@ impl Default for CostModel {
     }
 }
 
+/// The eight moves out of one cell, in the order of [`MOVES`](super::MOVES), as arrays that
+/// a search can walk without a branch per move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbours<T> {
+    /// Bit `k` is set when move `k` stays on the grid and is allowed.
+    pub allowed: u32,
+    /// Each move's neighbour; the cell itself for moves not allowed.
+    pub to: [usize; 8],
+    /// Each move's cost (meaningless for moves not allowed).
+    pub cost: [T; 8],
+}
+
+impl<T: Copy> Neighbours<T> {
+    /// The allowed moves as `(k, neighbour, cost)`.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
+        (0..8).filter(|k| self.allowed >> k & 1 == 1).map(|k| (k, self.to[k], self.cost[k]))
+    }
+}
+
 /// What each kind of move costs: straight and diagonal between free cells, and entering an
 /// obstacle where the model allows it. `T` is `f64` for A*, integer ticks for D* Lite.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,38 +146,31 @@ impl CostModel {
         }
     }
 
-    /// The moves out of the cell at `index` (column `col`, row `row`): each of the eight
-    /// [`MOVES`](super::MOVES) that stays on the grid and is allowed, as `(k, neighbour index,
-    /// cost)`, in the order of `MOVES`. Each neighbour is read once, and the rule for diagonals
-    /// is applied to all four at once on bit masks.
+    /// The eight [`MOVES`](super::MOVES) out of the cell at `index` (column `col`, row `row`).
+    /// Each neighbour is read once, and the rule for diagonals is applied to all four at once
+    /// on bit masks.
     #[inline(always)]
-    pub fn neighbour_costs<T: Copy>(
+    pub fn neighbours<T: Copy>(
         &self,
         grid: &OccupancyGrid,
         steps: StepCosts<T>,
         index: usize,
         col: usize,
         row: usize,
-    ) -> impl Iterator<Item = (usize, usize, T)> {
+    ) -> Neighbours<T> {
         let cols = grid.spec().cols() as usize;
         let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
         let (w, s) = ((col > 0) as u32, (row > 0) as u32);
         // Bit k: move k stays on the grid (straight moves in bits 0-3, diagonals in 4-7).
         let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
-        let offsets = [
-            1,
-            cols as isize,
-            -1,
-            -(cols as isize),
-            cols as isize + 1,
-            cols as isize - 1,
-            -(cols as isize) - 1,
-            -(cols as isize) + 1,
-        ];
+        let c = cols as isize;
+        let offsets = [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1];
+        let mut to = [index; 8];
         let mut blocked = 0u32;
-        for (k, &offset) in offsets.iter().enumerate() {
-            if inside >> k & 1 == 1 && grid.at(index.wrapping_add_signed(offset)).is_obstacle() {
-                blocked |= 1 << k;
+        for k in 0..8 {
+            if inside >> k & 1 == 1 {
+                to[k] = index.wrapping_add_signed(offsets[k]);
+                blocked |= (grid.at(to[k]).is_obstacle() as u32) << k;
             }
         }
         let free = inside & !blocked;
@@ -166,29 +178,25 @@ impl CostModel {
         // SE: E S).
         let (fe, fn_, fw, fs) = (free & 1, free >> 1 & 1, free >> 2 & 1, free >> 3 & 1);
         let sides = (fe & fn_) | (fw & fn_) << 1 | (fw & fs) << 2 | (fe & fs) << 3;
+        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
         let allowed = match *self {
             CostModel::Unit { obstacles: Obstacles::Costly } => inside,
             CostModel::Unit { obstacles: Obstacles::Blocked }
             | CostModel::Octile { corner_cutting: true } => free,
             CostModel::Octile { corner_cutting: false } => free & (0x0f | sides << 4),
         };
-        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
-        let mut left = allowed;
-        std::iter::from_fn(move || {
-            if left == 0 {
-                return None;
+        let cost = std::array::from_fn(|k| match (costly && blocked >> k & 1 == 1, k < 4) {
+            (true, _) => steps.obstacle,
+            (false, true) => steps.straight,
+            (false, false) => steps.diagonal,
+        });
+        // Moves not allowed point back at the cell itself, so that every entry can be read.
+        for (k, t) in to.iter_mut().enumerate() {
+            if allowed >> k & 1 == 0 {
+                *t = index;
             }
-            let k = left.trailing_zeros() as usize;
-            left &= left - 1;
-            let cost = if costly && blocked >> k & 1 == 1 {
-                steps.obstacle
-            } else if k < 4 {
-                steps.straight
-            } else {
-                steps.diagonal
-            };
-            Some((k, index.wrapping_add_signed(offsets[k]), cost))
-        })
+        }
+        Neighbours { allowed, to, cost }
     }
 
     /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).
@@ -252,8 +260,8 @@ mod tests {
                 let steps = model.step_ticks();
                 for i in 0..spec.len() {
                     let c = spec.cell(i);
-                    let got: Vec<_> =
-                        model.neighbour_costs(&grid, steps, i, c.col as usize, c.row as usize).collect();
+                    let neighbours = model.neighbours(&grid, steps, i, c.col as usize, c.row as usize);
+                    let got: Vec<_> = neighbours.iter().collect();
                     let want: Vec<_> = MOVES
                         .iter()
                         .enumerate()

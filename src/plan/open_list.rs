@@ -89,11 +89,14 @@ impl OpenList {
             }
             let min = moved.iter().map(|e| e.f).min()?;
             self.last = min;
+            // Locals, so that the mask stays in a register while the buckets grow.
+            let (buckets, mut filled) = (&mut self.buckets, self.filled);
             for e in &moved {
                 let b = bucket(e.f, min);
-                self.buckets[b].push(*e);
-                self.filled |= 1 << b;
+                buckets[b].push(*e);
+                filled |= 1 << b;
             }
+            self.filled = filled;
             // Give the emptied bucket its allocation back.
             moved.clear();
             self.buckets[i] = moved;
