@@ -35,7 +35,8 @@ impl SearchSpace {
         Self::default()
     }
 
-    pub(crate) fn begin(&mut self, cells: usize) {
+    /// Starts a search over `cells` cells whose dearest step costs `step` ticks.
+    pub(crate) fn begin(&mut self, cells: usize, step: u64) {
         if self.nodes.len() != cells {
             self.nodes = vec![Node { g: u64::MAX, parent: u32::MAX, stamp: 0 }; cells];
             self.generation = 0;
@@ -45,7 +46,8 @@ impl SearchSpace {
             self.nodes.iter_mut().for_each(|n| n.stamp = 0);
             self.generation = 2;
         }
-        self.open.clear();
+        // With a consistent heuristic a successor's f exceeds the minimum by at most two steps.
+        self.open.clear(step.saturating_mul(2));
     }
 
     /// The parent of a cell reached in this search (`u32::MAX` for the start).
@@ -131,7 +133,10 @@ impl Planner for AStar {
             )
         };
         let space = &mut self.space;
-        space.begin(spec.len());
+        space.begin(
+            spec.len(),
+            ticks.straight.max(ticks.diagonal).max(if self.model.blocks() { 0 } else { ticks.obstacle }),
+        );
         let start_i = spec.index(start);
         let goal_i = spec.index(goal);
         space.set(start_i, 0, u32::MAX);

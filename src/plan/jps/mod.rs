@@ -230,7 +230,8 @@ impl Planner for Jps {
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1), ticks);
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
-        space.begin(spec.len());
+        // The longest jump crosses the grid.
+        space.begin(spec.len(), octile(spec.cols(), spec.rows(), ticks));
         let si = spec.index(start);
         space.set(si, 0, u32::MAX);
         space.push_start(Open { f: h(start.col as i32, start.row as i32), index: si as u32 });
