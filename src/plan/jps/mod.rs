@@ -37,12 +37,21 @@ pub enum Precompute {
     /// Never: every jump scans the bit rows.
     Never,
     /// For the second query on the same grid version: a single plan pays nothing extra, a
-    /// batch of queries on a static map gets the table from its second query on.
+    /// batch of queries on a static map gets the table from its second query on. The table is
+    /// kept only where jumps are long enough to pay for reading it ([`MIN_REACH`]).
     #[default]
     OnReuse,
-    /// Before the first query on each grid version.
+    /// Before the first query on each grid version, and kept whatever the jumps' length.
     Always,
 }
+
+/// The mean jump, in cells, over every free cell and direction, below which JPS drops its
+/// table and scans: in 1-wide mazes and dense random obstacles jumps stop after a cell or two,
+/// a scan finds that in the first word of its bit rows, and the table's 16 bytes per cell only
+/// crowd the cache. Measured on the Moving AI maps (mean jump in brackets): maze512-1-0 (0.57)
+/// and random512-40-0 (0.60) planned 26-35 % slower with the table; random512-10-0 (2.1) as
+/// fast; every other map (4.7 and up) 5-50 % faster.
+pub const MIN_REACH: f64 = 1.0;
 
 /// JPS with its own reusable search space, and the bit rows (and perhaps the jump table) of
 /// the last grid it planned on.
@@ -52,6 +61,8 @@ pub struct Jps {
     space: SearchSpace,
     bits: Option<Bits>,
     table: Option<JumpTable>,
+    /// The grid version whose table was built and found not worth keeping.
+    declined: Option<(u64, u64)>,
 }
 
 impl Jps {
@@ -63,16 +74,16 @@ impl Jps {
         Jps { precompute, ..Self::default() }
     }
 
-    /// Builds the jump table for `grid` now, whatever the policy, so that no query pays for it
-    /// (a grid wider or taller than 32,767 cells keeps scanning).
+    /// Builds the jump table for `grid` now rather than on its second query, so that no query
+    /// pays for it; it is kept as the policy says (nothing happens under
+    /// [`Precompute::Never`], and a grid wider or taller than 32,767 cells keeps scanning).
     pub fn precompute(&mut self, grid: &OccupancyGrid) {
-        let policy = std::mem::replace(&mut self.precompute, Precompute::Always);
-        self.prepare(grid);
-        self.precompute = policy;
+        self.prepare(grid, true);
     }
 
-    /// Brings the bit rows, and the table when the policy asks for it, up to the grid's version.
-    fn prepare(&mut self, grid: &OccupancyGrid) {
+    /// Brings the bit rows, and the table when the policy asks for it (or `now`), up to the
+    /// grid's version.
+    fn prepare(&mut self, grid: &OccupancyGrid, now: bool) {
         let version = grid.version();
         let reused = self.bits.as_ref().is_some_and(|b| b.version == version);
         if !reused {
@@ -83,11 +94,16 @@ impl Jps {
         }
         let wanted = match self.precompute {
             Precompute::Never => false,
-            Precompute::OnReuse => reused,
+            Precompute::OnReuse => reused || now,
             Precompute::Always => true,
         };
-        if wanted && self.table.is_none() && JumpTable::fits(grid) {
-            self.table = Some(JumpTable::build(grid));
+        if wanted && self.table.is_none() && self.declined != Some(version) && JumpTable::fits(grid) {
+            let table = JumpTable::build(grid);
+            if self.precompute == Precompute::Always || table.reach >= MIN_REACH {
+                self.table = Some(table);
+            } else {
+                self.declined = Some(version);
+            }
         }
     }
 }
@@ -223,7 +239,7 @@ impl Planner for Jps {
             return Err(PlanError::GoalOccupied(goal));
         }
         let g_xy = (goal.col as i32, goal.row as i32);
-        self.prepare(grid);
+        self.prepare(grid, false);
         let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
         let s_xy = (start.col as i32, start.row as i32);
         let walk = Walk { bits, table: self.table.as_ref(), start: s_xy, goal: g_xy };
@@ -297,4 +313,43 @@ fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec
         }
     }
     cells
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{CellState, GridSpec};
+
+    fn plan_twice(jps: &mut Jps, grid: &OccupancyGrid) {
+        let far = Cell::new(grid.spec().cols() - 1, grid.spec().rows() - 1);
+        for _ in 0..2 {
+            jps.plan(grid, Cell::new(0, 0), far).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_table_is_kept_where_jumps_are_long_and_dropped_where_they_are_short() {
+        let spec = GridSpec::with_size(41, 41, 1.0).unwrap();
+        let open = OccupancyGrid::filled(spec, CellState::Free);
+        let mut jps = Jps::new();
+        jps.plan(&open, Cell::new(0, 0), Cell::new(40, 40)).unwrap();
+        assert!(jps.table.is_none(), "a single query scans");
+        plan_twice(&mut jps, &open);
+        assert!(jps.table.as_ref().is_some_and(|t| t.reach >= MIN_REACH));
+        // Free cells only at even columns and rows joined at odd ones every other row: jumps
+        // of a cell or less.
+        let mut dense = OccupancyGrid::filled(spec, CellState::Free);
+        for i in 0..spec.len() {
+            let c = spec.cell(i);
+            if c.col % 2 == 1 && c.row % 4 != 0 {
+                dense.set(c, CellState::Occupied);
+            }
+        }
+        plan_twice(&mut jps, &dense);
+        assert!(jps.table.is_none());
+        assert_eq!(jps.declined, Some(dense.version()));
+        let mut forced = Jps::with_precompute(Precompute::Always);
+        plan_twice(&mut forced, &dense);
+        assert!(forced.table.as_ref().is_some_and(|t| t.reach < MIN_REACH));
+    }
 }

@@ -23,6 +23,8 @@ fn slot(dx: i32, dy: i32) -> usize {
 #[derive(Debug, Clone)]
 pub(super) struct JumpTable {
     pub(super) version: (u64, u64),
+    /// The mean jump, in cells, over every free cell and direction.
+    pub(super) reach: f64,
     cols: i32,
     dist: Vec<[i16; 8]>,
 }
@@ -65,7 +67,8 @@ impl JumpTable {
         debug_assert!(Self::fits(grid));
         let map = Padded::of(grid);
         let (cols, rows) = (grid.spec().cols() as i32, grid.spec().rows() as i32);
-        let mut table = JumpTable { version: grid.version(), cols, dist: vec![[0; 8]; grid.spec().len()] };
+        let mut table =
+            JumpTable { version: grid.version(), reach: 0.0, cols, dist: vec![[0; 8]; grid.spec().len()] };
         for y in (0..rows).rev() {
             table.straight_row(&map, y, (1, 0));
             table.straight_row(&map, y, (-1, 0));
@@ -78,6 +81,14 @@ impl JumpTable {
             table.diagonal_row(&map, y, (1, -1));
             table.diagonal_row(&map, y, (-1, -1));
         }
+        let (mut cells, mut sum) = (0u64, 0u64);
+        for (i, d) in table.dist.iter().enumerate() {
+            if map.free(i as i32 % cols, i as i32 / cols) {
+                cells += 1;
+                sum += d.iter().map(|v| v.unsigned_abs() as u64).sum::<u64>();
+            }
+        }
+        table.reach = sum as f64 / (8 * cells).max(1) as f64;
         table
     }
 
