@@ -220,26 +220,11 @@ impl DStarLite {
         self.model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
     }
 
-    /// `min over successors s' of c(u, s') + g(s')`, walking the neighbours by index.
+    /// `min over successors s' of c(u, s') + g(s')`.
     fn lookahead(&self, known: &OccupancyGrid, u: Cell) -> u64 {
-        let (cols, rows) = (self.spec.cols() as usize, self.spec.rows() as usize);
-        let (col, row) = (u.col as usize, u.row as usize);
-        let mut best = INF;
-        for &(dc, dr, diagonal) in &MOVES {
-            let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
-            if c >= cols || r >= rows {
-                continue;
-            }
-            let j = r * cols + c;
-            let g = self.g[j];
-            if g < INF
-                && let Some(step) =
-                    self.model.move_cost_at(known, self.ticks, j, [row * cols + c, r * cols + col], diagonal)
-            {
-                best = best.min(step.saturating_add(g));
-            }
-        }
-        best
+        let moves =
+            self.model.neighbours(known, self.ticks, self.spec.index(u), u.col as usize, u.row as usize);
+        moves.iter().map(|(_, j, step)| step.saturating_add(self.g[j])).min().unwrap_or(INF)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
