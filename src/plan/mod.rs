@@ -27,7 +27,7 @@ mod open_list;
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use heuristic::Heuristic;
-pub use jps::{Jps, Precompute};
+pub use jps::{Jps, MAX_TABLE_CELLS, MIN_REACH, Precompute};
 
 use crate::error::PlanError;
 use crate::geometry::Point;

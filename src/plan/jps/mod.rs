@@ -38,7 +38,8 @@ pub enum Precompute {
     Never,
     /// For the second query on the same grid version: a single plan pays nothing extra, a
     /// batch of queries on a static map gets the table from its second query on. The table is
-    /// kept only where jumps are long enough to pay for reading it ([`MIN_REACH`]).
+    /// built only for grids of up to [`MAX_TABLE_CELLS`] cells, and kept only where jumps are
+    /// long enough to pay for reading it ([`MIN_REACH`]).
     #[default]
     OnReuse,
     /// Before the first query on each grid version, and kept whatever the jumps' length.
@@ -51,7 +52,13 @@ pub enum Precompute {
 /// crowd the cache. Measured on the Moving AI maps (mean jump in brackets): maze512-1-0 (0.57)
 /// and random512-40-0 (0.60) planned 26-35 % slower with the table; random512-10-0 (2.1) as
 /// fast; every other map (4.7 and up) 5-50 % faster.
-pub const MIN_REACH: f64 = 1.0;
+pub const MIN_REACH: f64 = 3.0;
+
+/// The largest grid JPS builds its table for by itself (16 MB of table): beyond it the table
+/// outgrows the caches and gains nothing. Measured: Berlin_0_1024 (2^20 cells) as fast with
+/// the table as without, orz900d (978,096) 5 % faster, a generated 4096 x 4096 map with 10 %
+/// random obstacles about four times slower on its second query (the build included).
+pub const MAX_TABLE_CELLS: usize = 1 << 20;
 
 /// JPS with its own reusable search space, and the bit rows (and perhaps the jump table) of
 /// the last grid it planned on.
@@ -94,7 +101,7 @@ impl Jps {
         }
         let wanted = match self.precompute {
             Precompute::Never => false,
-            Precompute::OnReuse => reused || now,
+            Precompute::OnReuse => (reused || now) && grid.spec().len() <= MAX_TABLE_CELLS,
             Precompute::Always => true,
         };
         if wanted && self.table.is_none() && self.declined != Some(version) && JumpTable::fits(grid) {

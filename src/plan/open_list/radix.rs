@@ -1,0 +1,86 @@
+//! A radix heap (Ahuja, Mehlhorn, Orlin & Tarjan, 1990) over integer keys, for searches whose
+//! steps have no useful bound (JPS's jumps cross the grid).
+//!
+//! Every key pushed must be at least the last one popped, as A*'s are with a consistent
+//! heuristic. Pushes are O(1); a pop costs O(1) amortised plus a pass over one bucket, and a
+//! key moves down about three times before it is popped. A bit mask of the non-empty buckets
+//! finds the next one in one instruction. Equal keys pop last in, first out.
+
+use super::Open;
+
+const BUCKETS: usize = 65;
+
+#[derive(Debug, Clone)]
+pub(super) struct Radix {
+    /// Bucket `b` holds keys whose highest bit differing from `last` is bit `b - 1`
+    /// (bucket 0: equal to `last`).
+    buckets: Vec<Vec<Open>>,
+    /// Bit `b` is set when bucket `b < 64` is not empty (bucket 64, for keys 2^63 or more
+    /// above the last, is checked directly: it is rare, and u64 shifts are one instruction).
+    filled: u64,
+    last: u64,
+}
+
+impl Default for Radix {
+    fn default() -> Self {
+        Radix { buckets: vec![Vec::new(); BUCKETS], filled: 0, last: 0 }
+    }
+}
+
+#[inline]
+fn bucket(key: u64, last: u64) -> usize {
+    (64 - (key ^ last).leading_zeros()) as usize
+}
+
+impl Radix {
+    pub(super) fn clear(&mut self) {
+        while self.filled != 0 {
+            let b = self.filled.trailing_zeros() as usize;
+            self.buckets[b].clear();
+            self.filled &= self.filled - 1;
+        }
+        self.buckets[BUCKETS - 1].clear();
+        self.last = 0;
+    }
+
+    /// Queues `entry`; a key below the last popped is queued as equal to it.
+    #[inline]
+    pub(super) fn push(&mut self, entry: Open) {
+        let f = entry.f.max(self.last);
+        let b = bucket(f, self.last);
+        self.buckets[b].push(Open { f, ..entry });
+        if b < 64 {
+            self.filled |= 1 << b;
+        }
+    }
+
+    pub(super) fn pop(&mut self) -> Option<Open> {
+        if self.filled & 1 == 0 {
+            // Every key in the lowest non-empty bucket moves to a lower one around its minimum.
+            let i = match self.filled {
+                0 if self.buckets[BUCKETS - 1].is_empty() => return None,
+                0 => BUCKETS - 1,
+                filled => filled.trailing_zeros() as usize,
+            };
+            let mut moved = std::mem::take(&mut self.buckets[i]);
+            if i < 64 {
+                self.filled &= !(1 << i);
+            }
+            let min = moved.iter().map(|e| e.f).min()?;
+            self.last = min;
+            for e in &moved {
+                let b = bucket(e.f, min);
+                self.buckets[b].push(*e);
+                self.filled |= 1 << b;
+            }
+            // Give the emptied bucket its allocation back.
+            moved.clear();
+            self.buckets[i] = moved;
+        }
+        let e = self.buckets[0].pop();
+        if self.buckets[0].is_empty() {
+            self.filled &= !1;
+        }
+        e
+    }
+}

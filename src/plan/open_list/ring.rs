@@ -1,0 +1,141 @@
+//! A ring of buckets over integer keys (a bucket queue, Dial 1969, each bucket a range of
+//! keys wide), for searches whose keys all lie within a known span of the smallest.
+//!
+//! A ring of 4096 buckets, each `2^shift` ticks wide, covers the span, so a push is O(1) and a
+//! key is touched once more, when its bucket becomes the current one and is sorted (the
+//! buckets of A* hold a handful of keys). Equal keys pop newest first. Keys beyond the ring (an
+//! inconsistent heuristic, or a span declared too small) wait in a list of their own until the
+//! ring reaches them.
+
+use super::Open;
+
+/// Buckets in the ring (a power of two).
+const LOG_RING: u32 = 12;
+const RING: usize = 1 << LOG_RING;
+
+#[derive(Debug, Clone)]
+pub(super) struct Ring {
+    /// Bucket `q mod RING` holds the keys `f` with `f >> shift == q`, for `q` from `cur` to
+    /// `cur + RING - 1`; the current one (`q == cur`) is sorted, largest first.
+    ring: Vec<Vec<Open>>,
+    /// Bit `b` is set when bucket `b` is not empty.
+    filled: Vec<u64>,
+    shift: u32,
+    cur: u64,
+    last: u64,
+    /// Keys beyond the ring (only when a search's steps outgrow the span it declared).
+    far: Vec<Open>,
+    far_min: u64,
+}
+
+impl Default for Ring {
+    fn default() -> Self {
+        Ring {
+            ring: vec![Vec::new(); RING],
+            filled: vec![0; RING / 64],
+            shift: 0,
+            cur: 0,
+            last: 0,
+            far: Vec::new(),
+            far_min: u64::MAX,
+        }
+    }
+}
+
+impl Ring {
+    /// Empties the list for a search whose keys, at any time, lie within `span` of the
+    /// smallest one (twice the dearest step, with a consistent heuristic).
+    pub(super) fn clear(&mut self, span: u64) {
+        for (w, word) in self.filled.iter_mut().enumerate() {
+            while *word != 0 {
+                self.ring[w * 64 + word.trailing_zeros() as usize].clear();
+                *word &= *word - 1;
+            }
+        }
+        // Buckets wide enough that the ring covers the span.
+        self.shift = (64 - span.leading_zeros()).saturating_sub(LOG_RING - 1);
+        self.cur = 0;
+        self.last = 0;
+        self.far.clear();
+        self.far_min = u64::MAX;
+    }
+
+    /// Queues `entry`; a key below the last popped is queued as equal to it.
+    #[inline]
+    pub(super) fn push(&mut self, entry: Open) {
+        let f = entry.f.max(self.last);
+        let entry = Open { f, ..entry };
+        let q = f >> self.shift;
+        if q >= self.cur + RING as u64 {
+            self.far_min = self.far_min.min(f);
+            self.far.push(entry);
+            return;
+        }
+        let b = q as usize & (RING - 1);
+        let bucket = &mut self.ring[b];
+        if q == self.cur {
+            // Keep the current bucket sorted; among equal keys the newest pops first.
+            let at = bucket.partition_point(|e| e.f >= f);
+            bucket.insert(at, entry);
+        } else {
+            bucket.push(entry);
+        }
+        self.filled[b >> 6] |= 1 << (b & 63);
+    }
+
+    pub(super) fn pop(&mut self) -> Option<Open> {
+        loop {
+            let b = self.cur as usize & (RING - 1);
+            if let Some(e) = self.ring[b].pop() {
+                if self.ring[b].is_empty() {
+                    self.filled[b >> 6] &= !(1 << (b & 63));
+                }
+                self.last = e.f;
+                return Some(e);
+            }
+            // The current bucket is empty: on to the next non-empty one, or to the far keys.
+            match self.next_filled(b) {
+                Some(next) => self.cur += ((next + RING - b) & (RING - 1)) as u64,
+                None if self.far.is_empty() => return None,
+                None => self.cur = self.far_min >> self.shift,
+            }
+            if self.far_min >> self.shift < self.cur + RING as u64 {
+                self.take_far();
+            }
+            let b = self.cur as usize & (RING - 1);
+            self.ring[b].sort_by(|x, y| y.f.cmp(&x.f));
+        }
+    }
+
+    /// The first non-empty bucket after `b`, going round the ring.
+    fn next_filled(&self, b: usize) -> Option<usize> {
+        let words = self.filled.len();
+        let (w0, bit) = (b >> 6, b & 63);
+        let above = self.filled[w0] & ((u64::MAX << bit) << 1);
+        if above != 0 {
+            return Some(w0 * 64 + above.trailing_zeros() as usize);
+        }
+        (1..=words).map(|k| (w0 + k) % words).find_map(|w| {
+            let word = self.filled[w];
+            (word != 0).then(|| w * 64 + word.trailing_zeros() as usize)
+        })
+    }
+
+    /// Moves the far keys that now fit into the ring.
+    fn take_far(&mut self) {
+        let far = std::mem::take(&mut self.far);
+        self.far_min = u64::MAX;
+        let limit = self.cur + RING as u64;
+        for e in far {
+            let q = e.f >> self.shift;
+            if q < limit {
+                let b = q as usize & (RING - 1);
+                self.ring[b].push(e);
+                self.filled[b >> 6] |= 1 << (b & 63);
+            } else {
+                self.far_min = self.far_min.min(e.f);
+                self.far.push(e);
+            }
+        }
+    }
+}
