@@ -1,16 +1,18 @@
 //! A ring of buckets over integer keys (a bucket queue, Dial 1969, each bucket a range of
 //! keys wide), for searches whose keys all lie within a known span of the smallest.
 //!
-//! A ring of 4096 buckets, each `2^shift` ticks wide, covers the span, so a push is O(1) and a
+//! A ring of 256 buckets, each `2^shift` ticks wide, covers the span, so a push is O(1) and a
 //! key is touched once more, when its bucket becomes the current one and is sorted (the
-//! buckets of A* hold a handful of keys). Equal keys pop newest first. Keys beyond the ring (an
+//! buckets of A* hold a handful of keys; keys pushed into the current bucket are inserted in
+//! order). Measured against 64 to 4096 buckets on the Moving AI game maps, 256 was fastest:
+//! fewer, fuller buckets cost sorted inserts, more of them cost cache misses. Equal keys pop newest first. Keys beyond the ring (an
 //! inconsistent heuristic, or a span declared too small) wait in a list of their own until the
 //! ring reaches them.
 
 use super::Open;
 
 /// Buckets in the ring (a power of two).
-const LOG_RING: u32 = 12;
+const LOG_RING: u32 = 8;
 const RING: usize = 1 << LOG_RING;
 
 #[derive(Debug, Clone)]
