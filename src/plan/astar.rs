@@ -162,7 +162,7 @@ impl Planner for AStar {
             expanded += 1;
             let (col, row) = (index % cols, index / cols);
             let moves = self.model.neighbours(grid, ticks, i, col as usize, row as usize);
-            for k in 0..8 {
+            for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                 let j = moves.to[k];
                 // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
                 let g_next = g.saturating_add(moves.cost[k]);
@@ -170,7 +170,6 @@ impl Planner for AStar {
                 // neighbours improve is a coin toss to the branch predictor.
                 if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
                     space.set(j, g_next, index);
-                    let (dc, dr, _) = MOVES[k];
                     let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                     let h = heuristic.ticks(
                         c.abs_diff(goal.col),

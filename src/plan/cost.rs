@@ -252,7 +252,7 @@ mod tests {
             let mut grid = OccupancyGrid::filled(spec, CellState::Free);
             for i in 0..spec.len() {
                 seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                if (seed >> 16) % 3 == 0 {
+                if (seed >> 16).is_multiple_of(3) {
                     grid.set(spec.cell(i), CellState::Occupied);
                 }
             }

@@ -51,12 +51,12 @@ pub enum Precompute {
 /// a scan finds that in the first word of its bit rows, and the table's 16 bytes per cell only
 /// crowd the cache. Measured on the Moving AI maps (mean jump in brackets): maze512-1-0 (0.57)
 /// and random512-40-0 (0.60) planned 26-35 % slower with the table; random512-10-0 (2.1) as
-/// fast; every other map (4.7 and up) 5-50 % faster.
+/// fast; the others (4.7 and up) as fast or up to 40 % faster.
 pub const MIN_REACH: f64 = 3.0;
 
 /// The largest grid JPS builds its table for by itself (16 MB of table): beyond it the table
-/// outgrows the caches and gains nothing. Measured: Berlin_0_1024 (2^20 cells) as fast with
-/// the table as without, orz900d (978,096) 5 % faster, a generated 4096 x 4096 map with 10 %
+/// outgrows the caches and gains nothing. Measured: Berlin_0_1024 (2^20 cells) and orz900d
+/// (978,096) within 5 % either way, a generated 4096 x 4096 map with 10 %
 /// random obstacles about four times slower on its second query (the build included).
 pub const MAX_TABLE_CELLS: usize = 1 << 20;
 
@@ -348,7 +348,7 @@ mod tests {
         let mut dense = OccupancyGrid::filled(spec, CellState::Free);
         for i in 0..spec.len() {
             let c = spec.cell(i);
-            if c.col % 2 == 1 && c.row % 4 != 0 {
+            if c.col % 2 == 1 && !c.row.is_multiple_of(4) {
                 dense.set(c, CellState::Occupied);
             }
         }

@@ -105,7 +105,7 @@ impl Ring {
                 self.take_far();
             }
             let b = self.cur as usize & (RING - 1);
-            self.ring[b].sort_by(|x, y| y.f.cmp(&x.f));
+            self.ring[b].sort_by_key(|e| std::cmp::Reverse(e.f));
         }
     }
 
