@@ -1,11 +1,12 @@
-//! A* (Hart, Nilsson & Raphael, 1968) over flat per-cell arrays with a radix-heap open list.
+//! A* (Hart, Nilsson & Raphael, 1968) over flat per-cell arrays with a bucket open list.
 //!
 //! The search state lives in a [`SearchSpace`] that is reused between queries: a generation
 //! stamp per cell marks which `g` values belong to the current search, so starting a new query
 //! costs nothing per cell and no node is ever allocated. Costs are integer ticks
 //! ([`TICKS`](super::cost::TICKS)), so a successor whose `f` equals the node just expanded is
 //! exactly a minimum of the open list: it goes on a short stack and is expanded next without
-//! passing through the heap, which is a radix heap ([`open_list`](super::open_list)).
+//! passing through the buckets, a ring of them sized to the dearest step
+//! ([`open_list`](super::open_list)).
 
 use super::open_list::{Open, OpenList};
 use super::{CostModel, Heuristic, MOVES, Plan, Planner};

@@ -5,9 +5,9 @@
 //! key is touched once more, when its bucket becomes the current one and is sorted (the
 //! buckets of A* hold a handful of keys; keys pushed into the current bucket are inserted in
 //! order). Measured against 64 to 4096 buckets on the Moving AI game maps, 256 was fastest:
-//! fewer, fuller buckets cost sorted inserts, more of them cost cache misses. Equal keys pop newest first. Keys beyond the ring (an
-//! inconsistent heuristic, or a span declared too small) wait in a list of their own until the
-//! ring reaches them.
+//! fewer, fuller buckets cost sorted inserts, more of them cost cache misses. Equal keys pop
+//! newest first. Keys beyond the ring (an inconsistent heuristic, or a span declared too small)
+//! wait in a list of their own until the ring reaches them.
 
 use super::Open;
 
