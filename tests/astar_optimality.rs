@@ -101,6 +101,25 @@ proptest! {
     }
 }
 
+/// Two queries of the same planner on `grid` (the second may read a jump table) cost what the
+/// reference says.
+fn jps_agrees_twice(
+    jps: &mut Jps,
+    grid: &OccupancyGrid,
+    start: Cell,
+    goal: Cell,
+    reference: Option<f64>,
+) -> Result<(), TestCaseError> {
+    for _ in 0..2 {
+        let got = jps.plan(grid, start, goal).ok().map(|p| p.cost);
+        prop_assert_eq!(reference.is_some(), got.is_some(), "{:?} vs {:?}\n{}", reference, got, grid);
+        if let (Some(a), Some(b)) = (reference, got) {
+            prop_assert!(same_cost(a, b), "{} vs {}\n{}", a, b, grid);
+        }
+    }
+    Ok(())
+}
+
 /// Grids whose width or height sits at JPS's 64-cell word boundaries.
 fn wide_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
     (
@@ -134,13 +153,7 @@ proptest! {
         let reference = reference_cost(&grid, model, start, goal);
         // The default planner scans on the first query and reads its table on the second.
         let mut jps = Jps::new();
-        for _ in 0..2 {
-            let got = jps.plan(&grid, start, goal).ok().map(|p| p.cost);
-            prop_assert_eq!(reference.is_some(), got.is_some(), "{:?} vs {:?}", reference, got);
-            if let (Some(a), Some(b)) = (reference, got) {
-                prop_assert!(same_cost(a, b), "{} vs {}", a, b);
-            }
-        }
+        jps_agrees_twice(&mut jps, &grid, start, goal, reference)?;
         // The same planner again on a changed grid must not reuse stale bit rows or table: a
         // wall across the middle column, open at one cell, moves the path.
         let mut changed = grid.clone();
@@ -150,12 +163,6 @@ proptest! {
             changed.set(Cell::new(wall, row), CellState::Occupied);
         }
         let reference = reference_cost(&changed, model, start, goal);
-        for _ in 0..2 {
-            let got = jps.plan(&changed, start, goal).ok().map(|p| p.cost);
-            prop_assert_eq!(reference.is_some(), got.is_some(), "changed: {:?} vs {:?}", reference, got);
-            if let (Some(a), Some(b)) = (reference, got) {
-                prop_assert!(same_cost(a, b), "changed: {} vs {}", a, b);
-            }
-        }
+        jps_agrees_twice(&mut jps, &changed, start, goal, reference)?;
     }
 }

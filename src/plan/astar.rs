@@ -134,10 +134,7 @@ impl Planner for AStar {
             )
         };
         let space = &mut self.space;
-        space.begin(
-            spec.len(),
-            ticks.straight.max(ticks.diagonal).max(if self.model.blocks() { 0 } else { ticks.obstacle }),
-        );
+        space.begin(spec.len(), self.model.dearest_step_ticks());
         let start_i = spec.index(start);
         let goal_i = spec.index(goal);
         space.set(start_i, 0, u32::MAX);

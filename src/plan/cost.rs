@@ -81,6 +81,13 @@ impl CostModel {
         StepCosts { straight: TICKS, diagonal, obstacle: OBSTACLE_COST as u64 * TICKS }
     }
 
+    /// The dearest single move in ticks (entering an obstacle, where that is allowed).
+    pub fn dearest_step_ticks(&self) -> u64 {
+        let ticks = self.step_ticks();
+        let obstacle = if self.blocks() { 0 } else { ticks.obstacle };
+        ticks.straight.max(ticks.diagonal).max(obstacle)
+    }
+
     /// What one tick is worth: moves (unit model) or metres (octile) per tick on `spec`.
     pub fn tick_value(&self, spec: &GridSpec) -> f64 {
         self.step_costs(spec).straight / TICKS as f64

@@ -22,16 +22,16 @@ mod table;
 use self::bits::Bits;
 use self::table::JumpTable;
 use super::astar::SearchSpace;
-use super::cost::StepCosts;
 use super::open_list::Open;
-use super::{Plan, Planner};
+use super::{Heuristic, Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 
 /// When JPS builds its table of jump distances for a grid.
 ///
-/// The table costs about as much as a few dozen long queries to build (one pass per direction
-/// over every cell) and 16 bytes per cell; afterwards a jump is one read instead of a scan.
+/// The table takes one pass per direction over every cell to build (0.1-65 ms on the Moving AI
+/// maps, as much as some 100-400 of their JPS queries) and 16 bytes per cell; afterwards a jump
+/// is one read instead of a scan.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Precompute {
     /// Never: every jump scans the bit rows.
@@ -82,8 +82,9 @@ impl Jps {
     }
 
     /// Builds the jump table for `grid` now rather than on its second query, so that no query
-    /// pays for it; it is kept as the policy says (nothing happens under
-    /// [`Precompute::Never`], and a grid wider or taller than 32,767 cells keeps scanning).
+    /// pays for it; it is built and kept as the policy says (nothing happens under
+    /// [`Precompute::Never`], nor under [`Precompute::OnReuse`] beyond [`MAX_TABLE_CELLS`]),
+    /// and a grid wider or taller than 32,767 cells always scans.
     pub fn precompute(&mut self, grid: &OccupancyGrid) {
         self.prepare(grid, true);
     }
@@ -226,12 +227,6 @@ impl Walk<'_> {
     }
 }
 
-/// The octile distance in ticks: the exact cost of a straight or diagonal run.
-fn octile(dx: u32, dy: u32, ticks: StepCosts<u64>) -> u64 {
-    let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
-    (big - small) * ticks.straight + small * ticks.diagonal
-}
-
 impl Planner for Jps {
     /// Plans under [`CostModel::Octile`](super::CostModel::Octile) without corner cutting,
     /// costs in metres (`r` per straight move).
@@ -250,11 +245,13 @@ impl Planner for Jps {
         let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
         let s_xy = (start.col as i32, start.row as i32);
         let walk = Walk { bits, table: self.table.as_ref(), start: s_xy, goal: g_xy };
-        let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1), ticks);
+        // The octile distance: the exact cost of a straight or diagonal run, and the heuristic.
+        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(dx, dy, ticks.straight, ticks.diagonal);
+        let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
         // The longest jump crosses the grid.
-        space.begin(spec.len(), octile(spec.cols(), spec.rows(), ticks));
+        space.begin(spec.len(), octile(spec.cols(), spec.rows()));
         let si = spec.index(start);
         space.set(si, 0, u32::MAX);
         space.push_start(Open { f: h(start.col as i32, start.row as i32), index: si as u32 });
@@ -287,7 +284,7 @@ impl Planner for Jps {
             for &(ex, ey) in &dirs {
                 let Some((jx, jy)) = walk.successor(x, y, ex, ey) else { continue };
                 let ji = index(jx, jy);
-                let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y), ticks));
+                let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y)));
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
                     space.push(Open { f: g_next.saturating_add(h(jx, jy)), index: ji as u32 }, f);

@@ -36,16 +36,11 @@ impl OpenList {
     /// Empties the list for a search whose keys, at any time, lie within `span` of the
     /// smallest one (twice the dearest step, with a consistent heuristic).
     pub(crate) fn clear(&mut self, span: u64) {
+        // Both: the one not used last search is already empty, which costs a few instructions.
         self.lane.clear();
-        if self.use_ring {
-            self.ring.clear(span);
-        } else {
-            self.radix.clear();
-        }
+        self.ring.clear(span);
+        self.radix.clear();
         self.use_ring = span <= RING_SPAN;
-        if self.use_ring {
-            self.ring.clear(span);
-        }
     }
 
     /// Queues `entry`, found while expanding a node whose `f` is `f_min` (the open minimum).
