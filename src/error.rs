@@ -54,8 +54,8 @@ pub enum GridError {
     EmptyBounds { axis: char, min: f64, max: f64 },
     #[error("the {axis} extent {extent} m is not a whole number of {cell} m cells ({cells:.6} cells)")]
     NotWholeCells { axis: char, extent: f64, cell: f64, cells: f64 },
-    #[error("the {what} ({x}, {y}) is outside the bounds x [{xmin}, {xmax}], y [{ymin}, {ymax}]")]
-    PointOutside { what: String, x: f64, y: f64, xmin: f64, xmax: f64, ymin: f64, ymax: f64 },
+    #[error("the {what} ({x}, {y}) is outside the bounds x [{xmin}, {xmax}], y [{ymin}, {ymax}]{turned}")]
+    PointOutside { what: String, x: f64, y: f64, xmin: f64, xmax: f64, ymin: f64, ymax: f64, turned: String },
     #[error("a grid of {cols} x {rows} cells would need about {bytes} bytes; refusing above {limit} bytes")]
     TooLarge { cols: u64, rows: u64, bytes: u64, limit: u64 },
     #[error("inflation radius must be finite and >= 0, got {0}")]

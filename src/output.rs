@@ -23,6 +23,69 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result.map_err(io)
 }
 
+/// Writes several files as one set: all of them land, or none changes. Each goes to a temporary
+/// name first; then the old files are moved aside and the new ones renamed in, and a failure on
+/// the way puts the old ones back.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
+    let tmp_of = |path: &Path, tag: &str| -> Result<std::path::PathBuf> {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = path.file_name().ok_or_else(|| Error::Write {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("not a file name"),
+        })?;
+        Ok(dir.join(format!(".{}.{tag}-{}", name.to_string_lossy(), std::process::id())))
+    };
+    let mut staged = Vec::new();
+    for &(path, bytes) in files {
+        let tmp = tmp_of(path, "tmp")?;
+        let written = (|| {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        })();
+        if let Err(source) = written {
+            let _ = std::fs::remove_file(&tmp);
+            for (t, _, _) in &staged {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(Error::Write { path: path.to_path_buf(), source });
+        }
+        staged.push((tmp, tmp_of(path, "old")?, path));
+    }
+    // (target, backup of what it held, if anything)
+    let mut done: Vec<(&Path, Option<&std::path::PathBuf>)> = Vec::new();
+    for (tmp, old, path) in &staged {
+        let had = path.exists();
+        let moved = (|| {
+            if had {
+                std::fs::rename(path, old)?;
+            }
+            std::fs::rename(tmp, path).inspect_err(|_| {
+                if had {
+                    let _ = std::fs::rename(old, path);
+                }
+            })
+        })();
+        if let Err(source) = moved {
+            for (target, backup) in done.iter().rev() {
+                match backup {
+                    Some(b) => drop(std::fs::rename(b, target)),
+                    None => drop(std::fs::remove_file(target)),
+                }
+            }
+            for (t, _, _) in &staged {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(Error::Write { path: path.to_path_buf(), source });
+        }
+        done.push((path, had.then_some(old)));
+    }
+    for (_, old, _) in &staged {
+        let _ = std::fs::remove_file(old);
+    }
+    Ok(())
+}
+
 /// Creates a directory and its parents; an existing one is kept as it is.
 pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })
@@ -42,6 +105,29 @@ mod tests {
         assert_eq!(std::fs::read(&target).unwrap(), b"two");
         let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 1, "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_set_of_files_lands_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("gridnav-set-{}", std::process::id()));
+        ensure_dir(&dir).unwrap();
+        let (a, b) = (dir.join("m.yaml"), dir.join("m.pgm"));
+        write_all_atomic(&[(&a, b"a1"), (&b, b"b1")]).unwrap();
+        write_all_atomic(&[(&a, b"a2"), (&b, b"b2")]).unwrap();
+        assert_eq!(
+            (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap()),
+            (b"a2".to_vec(), b"b2".to_vec())
+        );
+        // The second target cannot be written (its folder does not exist): the first keeps what
+        // it held.
+        let blocked = dir.join("missing").join("m.pgm");
+        let e = write_all_atomic(&[(&a, b"a3"), (&blocked, b"c")]).unwrap_err();
+        assert!(e.to_string().contains("missing"), "{e}");
+        assert_eq!(std::fs::read(&a).unwrap(), b"a2");
+        let mut names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        names.sort();
+        assert_eq!(names, ["m.pgm", "m.yaml"], "no temporary file left");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

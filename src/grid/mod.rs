@@ -4,6 +4,10 @@
 //! `[ymin + row r, ymin + (row + 1) r)`; the upper bound belongs to the last cell. Rows count up
 //! along y (the world frame), so row 0 is at the bottom of a figure.
 //!
+//! A grid may be turned by a yaw about its lower-left corner (a ROS map's `origin: [x, y, yaw]`):
+//! the bounds are then those of the grid's own frame, and [`GridSpec::world_to_cell`] and
+//! [`GridSpec::cell_to_world`] rotate between it and the world.
+//!
 //! ```
 //! use gridnav::grid::{Bounds, GridSpec, Cell};
 //! use gridnav::geometry::Point;
@@ -14,8 +18,10 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
+mod distance;
 mod inflation;
 
+pub use distance::DistanceField;
 pub use inflation::{Inflation, InflationShape};
 
 use crate::error::GridError;
@@ -92,10 +98,13 @@ pub(crate) fn snap(t: f64) -> f64 {
 /// The geometry of a grid: bounds, cell size, and the conversions between metres and cells.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridSpec {
+    /// In the grid's own frame: the world frame turned by `yaw` about `(xmin, ymin)`.
     bounds: Bounds,
     cell_m: f64,
     cols: u32,
     rows: u32,
+    /// Radians; 0 for every world but a ROS map whose origin says otherwise.
+    yaw: f64,
 }
 
 impl GridSpec {
@@ -123,7 +132,63 @@ impl GridSpec {
                 limit: MAX_CELLS * SEARCH_BYTES_PER_CELL,
             });
         }
-        Ok(GridSpec { bounds, cell_m, cols: cols as u32, rows: rows as u32 })
+        Ok(GridSpec { bounds, cell_m, cols: cols as u32, rows: rows as u32, yaw: 0.0 })
+    }
+
+    /// The same grid turned by `yaw` radians (counter-clockwise) about its lower-left corner.
+    pub fn with_yaw(mut self, yaw: f64) -> Self {
+        self.yaw = if yaw.is_finite() { yaw } else { 0.0 };
+        self
+    }
+
+    pub fn yaw(&self) -> f64 {
+        self.yaw
+    }
+
+    /// The grid's lower-left corner in the world (a ROS map's origin).
+    pub fn origin(&self) -> Point {
+        Point::new(self.bounds.xmin, self.bounds.ymin)
+    }
+
+    /// A world point in the grid's own frame (the identity when the yaw is 0).
+    pub fn to_grid_frame(&self, p: Point) -> Point {
+        if self.yaw == 0.0 {
+            return p;
+        }
+        let o = self.origin();
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (p.x - o.x, p.y - o.y);
+        Point::new(o.x + c * dx + s * dy, o.y - s * dx + c * dy)
+    }
+
+    /// A point of the grid's own frame in the world.
+    pub fn to_world_frame(&self, q: Point) -> Point {
+        if self.yaw == 0.0 {
+            return q;
+        }
+        let o = self.origin();
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (q.x - o.x, q.y - o.y);
+        Point::new(o.x + c * dx - s * dy, o.y + s * dx + c * dy)
+    }
+
+    /// The smallest world-frame rectangle holding the whole grid (its bounds when the yaw is 0).
+    pub fn world_bounds(&self) -> Bounds {
+        if self.yaw == 0.0 {
+            return self.bounds;
+        }
+        let b = self.bounds;
+        let corners = [(b.xmin, b.ymin), (b.xmax, b.ymin), (b.xmin, b.ymax), (b.xmax, b.ymax)]
+            .map(|(x, y)| self.to_world_frame(Point::new(x, y)));
+        let fold = |f: fn(&Point) -> f64, pick: fn(f64, f64) -> f64, start: f64| {
+            corners.iter().map(f).fold(start, pick)
+        };
+        Bounds {
+            xmin: fold(|p| p.x, f64::min, f64::INFINITY),
+            xmax: fold(|p| p.x, f64::max, f64::NEG_INFINITY),
+            ymin: fold(|p| p.y, f64::min, f64::INFINITY),
+            ymax: fold(|p| p.y, f64::max, f64::NEG_INFINITY),
+        }
     }
 
     /// A grid of `cols` x `rows` cells of size `cell_m` with its lower-left corner at the origin.
@@ -167,6 +232,7 @@ impl GridSpec {
 
     /// The cell containing `p`, or `None` outside the bounds.
     pub fn world_to_cell(&self, p: Point) -> Option<Cell> {
+        let p = self.to_grid_frame(p);
         if !self.bounds.contains(p) {
             return None;
         }
@@ -177,23 +243,36 @@ impl GridSpec {
 
     /// [`world_to_cell`](Self::world_to_cell) for a point a user gave, naming it in the error.
     pub fn locate(&self, what: &str, p: Point) -> Result<Cell, GridError> {
-        self.world_to_cell(p).ok_or_else(|| GridError::PointOutside {
-            what: what.to_string(),
-            x: p.x,
-            y: p.y,
-            xmin: self.bounds.xmin,
-            xmax: self.bounds.xmax,
-            ymin: self.bounds.ymin,
-            ymax: self.bounds.ymax,
+        self.world_to_cell(p).ok_or_else(|| {
+            let b = self.bounds;
+            let turned = if self.yaw == 0.0 {
+                String::new()
+            } else {
+                let q = self.to_grid_frame(p);
+                format!(
+                    " of the map's frame (turned {} rad; the point is ({}, {}) in it)",
+                    self.yaw, q.x, q.y
+                )
+            };
+            GridError::PointOutside {
+                what: what.to_string(),
+                x: p.x,
+                y: p.y,
+                xmin: b.xmin,
+                xmax: b.xmax,
+                ymin: b.ymin,
+                ymax: b.ymax,
+                turned,
+            }
         })
     }
 
-    /// The centre of a cell.
+    /// The centre of a cell, in the world.
     pub fn cell_to_world(&self, c: Cell) -> Point {
-        Point::new(
+        self.to_world_frame(Point::new(
             self.bounds.xmin + (c.col as f64 + 0.5) * self.cell_m,
             self.bounds.ymin + (c.row as f64 + 0.5) * self.cell_m,
-        )
+        ))
     }
 
     pub fn contains(&self, c: Cell) -> bool {
@@ -220,8 +299,10 @@ impl GridSpec {
     }
 }
 
-/// What one cell holds. Planners treat `Occupied` and `Inflated` alike (blocked or costly);
-/// figures tell them apart. `Unknown` is planned through as free (online planning).
+/// What one cell holds. Planners treat `Occupied`, `Inflated` and `Unmapped` alike (blocked or
+/// costly); figures tell them apart. `Unknown` is what online planning has not sensed yet, and is
+/// planned through as free; `Unmapped` is what nobody has seen (a ROS map's unknown, -1), which
+/// a robot should not plan through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[repr(u8)]
 #[serde(rename_all = "lowercase")]
@@ -233,12 +314,14 @@ pub enum CellState {
     Inflated = 2,
     /// Holds an obstacle (a landmark, a map's wall).
     Occupied = 3,
+    /// Unknown in the map itself; blocked unless the map is read with unknown space as free.
+    Unmapped = 4,
 }
 
 impl CellState {
     #[inline]
     pub fn is_obstacle(self) -> bool {
-        matches!(self, CellState::Inflated | CellState::Occupied)
+        matches!(self, CellState::Inflated | CellState::Occupied | CellState::Unmapped)
     }
 
     fn symbol(self) -> char {
@@ -247,6 +330,7 @@ impl CellState {
             CellState::Unknown => '?',
             CellState::Inflated => '+',
             CellState::Occupied => '#',
+            CellState::Unmapped => '~',
         }
     }
 }
@@ -333,10 +417,38 @@ impl OccupancyGrid {
     pub fn count(&self, state: CellState) -> usize {
         self.states.iter().filter(|&&s| s == state).count()
     }
+
+    /// Every cell in flat-index order: row-major from the bottom row.
+    pub fn states(&self) -> &[CellState] {
+        &self.states
+    }
+
+    /// Builds a grid from its cells in flat-index order; `None` when the count is not the spec's.
+    pub fn from_states(spec: GridSpec, states: Vec<CellState>) -> Option<Self> {
+        (states.len() == spec.len()).then(|| OccupancyGrid { spec, states, id: next_id(), revision: 0 })
+    }
+
+    /// Marks `Inflated` every free cell whose centre lies within `radius_m` of the centre of an
+    /// occupied cell (distance <= radius, Nav2's inscribed rule), read off `field`. Unknown and
+    /// unmapped cells stay as they are. Returns how many cells it marked.
+    pub fn inflate_cells(&mut self, field: &DistanceField, radius_m: f64) -> usize {
+        let limit = field.squared_cells_within(radius_m);
+        let mut marked = 0;
+        for (state, &d2) in self.states.iter_mut().zip(field.squared()) {
+            if *state == CellState::Free && d2 <= limit {
+                *state = CellState::Inflated;
+                marked += 1;
+            }
+        }
+        if marked > 0 {
+            self.revision += 1;
+        }
+        marked
+    }
 }
 
 /// Prints the grid as ASCII, top row (largest y) first: `#` occupied, `+` inflated, `?` unknown,
-/// `.` free. Tests use it to show maps.
+/// `~` unmapped, `.` free. Tests use it to show maps.
 impl fmt::Display for OccupancyGrid {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for row in (0..self.spec.rows).rev() {
@@ -382,6 +494,27 @@ mod tests {
         assert_eq!(s.world_to_cell(Point::new(5.0, 6.0)), Some(Cell::new(69, 119)));
         assert_eq!(s.world_to_cell(Point::new(5.0001, 0.0)), None);
         assert!(s.locate("start", Point::new(-2.1, 0.0)).is_err());
+    }
+
+    #[test]
+    fn a_turned_grid_rotates_points_about_its_origin() {
+        // A 10 x 10 grid of 0.1 m cells at (2, 3), turned 90 degrees: its x axis is the world's y.
+        let s = GridSpec::new(Bounds::new(2.0, 3.0, 3.0, 4.0).unwrap(), 0.1)
+            .unwrap()
+            .with_yaw(std::f64::consts::FRAC_PI_2);
+        let c = s.cell_to_world(Cell::new(0, 0));
+        assert!((c.x - 1.95).abs() < 1e-12 && (c.y - 3.05).abs() < 1e-12, "{c:?}");
+        assert_eq!(s.world_to_cell(Point::new(1.95, 3.05)), Some(Cell::new(0, 0)));
+        assert_eq!(s.world_to_cell(Point::new(1.15, 3.95)), Some(Cell::new(9, 8)));
+        assert_eq!(s.world_to_cell(Point::new(2.5, 3.5)), None, "unturned, this would be inside");
+        let wb = s.world_bounds();
+        assert!(
+            (wb.xmin - 1.0).abs() < 1e-12 && (wb.xmax - 2.0).abs() < 1e-12 && (wb.ymax - 4.0).abs() < 1e-12
+        );
+        for i in 0..100 {
+            let cell = s.cell(i);
+            assert_eq!(s.world_to_cell(s.cell_to_world(cell)), Some(cell));
+        }
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! - [`utias`]: MRCLAM landmark ground-truth files (`ds1_Landmark_Groundtruth.dat`).
 
 pub mod movingai;
+pub mod ros_map;
 pub mod scenario;
 pub mod utias;
 
