@@ -78,6 +78,26 @@ pub enum PlanError {
     Disagreement { cell: Cell, planner: &'static str, planner_cost: Option<f64>, astar_cost: Option<f64> },
 }
 
+/// A start or goal a robot cannot stand on: bad input, not a planner's failure.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EndpointError {
+    #[error("the {what} ({x}, {y}) lies in cell ({}, {}), which is {state}", .cell.col, .cell.row)]
+    Blocked { what: &'static str, x: f64, y: f64, cell: Cell, state: &'static str },
+    #[error("the goal ({x}, {y}) lies in cell ({}, {}), within the robot radius of an obstacle; the nearest free cell is ({}, {}), centre ({:.3}, {:.3}), {:.3} m away", .cell.col, .cell.row, .nearest.col, .nearest.row, .nearest_at.x, .nearest_at.y, .distance_m)]
+    GoalInZone {
+        x: f64,
+        y: f64,
+        cell: Cell,
+        nearest: Cell,
+        nearest_at: crate::geometry::Point,
+        distance_m: f64,
+    },
+    #[error("the start ({x}, {y}) lies in cell ({}, {}), within the robot radius of an obstacle; the way out to the nearest free cell ({}, {}) is {steps} moves, {length_m:.3} m", .cell.col, .cell.row, .free.col, .free.row)]
+    StartInZone { x: f64, y: f64, cell: Cell, free: Cell, steps: usize, length_m: f64 },
+    #[error("the {what} ({x}, {y}) lies in cell ({}, {}), within the robot radius of an obstacle, and no free cell can be reached from it", .cell.col, .cell.row)]
+    Enclosed { what: &'static str, x: f64, y: f64, cell: Cell },
+}
+
 /// Every error the library returns.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -87,6 +107,8 @@ pub enum Error {
     Grid(#[from] GridError),
     #[error(transparent)]
     Plan(#[from] PlanError),
+    #[error(transparent)]
+    Endpoint(#[from] EndpointError),
     /// An input file that cannot be read (missing, unreadable): the user's to fix.
     #[error("cannot read {}: {source}", .path.display())]
     Read { path: PathBuf, source: std::io::Error },

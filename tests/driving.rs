@@ -49,7 +49,7 @@ proptest! {
         let limits = Limits { dv_max, domega_max: dw_max, ..Limits::default() };
         let controller = StudyController { limits, ..StudyController::default() };
         let mode = if follow { DriveMode::Follow } else { DriveMode::PlanWhileDriving };
-        let config = DriveConfig { mode, noise: NoiseLevels::speeds(noise, noise), seed, max_time_s: 120.0, ..DriveConfig::default() };
+        let config = DriveConfig { mode, noise: NoiseLevels::speeds(noise, noise), seed, max_time_s: Some(120.0), ..DriveConfig::default() };
         let planner = Replanner::new(AStar::new(CostModel::default(), Heuristic::Chebyshev), problem.goal);
         let run = drive(&world, &problem, case.start, planner, controller, &config);
         prop_assert!(obeys_limits(&run.trajectory, &limits, config.dt));
@@ -151,7 +151,7 @@ fn dstar_lite_agrees_with_astar_while_noise_pushes_the_robot_around() {
             .zip([CostModel::default(), CostModel::Octile { corner_cutting: false }].into_iter().cycle())
         {
             let noise = NoiseLevels { v: 0.3, omega: 0.3, position: 0.01, heading: 0.05 };
-            let config = DriveConfig { noise, seed, max_time_s: 200.0, ..DriveConfig::default() };
+            let config = DriveConfig { noise, seed, max_time_s: Some(200.0), ..DriveConfig::default() };
             let planner = OnlinePlannerKind::DStarLite.build(
                 model,
                 Heuristic::Study,

@@ -2,7 +2,8 @@
 //! batch of seeds summarised.
 
 use super::{
-    CaseArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs, parse_non_negative, parse_positive, usage,
+    CaseArgs, EndpointArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs, parse_non_negative,
+    parse_positive, usage,
 };
 use anyhow::Result;
 use clap::ValueEnum;
@@ -37,9 +38,8 @@ pub struct DriveArgs {
     /// Run this many seeds (from --seed on) and print their summary instead of one run.
     #[arg(long, value_name = "N")]
     runs: Option<u64>,
-    /// Drive even when the start or goal lies in an obstacle cell.
-    #[arg(long)]
-    allow_occupied: bool,
+    #[command(flatten)]
+    endpoints: EndpointArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -93,8 +93,7 @@ impl ControlArgs {
     }
 }
 
-/// The most control steps one drive may take (its trajectory is kept in memory).
-const MAX_DRIVE_STEPS: u64 = 5_000_000;
+use gridnav::sim::MAX_DRIVE_STEPS;
 
 /// Simulation: time step, time limit, noise, seed.
 #[derive(clap::Args, Debug, Clone)]
@@ -102,9 +101,10 @@ pub struct SimArgs {
     /// Control period, s.
     #[arg(long, default_value_t = DriveConfig::default().dt, value_parser = parse_positive)]
     dt: f64,
-    /// Simulated time before giving up, s.
-    #[arg(long, default_value_t = DriveConfig::default().max_time_s, value_parser = parse_positive)]
-    max_time: f64,
+    /// Simulated time before giving up, s [default: the larger of 300 s and 20 s per metre of
+    /// the first plan, i.e. an average of a tenth of the default top speed].
+    #[arg(long, value_parser = parse_positive)]
+    max_time: Option<f64>,
     /// Waypoint radius as a fraction of the cell size.
     #[arg(long, default_value_t = DriveConfig::default().waypoint_radius_cells, value_parser = parse_positive)]
     waypoint_radius: f64,
@@ -133,11 +133,12 @@ pub struct SimArgs {
 
 impl SimArgs {
     pub fn config(&self, mode: DriveMode, sense_radius: u32) -> Result<DriveConfig> {
-        let steps = self.max_time / self.dt;
+        let max_time = self.max_time.unwrap_or(gridnav::sim::DEFAULT_MAX_TIME_S);
+        let steps = max_time / self.dt;
         if steps > MAX_DRIVE_STEPS as f64 {
             return Err(usage(format!(
-                "--max-time {} s at --dt {} s would be {steps:.3e} steps; at most {MAX_DRIVE_STEPS}",
-                self.max_time, self.dt
+                "--max-time {max_time} s at --dt {} s would be {steps:.3e} steps; at most {MAX_DRIVE_STEPS}",
+                self.dt
             )));
         }
         if let Some(t) = self.theta0
@@ -178,6 +179,7 @@ pub fn run_json(run: &DriveRun) -> Value {
         "min_clearance_m": run.min_clearance_m,
         "time_in_occupied_s": run.time_in_occupied_s,
         "time_in_landmark_cells_s": run.time_in_landmark_cells_s,
+        "max_time_s": run.max_time_s,
         "time_near_landmarks_s": run.time_near_landmarks_s,
         "start_pose": [run.start.x, run.start.y, run.start.theta],
         "planned": run.planned.iter().map(c).collect::<Vec<_>>(),
@@ -196,11 +198,12 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         ModeArg::Follow => DriveMode::Follow,
         ModeArg::PlanWhileDriving => DriveMode::PlanWhileDriving,
     };
-    let config = a.sim.config(mode, a.online.sense_radius)?;
-    let problem = a.world.problem(&world, &case)?;
-    if !a.allow_occupied {
-        super::plan::check_endpoints(&case, &problem)?;
+    let mut problem = a.world.problem(&world, &case, &a.endpoints)?;
+    if world.landmarks.is_empty() {
+        // Clearance is measured to the map's occupied cells: one field for every seed.
+        problem = problem.with_distance_field();
     }
+    let config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
     let one = |seed: u64| {
         let planner = a.online.planner(model, heuristic, *problem.grid.spec(), problem.goal);
         drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
@@ -210,6 +213,11 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         "mode": mode.name(),
         "cell_m": problem.grid.spec().cell_m(),
         "inflation_m": case.inflation_m,
+        "robot_radius_m": a.world.robot_radius(),
+        "escape": problem.escape.as_ref().map(|e| json!({
+            "cells": e.cells.iter().map(|c| json!([c.col, c.row])).collect::<Vec<_>>(),
+            "length_m": e.length_m,
+        })),
         "cost_model": model.name(),
         "heuristic": heuristic.name(),
         "planner": a.online.planner_name(),
@@ -244,8 +252,10 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
         let fig = Figure::new(title, vec![gridnav::report::drive_panel(&world, &case, &problem, &run)])
             .with_caption(format!(
-                "Landmarks: {}. Noise sd: v {} m/s, w {} rad/s.",
-                world.source, config.noise.v, config.noise.omega
+                "{}. Noise sd: v {} m/s, w {} rad/s.",
+                world.citation(),
+                config.noise.v,
+                config.noise.omega
             ));
         a.output.write_figure(&fig)?;
     }
@@ -265,7 +275,7 @@ fn run_text(case: &Case, run: &DriveRun) -> String {
         Some(f) => format!("FAILED: {f}"),
     };
     format!(
-        "{}: {outcome} in {:.1} s ({} steps), {:.2} m driven; {} replans, {} nodes expanded; min clearance {:.3} m; {:.1} s in occupied or inflated cells, {:.1} s in landmark cells",
+        "{}: {outcome} in {:.1} s ({} steps), {:.2} m driven; {} replans, {} nodes expanded; min clearance {:.3} m; {:.1} s in occupied or inflated cells, {:.1} s in occupied cells",
         case.name,
         run.time_s(),
         run.steps(),

@@ -3,6 +3,7 @@
 
 mod bench;
 mod drive;
+mod map;
 mod plan;
 mod report;
 
@@ -34,6 +35,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Drive a case with the controller and seeded noise (one run, or a batch of seeds).
     Drive(drive::DriveArgs),
+    /// A world's grid as data, as a figure, or saved as a ROS map_server map (YAML + image).
+    Map(map::MapArgs),
     /// Run the study on the built-in world (or a scenario) and write its figures and tables.
     Report(report::ReportArgs),
     /// The coarse-versus-fine comparison (Q11) over many seeds, as a table.
@@ -47,6 +50,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     match args.command {
         Command::Plan(a) => plan::run(a),
         Command::Drive(a) => drive::run(a),
+        Command::Map(a) => map::run(a),
         Command::Report(a) => report::run(a),
         Command::Compare(a) => report::compare(a),
         Command::Bench(c) => bench::run(c),
@@ -58,7 +62,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
         if let Some(err) = cause.downcast_ref::<Error>() {
             return match err {
-                Error::Parse(_) | Error::Grid(_) | Error::Read { .. } => 2,
+                Error::Parse(_) | Error::Grid(_) | Error::Read { .. } | Error::Endpoint(_) => 2,
                 Error::Plan(gridnav::error::PlanError::Disagreement { .. }) => 1,
                 Error::Plan(_) => 3,
                 Error::Write { .. } | Error::Figure(_) => 1,
@@ -133,51 +137,114 @@ pub struct WorldArgs {
     /// Replaces the bounds, in metres.
     #[arg(long, value_name = "XMIN,XMAX,YMIN,YMAX", value_parser = parse_bounds, allow_hyphen_values = true)]
     bounds: Option<Bounds>,
-    /// A Moving AI `.map` as the grid (1 m cells; cell x, y of the file has its centre at
-    /// x + 0.5, height - y - 0.5 metres). Give --start and --goal.
+    /// A map file as the grid, by its extension: a Moving AI `.map` (1 m cells; cell x, y of the
+    /// file has its centre at x + 0.5, height - y - 0.5 metres) or a ROS map_server `.yaml`
+    /// (its image, resolution and origin, as Nav2 loads it). Give --start and --goal.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "landmarks", "bounds"])]
     map: Option<PathBuf>,
+    /// Blocks every cell whose centre lies within R metres of an occupied cell's centre (Nav2's
+    /// inscribed rule), on any world.
+    #[arg(long, value_name = "R", value_parser = parse_non_negative)]
+    robot_radius: Option<f64>,
+    /// What a ROS map's unknown cells are: `blocked` (nobody has seen them) or `free` (plan
+    /// through them, Nav2's allow_unknown).
+    #[arg(long, value_enum, default_value = "blocked")]
+    unknown: UnknownArg,
     /// The --map file once read: `world` and `problem` both need it.
     #[arg(skip)]
-    map_grid: std::cell::OnceCell<gridnav::grid::OccupancyGrid>,
+    map_file: std::cell::OnceCell<gridnav::world::MapFile>,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum UnknownArg {
+    Blocked,
+    Free,
 }
 
 impl WorldArgs {
-    /// The --map grid, read from its file the first time.
-    fn map_grid(&self, path: &std::path::Path) -> Result<&gridnav::grid::OccupancyGrid> {
-        if self.map_grid.get().is_none() {
-            let _ = self.map_grid.set(gridnav::world::movingai::load_map(path)?);
+    /// The --map file, read the first time it is asked for; unknown keys of a ROS map's YAML are
+    /// named on stderr once.
+    pub fn map_file(&self) -> Result<Option<&gridnav::world::MapFile>> {
+        let Some(path) = &self.map else { return Ok(None) };
+        if self.map_file.get().is_none() {
+            let file = gridnav::world::MapFile::load(path)?;
+            if let gridnav::world::MapFile::Ros(m) = &file {
+                for (key, line) in &m.meta.ignored_keys {
+                    eprintln!(
+                        "gridnav: {}:{line}: ignoring the key `{key}`, which map_server does not read",
+                        path.display()
+                    );
+                }
+            }
+            let _ = self.map_file.set(file);
         }
-        Ok(self.map_grid.get().expect("set just above"))
+        Ok(self.map_file.get())
     }
 
-    /// The case's grid, start and goal: the world's landmarks rasterised, or the map.
-    pub fn problem(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
-        match &self.map {
-            None => Ok(case.problem(world)?),
-            Some(path) => {
-                if case.cell_m != 1.0 || case.inflation_m != 0.0 {
-                    bail!(usage("a Moving AI map has 1 m cells and no inflation: drop --cell and --inflate"));
-                }
-                let grid = self.map_grid(path)?.clone();
-                let start = grid.spec().locate("start", case.start)?;
-                let goal = grid.spec().locate("goal", case.goal)?;
-                Ok(gridnav::world::Problem { grid, start, goal })
-            }
+    /// Uses `path` as the --map file.
+    pub fn set_map(&mut self, path: PathBuf) {
+        self.map = Some(path);
+    }
+
+    pub fn unknown_space(&self) -> gridnav::world::ros_map::UnknownSpace {
+        match self.unknown {
+            UnknownArg::Blocked => gridnav::world::ros_map::UnknownSpace::Blocked,
+            UnknownArg::Free => gridnav::world::ros_map::UnknownSpace::Free,
         }
+    }
+
+    pub fn robot_radius(&self) -> Option<f64> {
+        self.robot_radius
+    }
+
+    fn problem_unchecked(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
+        let problem = match self.map_file()? {
+            None => case.problem(world)?,
+            Some(file) => {
+                if case.cell_m != 1.0 || case.inflation_m != 0.0 {
+                    bail!(usage(
+                        "a map file has its own cells and no landmark inflation: drop --cell and --inflate (--robot-radius grows its walls)"
+                    ));
+                }
+                gridnav::world::Problem::new(file.grid(self.unknown_space()), case.start, case.goal)?
+            }
+        };
+        Ok(match self.robot_radius {
+            Some(r) => problem.with_robot_radius(r),
+            None => problem,
+        })
+    }
+
+    /// The case's grid, start and goal: the world's landmarks rasterised, or the map; the start
+    /// and goal checked (unless `endpoints` allows anything), a start in the robot-radius zone
+    /// given its way out.
+    pub fn problem(
+        &self,
+        world: &World,
+        case: &Case,
+        endpoints: &EndpointArgs,
+    ) -> Result<gridnav::world::Problem> {
+        let mut problem = self.problem_unchecked(world, case)?;
+        if !endpoints.allow_occupied {
+            problem.check_endpoints(case.start, case.goal, !endpoints.no_escape).map_err(|e| {
+                use gridnav::error::EndpointError as E;
+                let hint = match &e {
+                    E::Blocked { state: "unknown in the map", .. } => {
+                        "; pass --unknown free to plan through unknown space, or --allow-occupied to go anyway"
+                    }
+                    E::StartInZone { .. } => "; drop --no-escape to drive out that way",
+                    _ => "; pass --allow-occupied to go anyway",
+                };
+                usage(format!("{e}{hint}"))
+            })?;
+        }
+        Ok(problem)
     }
 
     pub fn world(&self) -> Result<World> {
-        if let Some(path) = &self.map {
-            // The map's obstacles are cells, not landmarks: an empty world over its bounds.
-            let grid = self.map_grid(path)?;
-            return Ok(World {
-                name: path.display().to_string(),
-                source: format!("Moving AI map {}", path.display()),
-                bounds: grid.spec().bounds(),
-                landmarks: Vec::new(),
-                cases: Vec::new(),
-            });
+        if let Some(file) = self.map_file()? {
+            let name = self.map.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+            return Ok(file.world(&name));
         }
         let mut world = match &self.scenario {
             Some(path) => world::scenario::load(path)?,
@@ -192,6 +259,19 @@ impl WorldArgs {
         }
         Ok(world)
     }
+}
+
+/// What to do with a start or goal the robot cannot stand on.
+#[derive(clap::Args, Debug, Clone)]
+pub struct EndpointArgs {
+    /// Plan even when the start or goal lies in an obstacle cell (the unit model then charges
+    /// 1000 to enter the goal; a blocking model reports no path to an occupied goal).
+    #[arg(long)]
+    pub allow_occupied: bool,
+    /// A start within the robot-radius zone is an error, instead of driving out of it by the
+    /// shortest way to the nearest free cell.
+    #[arg(long)]
+    pub no_escape: bool,
 }
 
 /// Which start, goal and grid: a named case, with any part overridden.
@@ -218,7 +298,7 @@ pub struct CaseArgs {
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy)]
-enum ShapeArg {
+pub enum ShapeArg {
     Square,
     Disc,
 }
@@ -365,15 +445,45 @@ pub struct OnlineArgs {
     /// Online planner.
     #[arg(long, value_enum, default_value = "dstar-lite")]
     planner: OnlinePlannerArg,
-    /// Sensing radius in cells (1: the 8 neighbours).
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub sense_radius: u32,
+    /// Sensing radius (Chebyshev): N cells (1: the 8 neighbours), or metres with an `m`
+    /// (`0.3m`: as many whole cells as fit in 0.3 m, at least 1), for maps of small cells.
+    #[arg(long, value_name = "N|Xm", default_value = "1", value_parser = parse_sense_radius)]
+    sense_radius: SenseRadius,
     /// Check every online plan against A* from scratch; stop at the first disagreement.
     #[arg(long)]
     verify: bool,
 }
 
+/// A sensing radius as the user gave it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SenseRadius {
+    Cells(u32),
+    Metres(f64),
+}
+
+fn parse_sense_radius(s: &str) -> Result<SenseRadius, String> {
+    if let Some(m) = s.strip_suffix('m') {
+        return match m.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(SenseRadius::Metres(v)),
+            _ => Err(format!("expected metres > 0 before the `m`, got `{s}`")),
+        };
+    }
+    s.parse::<u32>()
+        .map(SenseRadius::Cells)
+        .map_err(|_| format!("expected a whole number of cells, or metres as `0.3m`, got `{s}`"))
+}
+
 impl OnlineArgs {
+    /// The sensing radius in cells of `cell_m` metres.
+    pub fn sense_cells(&self, cell_m: f64) -> u32 {
+        match self.sense_radius {
+            SenseRadius::Cells(n) => n,
+            SenseRadius::Metres(m) => {
+                (gridnav::grid::snap_ratio(m / cell_m).floor().min(u32::MAX as f64) as u32).max(1)
+            }
+        }
+    }
+
     pub fn kind(&self) -> OnlinePlannerKind {
         match self.planner {
             OnlinePlannerArg::DstarLite => OnlinePlannerKind::DStarLite,

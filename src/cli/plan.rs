@@ -1,6 +1,6 @@
 //! `gridnav plan`: one path, offline or online, as text, JSON and figures.
 
-use super::{CaseArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs, usage};
+use super::{CaseArgs, EndpointArgs, OnlineArgs, OutputArgs, SearchArgs, WorldArgs};
 use anyhow::Result;
 use gridnav::error::PlanError;
 use gridnav::figure::Figure;
@@ -27,10 +27,8 @@ pub struct PlanArgs {
     /// Online step limit [default: 4 x the number of cells].
     #[arg(long, value_name = "N", requires = "online")]
     max_steps: Option<usize>,
-    /// Plan even when the start or goal lies in an obstacle cell (the unit model then charges
-    /// 1000 to enter the goal; a blocking model reports no path to an occupied goal).
-    #[arg(long)]
-    allow_occupied: bool,
+    #[command(flatten)]
+    endpoints: EndpointArgs,
     /// Offline: use A* even where Jump Point Search applies (octile, no corner cutting).
     #[arg(long)]
     no_jps: bool,
@@ -47,43 +45,48 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     let case = a.case.case(&world)?;
     let model = a.search.model()?;
     let heuristic = a.search.heuristic(&model);
-    let problem = a.world.problem(&world, &case)?;
+    let problem = a.world.problem(&world, &case, &a.endpoints)?;
     let spec = *problem.grid.spec();
-    if !a.allow_occupied {
-        check_endpoints(&case, &problem)?;
-    }
+    let sense_radius = a.online_args.sense_cells(spec.cell_m());
     let mut out = json!({
         "case": case.name,
         "start": [case.start.x, case.start.y],
         "goal": [case.goal.x, case.goal.y],
-        "start_cell": cell_json(problem.start),
+        "start_cell": cell_json(problem.start_cell()),
         "goal_cell": cell_json(problem.goal),
         "cell_m": spec.cell_m(),
         "grid": [spec.cols(), spec.rows()],
         "inflation_m": case.inflation_m,
         "shape": case.shape,
+        "robot_radius_m": a.world.robot_radius(),
         "cost_model": model.name(),
         "heuristic": heuristic.name(),
         "online": a.online,
+        "escape": problem.escape.as_ref().map(|e| json!({
+            "cells": e.cells.iter().map(|&c| cell_json(c)).collect::<Vec<_>>(),
+            "length_m": e.length_m,
+        })),
     });
     let (found, figure, text) = if a.online {
         let mut config = OnlineConfig::for_grid(&problem.grid);
-        config.sense_radius = a.online_args.sense_radius;
+        config.sense_radius = sense_radius;
         if let Some(n) = a.max_steps {
             config.max_steps = n;
         }
         let planner = a.online_args.planner(model, heuristic, spec, problem.goal);
-        let run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
+        let mut run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
         if let Some(e @ PlanError::Disagreement { .. }) = &run.failure {
             return Err(gridnav::error::Error::Plan(e.clone()).into());
         }
+        // The cost is that of the plan from the escape's end; the cells include the way out.
         let cost = path_cost(&model, &problem.grid, &run.cells);
+        run.cells = with_escape(&problem, &run.cells);
         let waypoints: Vec<_> = run.cells.iter().map(|&c| spec.cell_to_world(c)).collect();
         let length = run.length_m();
         let fields = json!({
             "found": run.reached(),
             "planner": a.online_args.planner_name(),
-            "sense_radius": a.online_args.sense_radius,
+            "sense_radius": sense_radius,
             "cost": cost,
             "length_m": length,
             "cells": run.cells.iter().map(|&c| cell_json(c)).collect::<Vec<_>>(),
@@ -106,7 +109,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 "{}: online ({} planner, sensing radius {}) reached the goal in {} moves, {:.2} m, cost {}; {} replans, {} nodes expanded, {} obstacle cells discovered, {} moves into obstacles",
                 case.name,
                 a.online_args.planner_name(),
-                a.online_args.sense_radius,
+                sense_radius,
                 run.cells.len() - 1,
                 length,
                 cost.map_or("n/a".to_string(), |c| format!("{c}")),
@@ -138,7 +141,8 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         };
         super::merge(&mut out, json!({ "planner": if jps { "jps" } else { "astar" } }));
         match result {
-            Ok(plan) => {
+            Ok(mut plan) => {
+                plan.cells = with_escape(&problem, &plan.cells);
                 super::merge(&mut out, plan_json(&plan, &spec));
                 let text = format!(
                     "{}: cost {}, {:.2} m, {} cells, {} nodes expanded",
@@ -165,7 +169,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             }
         }
     };
-    let figure = figure.with_caption(format!("Landmarks: {}", world.source));
+    let figure = figure.with_caption(world.citation());
     a.output.write_figure(&figure)?;
     if a.output.json {
         println!("{}", serde_json::to_string(&out)?);
@@ -177,22 +181,13 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     Ok(if found { ExitCode::SUCCESS } else { ExitCode::from(3) })
 }
 
-/// Refuses a start or goal inside an obstacle cell, as bad input.
-pub fn check_endpoints(case: &gridnav::world::Case, problem: &gridnav::world::Problem) -> Result<()> {
-    for (what, cell, p) in [("start", problem.start, case.start), ("goal", problem.goal, case.goal)] {
-        if problem.grid.is_obstacle(cell) {
-            return Err(usage(format!(
-                "the {what} ({}, {}) lies in cell ({}, {}), which is {:?} (inflation {:?} m); pass --allow-occupied to go anyway",
-                p.x,
-                p.y,
-                cell.col,
-                cell.row,
-                problem.grid.get(cell),
-                case.inflation_m
-            )));
-        }
+/// The escape's cells (if the start had to leave the robot-radius zone) before `cells`, which
+/// start where the escape ends.
+pub fn with_escape(problem: &gridnav::world::Problem, cells: &[Cell]) -> Vec<Cell> {
+    match &problem.escape {
+        None => cells.to_vec(),
+        Some(e) => e.cells[..e.cells.len() - 1].iter().chain(cells).copied().collect(),
     }
-    Ok(())
 }
 
 fn plan_json(plan: &Plan, spec: &gridnav::grid::GridSpec) -> Value {

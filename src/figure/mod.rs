@@ -70,6 +70,8 @@ pub struct Panel {
     pub grid_lines: Option<bool>,
     /// The part of the world to show (default: the whole grid).
     pub view: Option<Bounds>,
+    /// The legend's words for inflated cells (default: "inflated cell").
+    pub zone_label: Option<String>,
 }
 
 impl Panel {
@@ -86,12 +88,13 @@ impl Panel {
             goal: None,
             grid_lines: None,
             view: None,
+            zone_label: None,
         }
     }
 
     /// The part of the world shown: the view, or the whole grid.
     pub fn area(&self) -> Bounds {
-        self.view.unwrap_or(self.truth.spec().bounds())
+        self.view.unwrap_or(self.truth.spec().world_bounds())
     }
 
     pub fn with_landmarks(mut self, landmarks: Vec<Point>) -> Self {

@@ -25,6 +25,8 @@ enum Shade {
     UnseenOccupied,
     UnseenInflated,
     Sensed,
+    /// Unknown in the map itself (a ROS map's -1).
+    Unmapped,
 }
 
 impl Shade {
@@ -35,6 +37,7 @@ impl Shade {
             (CellState::Inflated, true) => Shade::Inflated,
             (CellState::Occupied, false) => Shade::UnseenOccupied,
             (CellState::Inflated, false) => Shade::UnseenInflated,
+            (CellState::Unmapped, _) => Shade::Unmapped,
             (_, true) if known.is_some() => Shade::Sensed,
             _ => Shade::Free,
         }
@@ -48,6 +51,7 @@ impl Shade {
             Shade::UnseenOccupied => "#e7a3a3",
             Shade::UnseenInflated => "#f6d8d8",
             Shade::Sensed => "#e4f0fa",
+            Shade::Unmapped => "#d9cca3",
         }
     }
 
@@ -59,9 +63,27 @@ impl Shade {
             Shade::UnseenOccupied => "occupied, never sensed",
             Shade::UnseenInflated => "inflated, never sensed",
             Shade::Sensed => "sensed free cell",
+            Shade::Unmapped => "unknown in the map",
+        }
+    }
+
+    /// Which shade a block of cells drawn as one shows: walls win, so thin ones stay visible.
+    fn rank(self) -> u8 {
+        match self {
+            Shade::Free => 0,
+            Shade::Sensed => 1,
+            Shade::Unmapped => 2,
+            Shade::UnseenInflated => 3,
+            Shade::Inflated => 4,
+            Shade::UnseenOccupied => 5,
+            Shade::Occupied => 6,
         }
     }
 }
+
+/// The most pixels a single panel's long side may grow to for a map of many small cells: about
+/// 2000 PNG pixels.
+const MAX_PANEL_PX: f64 = 1333.0;
 
 fn path_colour(style: PathStyle) -> &'static str {
     match style {
@@ -123,7 +145,14 @@ pub(super) fn render(fig: &Figure) -> String {
     let scale = fig.scale.unwrap_or_else(|| {
         let fit_w = (MAX_WIDTH_PX - fig.panels.len() as f64 * (LEFT + RIGHT + GAP)) / sum_w;
         let tall = if fig.panels.len() == 1 { SINGLE_PANEL_HEIGHT_PX } else { PANEL_HEIGHT_PX };
-        (tall / max_h).min(fit_w)
+        let fit = (tall / max_h).min(fit_w);
+        // A single map of cells smaller than a pixel grows, within the pixel budget.
+        let cell = fig.panels.iter().map(|p| p.truth.spec().cell_m()).fold(f64::INFINITY, f64::min);
+        if fig.panels.len() == 1 && cell * fit < 1.0 {
+            fit.max((MAX_PANEL_PX / max_h.max(sum_w)).min(1.0 / cell))
+        } else {
+            fit
+        }
     });
     let title_lines = fig.panels.iter().map(|p| p.title.lines().count()).max().unwrap_or(0) as f64;
     let plot_top = TITLE_H + title_lines * LINE_H + 8.0;
@@ -180,7 +209,6 @@ pub(super) fn render(fig: &Figure) -> String {
 
 fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     let spec = *panel.truth.spec();
-    let full = spec.bounds();
     let b = f.view;
     let (w, h) = (b.width() * f.scale, b.height() * f.scale);
     let cell_px = spec.cell_m() * f.scale;
@@ -200,40 +228,19 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
         r#"<defs><clipPath id="plot{id}"><rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}"/></clipPath></defs><g clip-path="url(#plot{id})">"#,
         f.x0, f.y0
     );
-    // Cells: one rectangle per run of equal shade along a row.
-    s.push_str(r#"<g shape-rendering="crispEdges">"#);
-    for row in 0..spec.rows() {
-        let mut col = 0;
-        while col < spec.cols() {
-            let shade_at = |c: u32| {
-                let cell = Cell::new(c, row);
-                Shade::of(panel.truth.get(cell), panel.known.as_ref().map(|k| k.get(cell)))
-            };
-            let shade = shade_at(col);
-            let mut end = col + 1;
-            while end < spec.cols() && shade_at(end) == shade {
-                end += 1;
-            }
-            if shade != Shade::Free {
-                let corner = Point::new(
-                    full.xmin + col as f64 * spec.cell_m(),
-                    full.ymin + (row + 1) as f64 * spec.cell_m(),
-                );
-                let (x, y) = f.px(corner);
-                let _ = write!(
-                    s,
-                    r#"<rect x="{x:.2}" y="{y:.2}" width="{:.2}" height="{cell_px:.2}" fill="{}"/>"#,
-                    (end - col) as f64 * cell_px,
-                    shade.colour()
-                );
-            }
-            col = end;
-        }
-    }
-    s.push_str("</g>");
+    // A turned map (a ROS origin's yaw) is drawn in its own frame and rotated into the world.
+    let (ox, oy) = f.px(spec.origin());
+    let turn = if spec.yaw() != 0.0 {
+        format!(r#" transform="rotate({:.6} {ox:.2} {oy:.2})""#, -spec.yaw().to_degrees())
+    } else {
+        String::new()
+    };
+    let _ = write!(s, "<g{turn}>");
+    draw_cells(s, panel, f);
     if panel.grid_lines.unwrap_or(cell_px >= 4.0) {
         grid_lines(s, &panel.truth, f, "#c4c4c4", 0.6, "");
     }
+    s.push_str("</g>");
     if let Some(overlay) = &panel.overlay {
         overlay_cells(s, overlay, f);
     }
@@ -275,10 +282,76 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     axes(s, f);
 }
 
+/// Cells in the grid's own frame: one subpath per run of equal shade along a row, one path per
+/// shade. Cells smaller than a PNG pixel are drawn in square blocks of the shade that ranks
+/// highest among them, so that walls one cell thick still show.
+fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
+    let spec = *panel.truth.spec();
+    let full = spec.bounds();
+    let r = spec.cell_m();
+    let png_px = r * f.scale * super::PNG_SCALE as f64;
+    let k = if png_px >= 1.0 { 1 } else { (1.0 / png_px).ceil() as u32 };
+    let shade_at = |c: u32, row: u32| {
+        let cell = Cell::new(c, row);
+        Shade::of(panel.truth.get(cell), panel.known.as_ref().map(|g| g.get(cell)))
+    };
+    let block = |bc: u32, br: u32| {
+        let mut best = Shade::Free;
+        for row in br * k..((br + 1) * k).min(spec.rows()) {
+            for col in bc * k..((bc + 1) * k).min(spec.cols()) {
+                let sh = shade_at(col, row);
+                if sh.rank() > best.rank() {
+                    best = sh;
+                }
+            }
+        }
+        best
+    };
+    let (bcols, brows) = (spec.cols().div_ceil(k), spec.rows().div_ceil(k));
+    let mut paths: Vec<(Shade, String)> = Vec::new();
+    let mut row_shades = Vec::with_capacity(bcols as usize);
+    for br in 0..brows {
+        row_shades.clear();
+        row_shades.extend((0..bcols).map(|bc| block(bc, br)));
+        let mut bc = 0;
+        while bc < bcols {
+            let shade = row_shades[bc as usize];
+            let mut end = bc + 1;
+            while end < bcols && row_shades[end as usize] == shade {
+                end += 1;
+            }
+            if shade != Shade::Free {
+                let col_end = (end * k).min(spec.cols());
+                let row_top = ((br + 1) * k).min(spec.rows());
+                let (x, y) =
+                    f.px(Point::new(full.xmin + (bc * k) as f64 * r, full.ymin + row_top as f64 * r));
+                let w = (col_end - bc * k) as f64 * r * f.scale;
+                let h = (row_top - br * k) as f64 * r * f.scale;
+                let d = match paths.iter_mut().find(|(sh, _)| *sh == shade) {
+                    Some((_, d)) => d,
+                    None => {
+                        paths.push((shade, String::new()));
+                        &mut paths.last_mut().expect("just pushed").1
+                    }
+                };
+                let _ = write!(d, "M{x:.2} {y:.2}h{w:.2}v{h:.2}h{:.2}z", -w);
+            }
+            bc = end;
+        }
+    }
+    paths.sort_by_key(|(sh, _)| sh.rank());
+    s.push_str(r#"<g shape-rendering="crispEdges">"#);
+    for (shade, d) in paths {
+        let _ = write!(s, r#"<path d="{d}" fill="{}"/>"#, shade.colour());
+    }
+    s.push_str("</g>");
+}
+
 fn grid_lines(s: &mut String, grid: &OccupancyGrid, f: &Frame, colour: &str, width: f64, dash: &str) {
     let spec = grid.spec();
     let b = spec.bounds();
-    let v = f.view;
+    // A turned grid's lines are drawn whole in its own frame; the plot's clip trims them.
+    let v = if spec.yaw() == 0.0 { f.view } else { b };
     let eps = spec.cell_m() * 1e-6;
     let mut d = String::new();
     for col in 0..=spec.cols() {
@@ -384,7 +457,10 @@ fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
         r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{width}" stroke-linejoin="round" stroke-linecap="round"{dash}/>"#,
         pts.join(" ")
     );
-    if p.style != PathStyle::FirstPlan {
+    // A dot per waypoint, where waypoints stand apart (a path over thousands of small cells is
+    // a line).
+    let spacing = p.points.windows(2).map(|w| w[0].distance(w[1])).fold(f64::INFINITY, f64::min) * f.scale;
+    if p.style != PathStyle::FirstPlan && (spacing >= 5.0 || p.points.len() < 2) {
         for &q in &p.points {
             let (x, y) = f.px(q);
             let _ = write!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="2.4" fill="{colour}"/>"#);
@@ -459,10 +535,23 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
             }
         }
     }
-    let order =
-        [Shade::Occupied, Shade::Inflated, Shade::UnseenOccupied, Shade::UnseenInflated, Shade::Sensed];
+    let order = [
+        Shade::Occupied,
+        Shade::Inflated,
+        Shade::UnseenOccupied,
+        Shade::UnseenInflated,
+        Shade::Sensed,
+        Shade::Unmapped,
+    ];
+    let landmarks = fig.panels.iter().any(|p| !p.landmarks.is_empty());
+    let zone = fig.panels.iter().find_map(|p| p.zone_label.clone());
     for shade in order.into_iter().filter(|s| shades.contains(s)) {
-        out.push((Swatch::Cell(shade), shade.label().to_string()));
+        let label = match shade {
+            Shade::Occupied if !landmarks => "occupied cell".to_string(),
+            Shade::Inflated => zone.clone().unwrap_or_else(|| shade.label().to_string()),
+            _ => shade.label().to_string(),
+        };
+        out.push((Swatch::Cell(shade), label));
     }
     let mut seen_labels: Vec<String> = Vec::new();
     for panel in &fig.panels {

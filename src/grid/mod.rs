@@ -90,6 +90,11 @@ pub const SEARCH_BYTES_PER_CELL: u64 = 1 + 8 + 4 + 4;
 /// Ratios this close to an integer are that integer: `2.3 / 0.1` must be 23, not 22.999...
 const SNAP: f64 = 1e-9;
 
+/// A ratio of lengths as a whole number when it is one but for rounding (`0.3 / 0.1` is 3).
+pub fn snap_ratio(t: f64) -> f64 {
+    snap(t)
+}
+
 pub(crate) fn snap(t: f64) -> f64 {
     let r = t.round();
     if (t - r).abs() < SNAP * t.abs().max(1.0) { r } else { t }

@@ -19,6 +19,7 @@
 
 mod astar;
 pub mod cost;
+pub mod escape;
 pub mod heuristic;
 mod jps;
 pub mod online;
@@ -26,6 +27,7 @@ mod open_list;
 
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
+pub use escape::{Escape, escape};
 pub use heuristic::Heuristic;
 pub use jps::{Jps, MAX_TABLE_CELLS, MIN_REACH, Precompute};
 

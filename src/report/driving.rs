@@ -51,7 +51,7 @@ fn q8(s: &StudySettings) -> Result<Figure> {
     let levels = [NoiseLevels::default(), s.follow_noise, s.drive_noise];
     let mut panels = Vec::new();
     for noise in levels {
-        let c = DriveConfig { noise, seed: s.seed, max_time_s: 600.0, ..s.drive };
+        let c = DriveConfig { noise, seed: s.seed, max_time_s: Some(600.0), ..s.drive };
         let (start, trajectory, reached) = drive_points(&points, Q8_REACH_M, s.controller, &c);
         let poses: Vec<(Point, f64)> = std::iter::once(start)
             .chain(trajectory.iter().map(|r| r.pose))

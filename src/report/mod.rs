@@ -63,7 +63,8 @@ impl Default for StudySettings {
             sense_radius: 1,
             online_planner: OnlinePlannerKind::DStarLite,
             controller: StudyController::default(),
-            drive: DriveConfig::default(),
+            // The study's 300 s, stated: its paths are short enough for the default's floor.
+            drive: DriveConfig { max_time_s: Some(crate::sim::DEFAULT_MAX_TIME_S), ..DriveConfig::default() },
             follow_noise: NoiseLevels::speeds(0.02, 0.02),
             drive_noise: NoiseLevels::speeds(0.2, 0.2),
             seed: 1,

@@ -3,7 +3,7 @@
 use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TrajectoryRow};
 use crate::control::{Controller, motion_model};
 use crate::geometry::{Point, Pose, Twist};
-use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
 use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online};
 use crate::world::{Problem, World};
 
@@ -56,8 +56,19 @@ fn start_pose(start: Point, first_target: Point, theta0: Option<f64>) -> Pose {
 
 /// Where the robot is steering, and how the next target is chosen.
 enum Guide<'a, P> {
-    Follow { waypoints: Vec<Point>, next: usize, known: OccupancyGrid },
-    Plan { session: OnlineSession<'a, P>, goal: Cell, replanned_here: bool },
+    Follow {
+        waypoints: Vec<Point>,
+        next: usize,
+        known: OccupancyGrid,
+    },
+    /// `escape`: the way out of the robot-radius zone, driven before the first replan.
+    Plan {
+        session: OnlineSession<'a, P>,
+        goal: Cell,
+        replanned_here: bool,
+        escape: Vec<Point>,
+        next_escape: usize,
+    },
 }
 
 /// Drives `problem` from its start point (`start`, in metres) to its goal cell.
@@ -76,7 +87,13 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let mut replans = 0;
     let mut expanded = 0;
     let mut failure = None;
-    let mut cell = problem.start;
+    let mut cell = problem.start_cell();
+    // A start in the robot-radius zone drives its way out first: the escape's cells but its end,
+    // where planning starts, and their centres as waypoints.
+    let (escape_cells, escape): (&[Cell], Vec<Point>) = match &problem.escape {
+        Some(e) => (&e.cells[..e.cells.len() - 1], e.cells[1..].iter().map(|&c| centre(c)).collect()),
+        None => (&[], Vec::new()),
+    };
 
     let (mut guide, planned, mut target) = match config.mode {
         DriveMode::Follow => {
@@ -87,38 +104,61 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             if let Some(reason) = run.failure.clone() {
                 failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
             }
-            let waypoints: Vec<Point> = run.cells.iter().skip(1).map(|&c| centre(c)).collect();
+            let waypoints: Vec<Point> =
+                escape.iter().copied().chain(run.cells.iter().skip(1).map(|&c| centre(c))).collect();
             let target = waypoints.first().copied().unwrap_or(centre(problem.goal));
-            (Guide::Follow { waypoints, next: 0, known: run.known }, run.cells, target)
+            let planned = escape_cells.iter().chain(&run.cells).copied().collect();
+            (Guide::Follow { waypoints, next: 0, known: run.known }, planned, target)
         }
         DriveMode::PlanWhileDriving => {
             let mut session = OnlineSession::new(truth, planner, config.sense_radius);
             session.sense(cell);
-            let (planned, target) = match session.plan_from(cell) {
+            let (planned, target) = match session.plan_from(problem.start) {
                 Ok(plan) => {
                     replans += 1;
                     expanded += plan.expanded;
-                    let target = plan.cells.get(1).map_or(centre(problem.goal), |&c| centre(c));
-                    (plan.cells, target)
+                    let next = plan.cells.get(1).map_or(centre(problem.goal), |&c| centre(c));
+                    let target = escape.first().copied().unwrap_or(next);
+                    (escape_cells.iter().chain(&plan.cells).copied().collect(), target)
                 }
                 Err(reason) => {
-                    failure = Some(DriveFailure::NoPath { cell, reason });
+                    failure = Some(DriveFailure::NoPath { cell: problem.start, reason });
                     (vec![cell], centre(problem.goal))
                 }
             };
-            (Guide::Plan { session, goal: problem.goal, replanned_here: false }, planned, target)
+            let guide =
+                Guide::Plan { session, goal: problem.goal, replanned_here: false, escape, next_escape: 0 };
+            (guide, planned, target)
         }
     };
+
+    let max_time_s = config.max_time_s.unwrap_or_else(|| {
+        let length: f64 = std::iter::once(start)
+            .chain(planned.iter().skip(1).map(|&c| centre(c)))
+            .collect::<Vec<_>>()
+            .windows(2)
+            .map(|w| w[0].distance(w[1]))
+            .sum();
+        (super::TIME_PER_METRE_S * length)
+            .max(super::DEFAULT_MAX_TIME_S)
+            .min(super::MAX_DRIVE_STEPS as f64 * config.dt)
+    });
+    // Clearance to the landmark points, or on a map to its occupied cells' centres.
+    let field = world
+        .landmarks
+        .is_empty()
+        .then(|| problem.distance.clone().unwrap_or_else(|| std::sync::Arc::new(DistanceField::new(truth))));
+    let clearance = |p: Point| field.as_ref().map_or_else(|| world.clearance(p), |f| f.clearance_m(p));
 
     let start_pose = start_pose(start, target, config.theta0);
     let mut robot = Robot::new(controller, config, start_pose);
     let mut cells = vec![cell];
-    let mut min_clearance = world.clearance(start);
+    let mut min_clearance = clearance(start);
     let (mut in_occupied, mut in_landmark, mut near) = (0usize, 0usize, 0usize);
 
     while failure.is_none() && cell != problem.goal {
-        if robot.t >= config.max_time_s - 1e-9 {
-            failure = Some(DriveFailure::TimedOut(config.max_time_s));
+        if robot.t >= max_time_s - 1e-9 {
+            failure = Some(DriveFailure::TimedOut(max_time_s));
             break;
         }
         robot.step(target);
@@ -127,9 +167,9 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             failure = Some(DriveFailure::LeftMap(p));
             break;
         };
-        let clearance = world.clearance(p);
-        min_clearance = min_clearance.min(clearance);
-        if clearance < config.safety_radius_m {
+        let c = clearance(p);
+        min_clearance = min_clearance.min(c);
+        if c < config.safety_radius_m {
             near += 1;
         }
         match truth.get(now) {
@@ -137,7 +177,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                 in_occupied += 1;
                 in_landmark += 1;
             }
-            CellState::Inflated => in_occupied += 1,
+            CellState::Inflated | CellState::Unmapped => in_occupied += 1,
             _ => {}
         }
         let entered = now != cell;
@@ -154,19 +194,31 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     target = w;
                 }
             }
-            Guide::Plan { session, goal, replanned_here } => {
-                let reached = p.distance(target) < reach && !*replanned_here;
-                if (entered || reached) && cell != *goal {
-                    session.sense(cell);
-                    match session.plan_from(cell) {
-                        Ok(plan) => {
-                            replans += 1;
-                            expanded += plan.expanded;
-                            target = centre(plan.cells[1]);
-                        }
-                        Err(reason) => failure = Some(DriveFailure::NoPath { cell, reason }),
+            Guide::Plan { session, goal, replanned_here, escape, next_escape } => {
+                let escaping = *next_escape < escape.len();
+                if escaping {
+                    while *next_escape < escape.len() && p.distance(escape[*next_escape]) < reach {
+                        *next_escape += 1;
                     }
-                    *replanned_here = !entered;
+                    if let Some(&w) = escape.get(*next_escape) {
+                        target = w;
+                    }
+                }
+                let escaped_now = escaping && *next_escape == escape.len();
+                if !escaping || escaped_now {
+                    let reached = p.distance(target) < reach && !*replanned_here;
+                    if (entered || reached || escaped_now) && cell != *goal {
+                        session.sense(cell);
+                        match session.plan_from(cell) {
+                            Ok(plan) => {
+                                replans += 1;
+                                expanded += plan.expanded;
+                                target = centre(plan.cells[1]);
+                            }
+                            Err(reason) => failure = Some(DriveFailure::NoPath { cell, reason }),
+                        }
+                        *replanned_here = !entered;
+                    }
                 }
                 if entered {
                     *replanned_here = false;
@@ -188,6 +240,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         planned,
         cells,
         failure,
+        max_time_s,
         replans,
         expanded,
         distance_m: robot.distance_m,
@@ -213,7 +266,7 @@ pub fn drive_points<C: Controller>(
     let mut robot = Robot::new(controller, config, start);
     for &target in rest {
         while robot.pose.position().distance(target) >= reach_m {
-            if robot.t >= config.max_time_s - 1e-9 {
+            if robot.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
                 return (start, robot.trajectory, false);
             }
             robot.step(target);

@@ -7,13 +7,21 @@
 //!   in, steer to the next cell's centre, and replan on entering a new cell or reaching the
 //!   waypoint.
 //!
-//! Both stop when the robot stands in the goal cell, or fail after `max_time_s`.
+//! Both stop when the robot stands in the goal cell, or fail after `max_time_s` (by default the
+//! larger of [`DEFAULT_MAX_TIME_S`] and [`TIME_PER_METRE_S`] per metre of the first plan). A
+//! start inside the robot-radius zone first drives its way out ([`Problem::escape`]).
+//!
+//! Clearance is measured to the landmark points where the world has landmarks, and otherwise to
+//! the centres of the map's occupied cells (the distance field).
+//!
+//! [`Problem::escape`]: crate::world::Problem::escape
 
 mod batch;
 mod drive;
 mod noise;
 
 pub use batch::{Stat, Summary, monte_carlo, summarise};
+
 pub use drive::{drive, drive_points, obeys_limits};
 pub use noise::{Noise, NoiseLevels};
 
@@ -43,8 +51,9 @@ pub struct DriveConfig {
     pub mode: DriveMode,
     /// Control period, s.
     pub dt: f64,
-    /// Simulated time before giving up, s.
-    pub max_time_s: f64,
+    /// Simulated time before giving up, s; `None`: the larger of [`DEFAULT_MAX_TIME_S`] and
+    /// [`TIME_PER_METRE_S`] per metre of the first plan (escape included).
+    pub max_time_s: Option<f64>,
     /// A waypoint counts as reached inside this radius, as a fraction of the cell size.
     pub waypoint_radius_cells: f64,
     /// Heading at the start, rad; `None`: facing the first waypoint.
@@ -58,12 +67,23 @@ pub struct DriveConfig {
     pub safety_radius_m: f64,
 }
 
+/// The shortest default time limit, s.
+pub const DEFAULT_MAX_TIME_S: f64 = 300.0;
+
+/// Seconds per metre of the first plan in the default time limit: an average speed of 0.05 m/s,
+/// a tenth of the default top speed, so long paths on large maps are not cut short.
+pub const TIME_PER_METRE_S: f64 = 20.0;
+
+/// The most control steps one drive may take (its trajectory is kept in memory); a default time
+/// limit is capped to it.
+pub const MAX_DRIVE_STEPS: u64 = 5_000_000;
+
 impl Default for DriveConfig {
     fn default() -> Self {
         DriveConfig {
             mode: DriveMode::PlanWhileDriving,
             dt: 0.1,
-            max_time_s: 300.0,
+            max_time_s: None,
             waypoint_radius_cells: 0.5,
             theta0: None,
             noise: NoiseLevels::default(),
@@ -107,16 +127,18 @@ pub struct DriveRun {
     /// The map known at the end (follow: after the planning run).
     pub known: crate::grid::OccupancyGrid,
     pub failure: Option<DriveFailure>,
+    /// The time limit the drive ran under, s.
+    pub max_time_s: f64,
     pub replans: usize,
     pub expanded: usize,
     pub distance_m: f64,
-    /// Smallest distance from any pose to any landmark point, m.
+    /// Smallest distance from any pose to any landmark point (on maps: occupied cell centre), m.
     pub min_clearance_m: f64,
     /// Time spent in cells that are obstacles in the true map with inflation, s.
     pub time_in_occupied_s: f64,
-    /// Time spent in cells that hold a landmark (no inflation), s.
+    /// Time spent in occupied cells (a landmark's, a map's wall), s.
     pub time_in_landmark_cells_s: f64,
-    /// Time spent closer than the safety radius to a landmark, s.
+    /// Time spent closer than the safety radius to a landmark (on maps: occupied cell centre), s.
     pub time_near_landmarks_s: f64,
 }
 

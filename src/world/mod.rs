@@ -2,16 +2,26 @@
 //!
 //! - [`builtin`]: the study's world (UTIAS MRCLAM ds1, Leung et al. 2011), no file needed;
 //! - [`scenario`]: gridnav's own TOML scenario format (the built-in world is one such file);
-//! - [`utias`]: MRCLAM landmark ground-truth files (`ds1_Landmark_Groundtruth.dat`).
+//! - [`utias`]: MRCLAM landmark ground-truth files (`ds1_Landmark_Groundtruth.dat`);
+//! - [`movingai`]: Moving AI benchmark maps and scenarios;
+//! - [`ros_map`]: ROS map_server maps (YAML and an image), read and written as Nav2 does.
+//!
+//! A [`Problem`] is a case made concrete: its grid (with the robot-radius zone, if any), its
+//! start and goal cells, the way out for a start parked inside the zone, and the distance field.
 
 pub mod movingai;
 pub mod ros_map;
 pub mod scenario;
 pub mod utias;
 
-use crate::error::{GridError, Result};
+use crate::error::{EndpointError, Error, GridError, ParseError, Result};
 use crate::geometry::Point;
-use crate::grid::{Bounds, Cell, GridSpec, Inflation, InflationShape, OccupancyGrid};
+use crate::grid::{
+    Bounds, Cell, CellState, DistanceField, GridSpec, Inflation, InflationShape, OccupancyGrid,
+};
+use crate::plan::escape::{Escape, escape};
+use std::path::Path;
+use std::sync::Arc;
 
 /// A point obstacle with the id its source gave it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,6 +59,15 @@ impl World {
         self.cases.iter().find(|c| c.name.eq_ignore_ascii_case(name))
     }
 
+    /// What a figure's caption says the world is: its landmarks' source, or the map file.
+    pub fn citation(&self) -> String {
+        if self.landmarks.is_empty() && self.cases.is_empty() {
+            format!("Map: {}", self.source)
+        } else {
+            format!("Landmarks: {}", self.source)
+        }
+    }
+
     pub fn landmark_points(&self) -> Vec<Point> {
         self.landmarks.iter().map(|l| l.position).collect()
     }
@@ -69,8 +88,172 @@ impl World {
 #[derive(Debug, Clone)]
 pub struct Problem {
     pub grid: OccupancyGrid,
+    /// Where planning starts: the start's cell, or the end of its [`escape`](Self::escape).
     pub start: Cell,
     pub goal: Cell,
+    /// The way out of the robot-radius zone, for a start parked inside it.
+    pub escape: Option<Escape>,
+    /// Distances to the occupied cells, where something asked for them (the robot radius, a
+    /// map's clearance): shared by every drive of a batch.
+    pub distance: Option<Arc<DistanceField>>,
+}
+
+impl Problem {
+    /// Locates `start` and `goal` on `grid`.
+    pub fn new(grid: OccupancyGrid, start: Point, goal: Point) -> Result<Problem, GridError> {
+        let start = grid.spec().locate("start", start)?;
+        let goal = grid.spec().locate("goal", goal)?;
+        Ok(Problem { grid, start, goal, escape: None, distance: None })
+    }
+
+    /// Computes the distance field of the grid's occupied cells, if it is not there yet.
+    pub fn with_distance_field(mut self) -> Self {
+        if self.distance.is_none() {
+            self.distance = Some(Arc::new(DistanceField::new(&self.grid)));
+        }
+        self
+    }
+
+    /// Blocks every free cell within `radius_m` of an occupied cell's centre (Nav2's inscribed
+    /// rule; see [`OccupancyGrid::inflate_cells`]).
+    pub fn with_robot_radius(self, radius_m: f64) -> Self {
+        let mut p = self.with_distance_field();
+        let field = p.distance.clone().expect("computed just above");
+        p.grid.inflate_cells(&field, radius_m);
+        p
+    }
+
+    /// The cell the robot starts in (before any escape).
+    pub fn start_cell(&self) -> Cell {
+        self.escape.as_ref().map_or(self.start, |e| e.cells[0])
+    }
+
+    /// Refuses a start or goal a robot cannot stand on: an occupied or unmapped cell, a goal
+    /// within the robot-radius zone (naming the nearest free cell), and with `allow_escape`
+    /// false a start within it. With `allow_escape`, a start in the zone gets its way out and
+    /// planning starts where that ends.
+    pub fn check_endpoints(
+        &mut self,
+        start: Point,
+        goal: Point,
+        allow_escape: bool,
+    ) -> Result<(), EndpointError> {
+        for (what, cell, p) in [("start", self.start, start), ("goal", self.goal, goal)] {
+            let state = match self.grid.get(cell) {
+                CellState::Occupied => "occupied",
+                CellState::Unmapped => "unknown in the map",
+                _ => continue,
+            };
+            return Err(EndpointError::Blocked { what, x: p.x, y: p.y, cell, state });
+        }
+        if self.grid.get(self.goal) == CellState::Inflated {
+            let (x, y, cell) = (goal.x, goal.y, self.goal);
+            let way = escape(&self.grid, cell).ok_or(EndpointError::Enclosed { what: "goal", x, y, cell })?;
+            let nearest = *way.cells.last().expect("an escape ends somewhere");
+            let nearest_at = self.grid.spec().cell_to_world(nearest);
+            return Err(EndpointError::GoalInZone {
+                x,
+                y,
+                cell,
+                nearest,
+                nearest_at,
+                distance_m: goal.distance(nearest_at),
+            });
+        }
+        if self.grid.get(self.start) == CellState::Inflated {
+            let (x, y, cell) = (start.x, start.y, self.start);
+            let way =
+                escape(&self.grid, cell).ok_or(EndpointError::Enclosed { what: "start", x, y, cell })?;
+            let free = *way.cells.last().expect("an escape ends somewhere");
+            if !allow_escape {
+                return Err(EndpointError::StartInZone {
+                    x,
+                    y,
+                    cell,
+                    free,
+                    steps: way.cells.len() - 1,
+                    length_m: way.length_m,
+                });
+            }
+            self.start = free;
+            self.escape = Some(way);
+        }
+        Ok(())
+    }
+}
+
+/// A map file: the grid is in the file, not made from landmarks.
+#[derive(Debug, Clone)]
+pub enum MapFile {
+    MovingAi { path: std::path::PathBuf, grid: OccupancyGrid },
+    Ros(ros_map::RosMap),
+}
+
+impl MapFile {
+    /// Reads a Moving AI `.map` or a ROS map_server `.yaml`/`.yml`, told apart by the extension.
+    pub fn load(path: &Path) -> Result<MapFile> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("map") => {
+                Ok(MapFile::MovingAi { path: path.to_path_buf(), grid: movingai::load_map(path)? })
+            }
+            Some("yaml" | "yml") => Ok(MapFile::Ros(ros_map::RosMap::load(path)?)),
+            other => Err(Error::Parse(ParseError::new(
+                path.display().to_string(),
+                format!(
+                    "a map file must end in .map (Moving AI) or .yaml/.yml (ROS map_server), not {}",
+                    other.map_or("no extension".to_string(), |e| format!("`.{e}`"))
+                ),
+            ))),
+        }
+    }
+
+    /// The grid to plan on; `unknown` says what a ROS map's unknown cells are.
+    pub fn grid(&self, unknown: ros_map::UnknownSpace) -> OccupancyGrid {
+        match self {
+            MapFile::MovingAi { grid, .. } => grid.clone(),
+            MapFile::Ros(m) => m.grid(unknown),
+        }
+    }
+
+    /// The `nav_msgs/OccupancyGrid` values of the file (a ROS map's own, graded ones included).
+    pub fn occupancy_values(&self) -> Vec<i8> {
+        match self {
+            MapFile::MovingAi { grid, .. } => ros_map::occupancy_values(grid),
+            MapFile::Ros(m) => m.data.clone(),
+        }
+    }
+
+    /// The file's name without its folder, for captions.
+    pub fn file_name(&self) -> String {
+        let path = match self {
+            MapFile::MovingAi { path, .. } => path.as_path(),
+            MapFile::Ros(m) => m.meta.image.as_path(),
+        };
+        path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned())
+    }
+
+    /// What kind of map it is, for captions: "Moving AI map" or "ROS map".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            MapFile::MovingAi { .. } => "Moving AI map",
+            MapFile::Ros(_) => "ROS map",
+        }
+    }
+
+    /// An empty world over the map's extent (its obstacles are cells, not landmarks).
+    pub fn world(&self, name: &str) -> World {
+        let bounds = match self {
+            MapFile::MovingAi { grid, .. } => grid.spec().world_bounds(),
+            MapFile::Ros(m) => m.spec.world_bounds(),
+        };
+        World {
+            name: name.to_string(),
+            source: format!("{} {}", self.kind(), self.file_name()),
+            bounds,
+            landmarks: Vec::new(),
+            cases: Vec::new(),
+        }
+    }
 }
 
 impl Case {
@@ -81,9 +264,7 @@ impl Case {
     /// Builds the case's grid over `world` and locates its start and goal on it.
     pub fn problem(&self, world: &World) -> Result<Problem> {
         let grid = world.grid(self.cell_m, self.inflation()?)?;
-        let start = grid.spec().locate("start", self.start)?;
-        let goal = grid.spec().locate("goal", self.goal)?;
-        Ok(Problem { grid, start, goal })
+        Ok(Problem::new(grid, self.start, self.goal)?)
     }
 }
 

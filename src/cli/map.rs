@@ -1,0 +1,168 @@
+//! `gridnav map`: a world's grid as `nav_msgs/OccupancyGrid` data (JSON), as a figure, or saved
+//! as a ROS map_server map (YAML + image) that Nav2 and RViz open.
+
+use super::{OutputArgs, ShapeArg, WorldArgs, parse_non_negative, parse_positive, usage};
+use anyhow::Result;
+use clap::ValueEnum;
+use gridnav::figure::{Figure, Panel};
+use gridnav::grid::{CellState, Inflation, InflationShape, OccupancyGrid};
+use gridnav::world::ros_map::{self, MapMode};
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct MapArgs {
+    /// A map file (Moving AI `.map` or ROS `.yaml`); the same as --map. Without one: the
+    /// built-in world, or --scenario / --landmarks, rasterised at --cell with --inflate.
+    #[arg(value_name = "FILE", conflicts_with = "map")]
+    file: Option<PathBuf>,
+    #[command(flatten)]
+    world: WorldArgs,
+    /// A landmark world's cell size and inflation from one of its cases.
+    #[arg(long, value_name = "NAME")]
+    case: Option<String>,
+    /// Cell size in metres of a landmark world [default: the case's, else 1].
+    #[arg(long, value_name = "R", value_parser = parse_positive)]
+    cell: Option<f64>,
+    /// Inflation radius in metres of a landmark world [default: the case's, else 0].
+    #[arg(long, value_name = "RHO", value_parser = parse_non_negative)]
+    inflate: Option<f64>,
+    /// Inflated shape of a landmark world [default: the case's, else square].
+    #[arg(long, value_enum)]
+    shape: Option<ShapeArg>,
+    /// Write the map as OUT.yaml and OUT.pgm (OUT.png in scale mode), as Nav2's map_saver does.
+    #[arg(long, value_name = "OUT")]
+    save: Option<PathBuf>,
+    /// How --save writes values [default: a ROS map's own mode, else trinary].
+    #[arg(long, value_enum, requires = "save")]
+    mode: Option<ModeArg>,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+enum ModeArg {
+    /// 0 occupied, 254 free, 205 unknown.
+    Trinary,
+    /// Grey (100 - value) / 100, unknown transparent (PNG).
+    Scale,
+    /// The value itself, 255 unknown.
+    Raw,
+}
+
+pub fn run(mut a: MapArgs) -> Result<ExitCode> {
+    if let Some(f) = a.file.take() {
+        a.world.set_map(f);
+    }
+    let world = a.world.world()?;
+    let file = a.world.map_file()?;
+    let grid: OccupancyGrid = match file {
+        Some(f) => {
+            if a.cell.is_some() || a.inflate.is_some() || a.shape.is_some() || a.case.is_some() {
+                return Err(usage(
+                    "a map file has its own cells: drop --case, --cell, --inflate and --shape (--robot-radius grows its walls)",
+                ));
+            }
+            f.grid(a.world.unknown_space())
+        }
+        None => {
+            let base = match &a.case {
+                Some(name) => Some(
+                    world.case(name).ok_or_else(|| usage(format!("no case `{name}` in {}", world.name)))?,
+                ),
+                None => None,
+            };
+            let cell = a.cell.or(base.map(|c| c.cell_m)).unwrap_or(1.0);
+            let rho = a.inflate.or(base.map(|c| c.inflation_m)).unwrap_or(0.0);
+            let shape = match a.shape {
+                Some(ShapeArg::Square) => InflationShape::Square,
+                Some(ShapeArg::Disc) => InflationShape::Disc,
+                None => base.map_or(InflationShape::Square, |c| c.shape),
+            };
+            world.grid(cell, Inflation::new(rho, shape)?)?
+        }
+    };
+    let mut grid = grid;
+    if let Some(r) = a.world.robot_radius() {
+        let field = gridnav::grid::DistanceField::new(&grid);
+        grid.inflate_cells(&field, r);
+    }
+    // The file's own values (graded ones included), with the robot-radius zone as 99.
+    let mut data = match file {
+        Some(f) => f.occupancy_values(),
+        None => ros_map::occupancy_values(&grid),
+    };
+    for (v, s) in data.iter_mut().zip(grid.states()) {
+        if *s == CellState::Inflated {
+            *v = 99;
+        }
+    }
+    let spec = *grid.spec();
+    let name = match (&a.world, file) {
+        (_, Some(f)) => f.file_name(),
+        _ => world.name.clone(),
+    };
+    let own_mode = match file {
+        Some(gridnav::world::MapFile::Ros(m)) => m.meta.mode,
+        _ => MapMode::Trinary,
+    };
+    let mode = match a.mode {
+        Some(ModeArg::Trinary) => MapMode::Trinary,
+        Some(ModeArg::Scale) => MapMode::Scale,
+        Some(ModeArg::Raw) => MapMode::Raw,
+        None => own_mode,
+    };
+    let counts = json!({
+        "free": grid.count(CellState::Free),
+        "occupied": grid.count(CellState::Occupied),
+        "inscribed": grid.count(CellState::Inflated),
+        "unknown": grid.count(CellState::Unmapped) + grid.count(CellState::Unknown),
+        "graded": data.iter().filter(|v| (1..=98).contains(*v)).count(),
+    });
+    let origin = spec.origin();
+    let title = format!("{name}: {} x {} cells of {} m", spec.cols(), spec.rows(), spec.cell_m());
+    if a.output.wants_figure() {
+        let mut panel = Panel::new(title.clone(), grid.clone()).with_landmarks(world.landmark_points());
+        if a.world.robot_radius().is_some() {
+            panel.zone_label =
+                Some(format!("within the robot radius ({} m)", a.world.robot_radius().unwrap_or(0.0)));
+        }
+        let figure = Figure::new(format!("gridnav map: {name}"), vec![panel]).with_caption(world.citation());
+        a.output.write_figure(&figure)?;
+    }
+    let saved = match &a.save {
+        Some(out) => Some(ros_map::save(out, &spec, &data, mode)?),
+        None => None,
+    };
+    if a.output.json {
+        let out = json!({
+            "map": name,
+            "width": spec.cols(),
+            "height": spec.rows(),
+            "resolution": spec.cell_m(),
+            "origin": [origin.x, origin.y, spec.yaw()],
+            "mode": own_mode.name(),
+            "robot_radius_m": a.world.robot_radius(),
+            "counts": counts,
+            "saved": saved.as_ref().map(|(y, i)| [y.display().to_string(), i.display().to_string()]),
+            "data": data,
+        });
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "{title}, origin ({}, {}, {}): {} free, {} occupied, {} within the robot radius, {} unknown",
+            origin.x,
+            origin.y,
+            spec.yaw(),
+            counts["free"],
+            counts["occupied"],
+            counts["inscribed"],
+            counts["unknown"]
+        );
+        if let Some((y, i)) = &saved {
+            println!("wrote {} and {} ({} mode)", y.display(), i.display(), mode.name());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
