@@ -110,11 +110,11 @@ pub enum Error {
     #[error(transparent)]
     Endpoint(#[from] EndpointError),
     /// An input file that cannot be read (missing, unreadable): the user's to fix.
-    #[error("cannot read {}: {source}", .path.display())]
-    Read { path: PathBuf, source: std::io::Error },
+    #[error("cannot read {}: {error}", .path.display())]
+    Read { path: PathBuf, error: std::io::Error },
     /// An output that cannot be written.
-    #[error("cannot write {}: {source}", .path.display())]
-    Write { path: PathBuf, source: std::io::Error },
+    #[error("cannot write {}: {error}", .path.display())]
+    Write { path: PathBuf, error: std::io::Error },
     #[error("{0}")]
     Figure(String),
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` atomically (rename within the same directory).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| Error::Write { path: path.to_path_buf(), source };
+    let io = |source| Error::Write { path: path.to_path_buf(), error: source };
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
     let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
@@ -31,7 +31,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let name = path.file_name().ok_or_else(|| Error::Write {
             path: path.to_path_buf(),
-            source: std::io::Error::other("not a file name"),
+            error: std::io::Error::other("not a file name"),
         })?;
         Ok(dir.join(format!(".{}.{tag}-{}", name.to_string_lossy(), std::process::id())))
     };
@@ -48,7 +48,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
             for (t, _, _) in &staged {
                 let _ = std::fs::remove_file(t);
             }
-            return Err(Error::Write { path: path.to_path_buf(), source });
+            return Err(Error::Write { path: path.to_path_buf(), error: source });
         }
         staged.push((tmp, tmp_of(path, "old")?, path));
     }
@@ -76,7 +76,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
             for (t, _, _) in &staged {
                 let _ = std::fs::remove_file(t);
             }
-            return Err(Error::Write { path: path.to_path_buf(), source });
+            return Err(Error::Write { path: path.to_path_buf(), error: source });
         }
         done.push((path, had.then_some(old)));
     }
@@ -88,7 +88,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
 
 /// Creates a directory and its parents; an existing one is kept as it is.
 pub fn ensure_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), error: source })
 }
 
 #[cfg(test)]

@@ -250,13 +250,13 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     }
     if a.output.wants_figure() {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);
-        let fig = Figure::new(title, vec![gridnav::report::drive_panel(&world, &case, &problem, &run)])
-            .with_caption(format!(
-                "{}. Noise sd: v {} m/s, w {} rad/s.",
-                world.citation(),
-                config.noise.v,
-                config.noise.omega
-            ));
+        let fig = Figure::new(title, vec![gridnav::report::drive_panel(&world, &case, &problem, &run)]);
+        let fig = a.world.label_zone(fig).with_caption(format!(
+            "{}. Noise sd: v {} m/s, w {} rad/s.",
+            world.citation(),
+            config.noise.v,
+            config.noise.omega
+        ));
         a.output.write_figure(&fig)?;
     }
     if a.output.json {

@@ -197,6 +197,16 @@ impl WorldArgs {
         self.robot_radius
     }
 
+    /// Names the robot-radius zone in the figure's legend.
+    pub fn label_zone(&self, mut figure: gridnav::figure::Figure) -> gridnav::figure::Figure {
+        if let Some(r) = self.robot_radius {
+            for p in &mut figure.panels {
+                p.zone_label = Some(format!("within the robot radius ({r} m)"));
+            }
+        }
+        figure
+    }
+
     fn problem_unchecked(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
         let problem = match self.map_file()? {
             None => case.problem(world)?,

@@ -169,7 +169,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
             }
         }
     };
-    let figure = figure.with_caption(world.citation());
+    let figure = a.world.label_zone(figure).with_caption(world.citation());
     a.output.write_figure(&figure)?;
     if a.output.json {
         println!("{}", serde_json::to_string(&out)?);

@@ -323,10 +323,12 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
             if shade != Shade::Free {
                 let col_end = (end * k).min(spec.cols());
                 let row_top = ((br + 1) * k).min(spec.rows());
-                let (x, y) =
+                // Absolute corners, so that neighbouring runs share their edges to the digit and no
+                // seam shows between them.
+                let (x0, y0) =
                     f.px(Point::new(full.xmin + (bc * k) as f64 * r, full.ymin + row_top as f64 * r));
-                let w = (col_end - bc * k) as f64 * r * f.scale;
-                let h = (row_top - br * k) as f64 * r * f.scale;
+                let (x1, y1) =
+                    f.px(Point::new(full.xmin + col_end as f64 * r, full.ymin + (br * k) as f64 * r));
                 let d = match paths.iter_mut().find(|(sh, _)| *sh == shade) {
                     Some((_, d)) => d,
                     None => {
@@ -334,7 +336,7 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
                         &mut paths.last_mut().expect("just pushed").1
                     }
                 };
-                let _ = write!(d, "M{x:.2} {y:.2}h{w:.2}v{h:.2}h{:.2}z", -w);
+                let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}V{y1:.2}H{x0:.2}z");
             }
             bc = end;
         }

@@ -351,8 +351,8 @@ impl RosMap {
         let text = read_text(yaml)?;
         let dir = yaml.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let meta = parse_yaml(&text, &yaml.display().to_string(), dir)?;
-        let bytes =
-            std::fs::read(&meta.image).map_err(|source| Error::Read { path: meta.image.clone(), source })?;
+        let bytes = std::fs::read(&meta.image)
+            .map_err(|source| Error::Read { path: meta.image.clone(), error: source })?;
         Self::from_image_bytes(meta, &bytes)
     }
 
@@ -496,7 +496,7 @@ pub fn save(out: &Path, spec: &GridSpec, data: &[i8], mode: MapMode) -> Result<(
     if base.is_empty() {
         return Err(Error::Write {
             path: out.to_path_buf(),
-            source: std::io::Error::other("not a file name"),
+            error: std::io::Error::other("not a file name"),
         });
     }
     let dir = out.parent().unwrap_or(Path::new(""));

@@ -63,7 +63,8 @@ pub fn load(path: &Path) -> crate::error::Result<Vec<Landmark>> {
 
 /// Reads a text file, with an error naming it when it is missing or not UTF-8.
 pub(crate) fn read_text(path: &Path) -> crate::error::Result<String> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
+    let bytes =
+        std::fs::read(path).map_err(|source| Error::Read { path: path.to_path_buf(), error: source })?;
     String::from_utf8(bytes).map_err(|e| {
         let line = e.as_bytes()[..e.utf8_error().valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         ParseError::new(path.display().to_string(), "not a text file (invalid UTF-8)").at_line(line).into()

@@ -1,0 +1,6 @@
+image: ros_ok.pgm
+resolution: 0.5
+origin: [0.0, north, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
