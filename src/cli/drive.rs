@@ -105,7 +105,8 @@ pub struct SimArgs {
     /// the first plan, i.e. an average of a tenth of the default top speed].
     #[arg(long, value_parser = parse_positive)]
     max_time: Option<f64>,
-    /// Waypoint radius as a fraction of the cell size.
+    /// Waypoint radius as a fraction of the cell size, and at least 0.05 m (half a cell of the
+    /// study's fine grid: smaller circles, on maps of 3-5 cm cells, the controller orbits).
     #[arg(long, default_value_t = DriveConfig::default().waypoint_radius_cells, value_parser = parse_positive)]
     waypoint_radius: f64,
     /// Initial heading, rad [default: facing the first waypoint].
@@ -151,6 +152,7 @@ impl SimArgs {
             dt: self.dt,
             max_time_s: self.max_time,
             waypoint_radius_cells: self.waypoint_radius,
+            min_waypoint_radius_m: DriveConfig::default().min_waypoint_radius_m,
             theta0: self.theta0,
             noise: NoiseLevels {
                 v: self.noise_v,
@@ -175,6 +177,7 @@ pub fn run_json(run: &DriveRun) -> Value {
         "steps": run.steps(),
         "distance_m": run.distance_m,
         "replans": run.replans,
+        "recoveries": run.recoveries,
         "expanded": run.expanded,
         "min_clearance_m": run.min_clearance_m,
         "time_in_occupied_s": run.time_in_occupied_s,

@@ -82,10 +82,11 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
 ) -> DriveRun {
     let truth = &problem.grid;
     let spec = *truth.spec();
-    let reach = config.waypoint_radius_cells * spec.cell_m();
+    let reach = (config.waypoint_radius_cells * spec.cell_m()).max(config.min_waypoint_radius_m);
     let centre = |c: Cell| spec.cell_to_world(c);
     let mut replans = 0;
     let mut expanded = 0;
+    let mut recoveries = 0;
     let mut failure = None;
     let mut cell = problem.start_cell();
     // A start in the robot-radius zone drives its way out first: the escape's cells but its end,
@@ -132,16 +133,17 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         }
     };
 
-    let max_time_s = config.max_time_s.unwrap_or_else(|| {
-        let length: f64 = std::iter::once(start)
-            .chain(planned.iter().skip(1).map(|&c| centre(c)))
-            .collect::<Vec<_>>()
-            .windows(2)
-            .map(|w| w[0].distance(w[1]))
-            .sum();
+    // The default limit follows the longest plan made: the first, and (planning while driving)
+    // every replan, which grows as the robot finds the way blocked.
+    let limit_for = |points: &mut dyn Iterator<Item = Point>| {
+        let points: Vec<Point> = points.collect();
+        let length: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
         (super::TIME_PER_METRE_S * length)
             .max(super::DEFAULT_MAX_TIME_S)
             .min(super::MAX_DRIVE_STEPS as f64 * config.dt)
+    };
+    let mut max_time_s = config.max_time_s.unwrap_or_else(|| {
+        limit_for(&mut std::iter::once(start).chain(planned.iter().skip(1).map(|&c| centre(c))))
     });
     // Clearance to the landmark points, or on a map to its occupied cells' centres.
     let field = world
@@ -214,8 +216,22 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                                 replans += 1;
                                 expanded += plan.expanded;
                                 target = centre(plan.cells[1]);
+                                if config.max_time_s.is_none() {
+                                    let remaining = &mut plan.cells.iter().map(|&c| centre(c));
+                                    max_time_s = max_time_s.max(limit_for(remaining));
+                                }
                             }
-                            Err(reason) => failure = Some(DriveFailure::NoPath { cell, reason }),
+                            // Noise pushed the robot into the robot-radius zone, which a blocking
+                            // model plans no way out of: drive out as a parked robot would.
+                            Err(reason) => match recovery(session.known(), cell) {
+                                Some(way) => {
+                                    recoveries += 1;
+                                    *escape = way.cells[1..].iter().map(|&c| centre(c)).collect();
+                                    *next_escape = 0;
+                                    target = escape[0];
+                                }
+                                None => failure = Some(DriveFailure::NoPath { cell, reason }),
+                            },
                         }
                         *replanned_here = !entered;
                     }
@@ -242,6 +258,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         failure,
         max_time_s,
         replans,
+        recoveries,
         expanded,
         distance_m: robot.distance_m,
         min_clearance_m: min_clearance,
@@ -249,6 +266,15 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         time_in_landmark_cells_s: in_landmark as f64 * dt,
         time_near_landmarks_s: near as f64 * dt,
     }
+}
+
+/// The way out of the robot-radius zone for a robot that noise pushed into it, on the map it
+/// knows: `None` unless it stands in an inflated cell and a free one can be reached.
+fn recovery(known: &OccupancyGrid, at: Cell) -> Option<crate::plan::Escape> {
+    if known.get(at) != CellState::Inflated {
+        return None;
+    }
+    crate::plan::escape(known, at).filter(|way| way.cells.len() > 1)
 }
 
 /// The controller alone: from the first point through the others in turn, each reached inside

@@ -11,6 +11,10 @@
 //! larger of [`DEFAULT_MAX_TIME_S`] and [`TIME_PER_METRE_S`] per metre of the first plan). A
 //! start inside the robot-radius zone first drives its way out ([`Problem::escape`]).
 //!
+//! Planning while driving, a robot that noise pushes into the robot-radius zone (where a
+//! blocking cost model has no plan) drives out of it the same way, on the map it knows, and the
+//! drive counts a recovery.
+//!
 //! Clearance is measured to the landmark points where the world has landmarks, and otherwise to
 //! the centres of the map's occupied cells (the distance field).
 //!
@@ -54,8 +58,12 @@ pub struct DriveConfig {
     /// Simulated time before giving up, s; `None`: the larger of [`DEFAULT_MAX_TIME_S`] and
     /// [`TIME_PER_METRE_S`] per metre of the first plan (escape included).
     pub max_time_s: Option<f64>,
-    /// A waypoint counts as reached inside this radius, as a fraction of the cell size.
+    /// A waypoint counts as reached inside this radius, as a fraction of the cell size...
     pub waypoint_radius_cells: f64,
+    /// ...but never inside less than this, m: on maps of 3-5 cm cells half a cell is a circle
+    /// smaller than the study controller's turns (v0 / omega_max = 6 cm), which it then orbits.
+    /// 0.05 m is the study's own radius on its 0.1 m grid, so the study's drives are unchanged.
+    pub min_waypoint_radius_m: f64,
     /// Heading at the start, rad; `None`: facing the first waypoint.
     pub theta0: Option<f64>,
     pub noise: NoiseLevels,
@@ -85,6 +93,7 @@ impl Default for DriveConfig {
             dt: 0.1,
             max_time_s: None,
             waypoint_radius_cells: 0.5,
+            min_waypoint_radius_m: 0.05,
             theta0: None,
             noise: NoiseLevels::default(),
             seed: 0,
@@ -130,6 +139,9 @@ pub struct DriveRun {
     /// The time limit the drive ran under, s.
     pub max_time_s: f64,
     pub replans: usize,
+    /// Times noise pushed the robot into the robot-radius zone where a blocking cost model has
+    /// no plan, and it drove out by the shortest way to a free cell it knew.
+    pub recoveries: usize,
     pub expanded: usize,
     pub distance_m: f64,
     /// Smallest distance from any pose to any landmark point (on maps: occupied cell centre), m.
