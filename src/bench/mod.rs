@@ -2,7 +2,9 @@
 //! process, reported as ratios, never asserted in tests.
 //!
 //! - [`movingai`]: A* and JPS against the published optimal lengths and the `pathfinding` crate;
-//! - [`online`]: replanning from scratch against D* Lite, in lockstep on the same steps.
+//! - [`online`]: replanning from scratch against D* Lite, in lockstep on the same steps;
+//! - [`ros`]: ROS maps loaded, given their robot-radius zone, and planned against the peer.
 
 pub mod movingai;
 pub mod online;
+pub mod ros;

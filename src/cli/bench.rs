@@ -19,6 +19,9 @@ pub enum BenchCommand {
     /// Every scenario of Moving AI maps with A* and JPS, checked against the published optimal
     /// lengths, and a subsample timed against the `pathfinding` crate.
     Movingai(MovingaiArgs),
+    /// ROS map_server maps: loading, the robot-radius zone, and random free start/goal pairs
+    /// with A* and JPS against the `pathfinding` crate, every cost checked.
+    Ros(RosArgs),
     /// A generated random map (4096 x 4096 by default) planned corner to corner.
     Large(LargeArgs),
     /// The whole report, written several times into a temporary folder, timed.
@@ -40,6 +43,24 @@ pub struct MovingaiArgs {
     /// Time every N-th query with all three planners.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     every: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RosArgs {
+    /// Map YAML files. Default: every `.yaml` in ../shared/bench/ros, when that folder exists.
+    yaml: Vec<PathBuf>,
+    /// Robot radius for the zone, m.
+    #[arg(long, default_value_t = 0.22, value_parser = super::parse_non_negative)]
+    robot_radius: f64,
+    /// Random free start/goal pairs per map.
+    #[arg(long, default_value_t = 100)]
+    queries: usize,
+    /// Seed of the pairs.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -80,6 +101,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
     match cmd {
         BenchCommand::Online(a) => online(a),
         BenchCommand::Movingai(a) => movingai(a),
+        BenchCommand::Ros(a) => ros(a),
         BenchCommand::Large(a) => large(a),
         BenchCommand::Report(a) => report(a),
     }
@@ -226,6 +248,83 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
         eprintln!("gridnav: D* Lite and replanning disagreed on some steps (column `diff`)");
     }
     Ok(if bad { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn ros(a: RosArgs) -> Result<ExitCode> {
+    use gridnav::bench::movingai::median;
+    let mut files = a.yaml.clone();
+    if files.is_empty() {
+        let dir = std::path::Path::new("../shared/bench/ros");
+        match std::fs::read_dir(dir) {
+            Ok(entries) => {
+                files = entries
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+                    .collect();
+                files.sort();
+            }
+            Err(_) => return Err(usage("give map YAML files: ../shared/bench/ros is absent")),
+        }
+    }
+    let mut reports = Vec::new();
+    for path in &files {
+        let r = gridnav::bench::ros::run_map(path, a.robot_radius, a.queries, a.seed)?;
+        eprintln!("gridnav: {} done ({} queries, {} mismatches)", r.map, r.queries, r.mismatches);
+        reports.push(r);
+    }
+    let med_a = median(reports.iter().map(|r| r.ratio_astar).collect());
+    let med_j = median(reports.iter().map(|r| r.ratio_jps).collect());
+    let med_s = median(reports.iter().map(|r| r.ratio_jps_scan).collect());
+    let mismatches: usize = reports.iter().map(|r| r.mismatches).sum();
+    if a.json {
+        let out = json!({ "robot_radius_m": a.robot_radius, "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "median_ratio_jps_scan": med_s, "mismatches": mismatches });
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "{:<22} {:>8} {:>7} {:>7} {:>7} {:>5} {:>3} {:>9} {:>8} {:>5} {:>8} {:>9} {:>7} {:>8} {:>7}",
+            "map",
+            "cells",
+            "load ms",
+            "zone ms",
+            "queries",
+            "found",
+            "bad",
+            "A* us",
+            "JPS us",
+            "table",
+            "scan us",
+            "peer us",
+            "peer/A*",
+            "peer/JPS",
+            "p/scan"
+        );
+        for r in &reports {
+            println!(
+                "{:<22} {:>8} {:>7.1} {:>7.1} {:>7} {:>5} {:>3} {:>9.1} {:>8.1} {:>5} {:>8.1} {:>9.1} {:>7.1} {:>8.1} {:>7.1}",
+                r.map,
+                r.cells,
+                r.load_ms,
+                r.zone_ms,
+                r.queries,
+                r.found,
+                r.mismatches,
+                r.astar_us,
+                r.jps_us,
+                if r.jps_table { "yes" } else { "no" },
+                r.jps_scan_us,
+                r.peer_us,
+                r.ratio_astar,
+                r.ratio_jps,
+                r.ratio_jps_scan
+            );
+        }
+        println!(
+            "median over {} maps: peer/A* {med_a:.1} x, peer/JPS {med_j:.1} x (scanning only: {med_s:.1} x); robot radius {} m; {mismatches} mismatches",
+            reports.len(),
+            a.robot_radius
+        );
+    }
+    Ok(if mismatches == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
 fn movingai(a: MovingaiArgs) -> Result<ExitCode> {

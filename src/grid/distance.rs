@@ -2,8 +2,9 @@
 //! of the nearest occupied cell, and which cell that is.
 //!
 //! Felzenszwalb & Huttenlocher, "Distance Transforms of Sampled Functions" (Theory of Computing
-//! 8, 2012): a pass along each row finds the nearest occupied cell in that row, then a pass along
-//! each column takes the lower envelope of the parabolas `(row - r')² + d_row(r')²`. Both passes
+//! 8, 2012): a pass down and up the columns finds the nearest occupied cell in each column, then
+//! a pass along each row takes the lower envelope of the parabolas `(col - c')² + d_col(c')²`.
+//! Both passes walk memory in order (the column pass a whole row at a time). Both passes
 //! are linear, so the field costs a few nanoseconds per cell whatever the radius asked of it
 //! later (the robot radius, a costmap's inflation, clearance along a drive). Distances are kept
 //! squared, in cells, as integers: exact, and compared without rounding.
@@ -38,83 +39,86 @@ impl DistanceField {
     /// The field of `grid`'s [`CellState::Occupied`] cells (inflated, unknown and unmapped cells
     /// are not sources: a robot radius grows walls, not what nobody has seen).
     pub fn new(grid: &OccupancyGrid) -> Self {
+        use rayon::prelude::*;
         let spec = *grid.spec();
         let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
         let states = grid.states();
-        // Pass 1, along each row: the nearest occupied column in the same row.
-        let mut row_d2 = vec![u64::MAX; spec.len()];
-        let mut row_col = vec![u32::MAX; spec.len()];
+        // Pass 1, down and up each column, a whole row at a time (contiguous memory): the signed
+        // row offset to the nearest occupied cell in the same column (NONE where there is none).
+        const NONE: i32 = i32::MIN;
+        let mut column = vec![NONE; spec.len()];
         for r in 0..rows {
-            let base = r * cols;
-            let mut last: Option<usize> = None;
+            let (above, here) = column.split_at_mut(r * cols);
+            let here = &mut here[..cols];
+            let prev = if r > 0 { &above[(r - 1) * cols..] } else { &[][..] };
             for c in 0..cols {
-                if states[base + c] == CellState::Occupied {
-                    last = Some(c);
-                }
-                if let Some(l) = last {
-                    row_d2[base + c] = ((c - l) * (c - l)) as u64;
-                    row_col[base + c] = l as u32;
-                }
+                here[c] = if states[r * cols + c] == CellState::Occupied {
+                    0
+                } else if r > 0 && prev[c] != NONE {
+                    prev[c] - 1
+                } else {
+                    NONE
+                };
             }
-            let mut next: Option<usize> = None;
-            for c in (0..cols).rev() {
-                if states[base + c] == CellState::Occupied {
-                    next = Some(c);
-                }
-                if let Some(n) = next {
-                    let d2 = ((n - c) * (n - c)) as u64;
-                    if d2 < row_d2[base + c] {
-                        row_d2[base + c] = d2;
-                        row_col[base + c] = n as u32;
-                    }
+        }
+        for r in (0..rows.saturating_sub(1)).rev() {
+            let (here, below) = column.split_at_mut((r + 1) * cols);
+            let here = &mut here[r * cols..];
+            for c in 0..cols {
+                let (h, b) = (here[c], below[c]);
+                if b != NONE && (h == NONE || b + 1 < -h) {
+                    here[c] = b + 1;
                 }
             }
         }
-        // Pass 2, along each column: the lower envelope of the rows' parabolas.
+        // Pass 2, along each row (rows in parallel): the lower envelope of the parabolas
+        // (c - c')² + column(c')².
         let mut squared = vec![FAR; spec.len()];
         let mut nearest = vec![u32::MAX; spec.len()];
-        let mut f = vec![0u64; rows];
-        let mut hull: Vec<usize> = Vec::with_capacity(rows);
-        let mut bounds: Vec<f64> = Vec::with_capacity(rows + 1);
-        for c in 0..cols {
-            for (r, fr) in f.iter_mut().enumerate() {
-                *fr = row_d2[r * cols + c];
-            }
-            hull.clear();
-            bounds.clear();
-            // Where the parabola of row q overtakes that of row v (q > v).
-            let meet = |q: usize, v: usize| -> f64 {
-                let (fq, fv) = (f[q] as f64 + (q * q) as f64, f[v] as f64 + (v * v) as f64);
-                (fq - fv) / (2.0 * (q - v) as f64)
-            };
-            for q in (0..rows).filter(|&q| f[q] != u64::MAX) {
-                while let Some(&v) = hull.last() {
-                    if meet(q, v) <= *bounds.last().expect("one bound per hull entry") {
-                        hull.pop();
-                        bounds.pop();
-                    } else {
-                        break;
+        let scratch = || (vec![0u64; cols], Vec::with_capacity(cols), Vec::with_capacity(cols));
+        squared.par_chunks_mut(cols).zip(nearest.par_chunks_mut(cols)).enumerate().for_each_init(
+            scratch,
+            |(f, hull, from): &mut (Vec<u64>, Vec<usize>, Vec<f64>), (r, (sq_row, near_row))| {
+                let offsets = &column[r * cols..(r + 1) * cols];
+                for (fc, &o) in f.iter_mut().zip(offsets) {
+                    *fc =
+                        if o == NONE { u64::MAX } else { o.unsigned_abs() as u64 * o.unsigned_abs() as u64 };
+                }
+                hull.clear();
+                from.clear();
+                // Where the parabola of column q overtakes that of column v (q > v).
+                let meet = |q: usize, v: usize| -> f64 {
+                    let (fq, fv) = (f[q] as f64 + (q * q) as f64, f[v] as f64 + (v * v) as f64);
+                    (fq - fv) / (2.0 * (q - v) as f64)
+                };
+                for q in (0..cols).filter(|&q| f[q] != u64::MAX) {
+                    while let (Some(&v), Some(&z)) = (hull.last(), from.last()) {
+                        if meet(q, v) <= z {
+                            hull.pop();
+                            from.pop();
+                        } else {
+                            break;
+                        }
                     }
+                    from.push(hull.last().map_or(f64::NEG_INFINITY, |&v| meet(q, v)));
+                    hull.push(q);
                 }
-                let from = hull.last().map_or(f64::NEG_INFINITY, |&v| meet(q, v));
-                hull.push(q);
-                bounds.push(from);
-            }
-            if hull.is_empty() {
-                continue;
-            }
-            let mut k = 0;
-            for r in 0..rows {
-                while k + 1 < hull.len() && bounds[k + 1] <= r as f64 {
-                    k += 1;
+                if hull.is_empty() {
+                    return;
                 }
-                let q = hull[k];
-                let d2 = (r.abs_diff(q) * r.abs_diff(q)) as u64 + f[q];
-                let i = r * cols + c;
-                squared[i] = d2.min(FAR as u64 - 1) as u32;
-                nearest[i] = (q * cols) as u32 + row_col[q * cols + c];
-            }
-        }
+                let mut k = 0;
+                for c in 0..cols {
+                    while k + 1 < hull.len() && from[k + 1] <= c as f64 {
+                        k += 1;
+                    }
+                    let q = hull[k];
+                    let d2 = (c.abs_diff(q) * c.abs_diff(q)) as u64 + f[q];
+                    sq_row[c] = d2.min(FAR as u64 - 1) as u32;
+                    let site_row = (r as i64 + offsets[q] as i64) as usize;
+                    near_row[c] = (site_row * cols + q) as u32;
+                }
+            },
+        );
         DistanceField { spec, squared, nearest }
     }
 

@@ -89,6 +89,11 @@ impl Jps {
         self.prepare(grid, true);
     }
 
+    /// Whether a jump table is kept (for the last grid planned on).
+    pub fn has_table(&self) -> bool {
+        self.table.is_some()
+    }
+
     /// Brings the bit rows, and the table when the policy asks for it (or `now`), up to the
     /// grid's version.
     fn prepare(&mut self, grid: &OccupancyGrid, now: bool) {
