@@ -8,7 +8,7 @@ use gridnav::grid::{CellState, DistanceField, Inflation};
 use gridnav::plan::CostModel;
 use gridnav::world::ros_map::{RosMap, UnknownSpace};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn gridnav(args: &[&str]) -> (i32, Value, String) {
@@ -18,6 +18,11 @@ fn gridnav(args: &[&str]) -> (i32, Value, String) {
     (out.status.code().unwrap_or(-1), json, stderr)
 }
 
+/// `cmd --map yaml --start --goal` with a 0.22 m robot radius and octile costs.
+fn on_map<'a>(cmd: &'a str, yaml: &'a str, start: &'a str, goal: &'a str) -> Vec<&'a str> {
+    vec![cmd, "--map", yaml, "--start", start, "--goal", goal, "--robot-radius", "0.22", "--cost", "octile"]
+}
+
 fn tmp() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gridnav-cli-ros-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -25,13 +30,7 @@ fn tmp() -> PathBuf {
 }
 
 fn shared(name: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/ros").join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} is absent (the ROS maps live in ../shared, not in the repo)", p.display());
-        None
-    }
+    common::shared_bench(&format!("ros/{name}"))
 }
 
 #[test]
@@ -60,7 +59,7 @@ fn the_study_world_saved_as_a_ros_map_reads_back_as_its_grid() {
     let (_, raw, _) = gridnav(&["map", yaml.to_str().unwrap(), "--json"]);
     let (_, direct, _) = gridnav(&["map", "--case", "B1", "--json"]);
     assert_eq!(raw["data"], direct["data"]);
-    assert_eq!(raw["counts"]["inscribed"], 0, "a loaded map's 99 is a value, not a zone");
+    assert_eq!(raw["counts"]["inflated"], 0, "a loaded map's 99 is a value, not a zone");
 }
 
 /// Free cells of `grid`, spread over it by a fixed stride.
@@ -84,21 +83,8 @@ fn plans_on_nav2_maps_match_an_independent_dijkstra() {
             let want =
                 common::reference_cost(&grid, CostModel::Octile { corner_cutting: false }, pair[0], pair[1]);
             for extra in [&[][..], &["--no-jps"][..]] {
-                let mut args = vec![
-                    "plan",
-                    "--map",
-                    yaml.to_str().unwrap(),
-                    "--start",
-                    &start,
-                    "--goal",
-                    &goal,
-                    "--robot-radius",
-                    "0.22",
-                    "--cost",
-                    "octile",
-                    "--no-corner-cutting",
-                    "--json",
-                ];
+                let mut args = on_map("plan", yaml.to_str().unwrap(), &start, &goal);
+                args.extend_from_slice(&["--no-corner-cutting", "--json"]);
                 args.extend_from_slice(extra);
                 let (code, out, err) = gridnav(&args);
                 match want {
@@ -160,18 +146,8 @@ fn every_nav2_map_is_driven_in_both_modes() {
         let (s, g) = (spec.cell_to_world(pair[0]), spec.cell_to_world(pair[1]));
         let (start, goal) = (format!("{},{}", s.x, s.y), format!("{},{}", g.x, g.y));
         for mode in ["follow", "plan-while-driving"] {
-            let (code, out, err) = gridnav(&[
-                "drive",
-                "--map",
-                y,
-                "--start",
-                &start,
-                "--goal",
-                &goal,
-                "--robot-radius",
-                "0.22",
-                "--cost",
-                "octile",
+            let mut args = on_map("drive", y, &start, &goal);
+            args.extend_from_slice(&[
                 "--sense-radius",
                 "0.5m",
                 "--mode",
@@ -182,6 +158,7 @@ fn every_nav2_map_is_driven_in_both_modes() {
                 "0.02",
                 "--json",
             ]);
+            let (code, out, err) = gridnav(&args);
             assert_eq!(code, 0, "{name} {mode} {start} -> {goal}: {err}");
             assert_eq!(out["reached"], true, "{name} {mode}");
             let clearance = out["min_clearance_m"].as_f64().unwrap();

@@ -2,18 +2,14 @@
 //! Nav2's test expects (`nav2_map_server/test/test_constants.cpp`), every Nav2 map loads, and a
 //! saved map reloads to the same data in every mode.
 
+mod common;
+
 use gridnav::grid::{CellState, DistanceField};
 use gridnav::world::ros_map::{MapMode, RosMap, UnknownSpace, parse_yaml};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-fn shared(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/ros").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} is absent (the ROS maps live in ../shared, not in the repo)", p.display());
-        None
-    }
+fn shared(name: &str) -> Option<PathBuf> {
+    common::shared_bench(&format!("ros/{name}"))
 }
 
 /// Nav2's expected content, row-major from the lower-left pixel.

@@ -1,11 +1,11 @@
 //! `gridnav map`: a world's grid as `nav_msgs/OccupancyGrid` data (JSON), as a figure, or saved
 //! as a ROS map_server map (YAML + image) that Nav2 and RViz open.
 
-use super::{OutputArgs, ShapeArg, WorldArgs, parse_non_negative, parse_positive, usage};
+use super::{CaseArgs, OutputArgs, WorldArgs, usage};
 use anyhow::Result;
 use clap::ValueEnum;
 use gridnav::figure::{Figure, Panel};
-use gridnav::grid::{CellState, Inflation, InflationShape, OccupancyGrid};
+use gridnav::grid::{CellState, OccupancyGrid};
 use gridnav::world::ros_map::{self, MapMode};
 use serde_json::json;
 use std::path::PathBuf;
@@ -19,18 +19,10 @@ pub struct MapArgs {
     file: Option<PathBuf>,
     #[command(flatten)]
     world: WorldArgs,
-    /// A landmark world's cell size and inflation from one of its cases.
-    #[arg(long, value_name = "NAME")]
-    case: Option<String>,
-    /// Cell size in metres of a landmark world [default: the case's, else 1].
-    #[arg(long, value_name = "R", value_parser = parse_positive)]
-    cell: Option<f64>,
-    /// Inflation radius in metres of a landmark world [default: the case's, else 0].
-    #[arg(long, value_name = "RHO", value_parser = parse_non_negative)]
-    inflate: Option<f64>,
-    /// Inflated shape of a landmark world [default: the case's, else square].
-    #[arg(long, value_enum)]
-    shape: Option<ShapeArg>,
+    /// A landmark world's grid: a case's cell size and inflation, or --cell, --inflate and
+    /// --shape; --start and --goal, when both are given, are drawn.
+    #[command(flatten)]
+    grid: CaseArgs,
     /// Write the map as OUT.yaml and OUT.pgm (OUT.png in scale mode), as Nav2's map_saver does.
     #[arg(long, value_name = "OUT")]
     save: Option<PathBuf>,
@@ -59,7 +51,7 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
     let file = a.world.map_file()?;
     let grid: OccupancyGrid = match file {
         Some(f) => {
-            if a.cell.is_some() || a.inflate.is_some() || a.shape.is_some() || a.case.is_some() {
+            if a.grid.sets_grid() {
                 return Err(usage(
                     "a map file has its own cells: drop --case, --cell, --inflate and --shape (--robot-radius grows its walls)",
                 ));
@@ -67,20 +59,8 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
             f.grid(a.world.unknown_space())
         }
         None => {
-            let base = match &a.case {
-                Some(name) => Some(
-                    world.case(name).ok_or_else(|| usage(format!("no case `{name}` in {}", world.name)))?,
-                ),
-                None => None,
-            };
-            let cell = a.cell.or(base.map(|c| c.cell_m)).unwrap_or(1.0);
-            let rho = a.inflate.or(base.map(|c| c.inflation_m)).unwrap_or(0.0);
-            let shape = match a.shape {
-                Some(ShapeArg::Square) => InflationShape::Square,
-                Some(ShapeArg::Disc) => InflationShape::Disc,
-                None => base.map_or(InflationShape::Square, |c| c.shape),
-            };
-            world.grid(cell, Inflation::new(rho, shape)?)?
+            let case = a.grid.grid_case(&world)?;
+            world.grid(case.cell_m, case.inflation()?)?
         }
     };
     let mut grid = grid;
@@ -116,7 +96,7 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
     let counts = json!({
         "free": grid.count(CellState::Free),
         "occupied": grid.count(CellState::Occupied),
-        "inscribed": grid.count(CellState::Inflated),
+        "inflated": grid.count(CellState::Inflated),
         "unknown": grid.count(CellState::Unmapped) + grid.count(CellState::Unknown),
         "graded": data.iter().filter(|v| (1..=98).contains(*v)).count(),
     });
@@ -124,11 +104,13 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
     let title = format!("{name}: {} x {} cells of {} m", spec.cols(), spec.rows(), spec.cell_m());
     if a.output.wants_figure() {
         let mut panel = Panel::new(title.clone(), grid.clone()).with_landmarks(world.landmark_points());
-        if a.world.robot_radius().is_some() {
-            panel.zone_label =
-                Some(format!("within the robot radius ({} m)", a.world.robot_radius().unwrap_or(0.0)));
+        if let Some((start, goal)) = a.grid.endpoints() {
+            panel = panel.with_endpoints(start, goal);
         }
-        let figure = Figure::new(format!("gridnav map: {name}"), vec![panel]).with_caption(world.citation());
+        let figure = a
+            .world
+            .label_zone(Figure::new(format!("gridnav map: {name}"), vec![panel]))
+            .with_caption(world.citation());
         a.output.write_figure(&figure)?;
     }
     let saved = match &a.save {
@@ -151,13 +133,13 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
         println!("{}", serde_json::to_string(&out)?);
     } else {
         println!(
-            "{title}, origin ({}, {}, {}): {} free, {} occupied, {} within the robot radius, {} unknown",
+            "{title}, origin ({}, {}, {}): {} free, {} occupied, {} inflated, {} unknown",
             origin.x,
             origin.y,
             spec.yaw(),
             counts["free"],
             counts["occupied"],
-            counts["inscribed"],
+            counts["inflated"],
             counts["unknown"]
         );
         if let Some((y, i)) = &saved {

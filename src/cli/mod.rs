@@ -315,13 +315,36 @@ pub enum ShapeArg {
 
 impl CaseArgs {
     pub fn case(&self, world: &World) -> Result<Case> {
+        self.resolve(world, true)
+    }
+
+    /// The case's grid settings (cell, inflation, shape) where no start and goal are needed
+    /// (`gridnav map`); without them the case's start and goal are the world's lower-left corner.
+    pub fn grid_case(&self, world: &World) -> Result<Case> {
+        self.resolve(world, false)
+    }
+
+    /// Whether any of the grid settings was given.
+    pub fn sets_grid(&self) -> bool {
+        self.case.is_some() || self.cell.is_some() || self.inflate.is_some() || self.shape.is_some()
+    }
+
+    /// The start and goal when both were given.
+    pub fn endpoints(&self) -> Option<(Point, Point)> {
+        self.start.zip(self.goal)
+    }
+
+    fn resolve(&self, world: &World, endpoints: bool) -> Result<Case> {
         let base = match &self.case {
             Some(name) => world.case(name).cloned().ok_or_else(|| {
                 let names: Vec<_> = world.cases.iter().map(|c| c.name.as_str()).collect();
                 usage(format!("no case `{name}` in {}; its cases: {}", world.name, names.join(", ")))
             })?,
             None => {
-                let (Some(start), Some(goal)) = (self.start, self.goal) else {
+                let corner = Point::new(world.bounds.xmin, world.bounds.ymin);
+                let Some((start, goal)) =
+                    self.start.zip(self.goal).or((!endpoints).then_some((corner, corner)))
+                else {
                     bail!(usage("give --case NAME, or both --start X,Y and --goal X,Y"));
                 };
                 Case {

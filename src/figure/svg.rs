@@ -551,6 +551,9 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
         let label = match shade {
             Shade::Occupied if !landmarks => "occupied cell".to_string(),
             Shade::Inflated => zone.clone().unwrap_or_else(|| shade.label().to_string()),
+            Shade::UnseenInflated => {
+                zone.as_ref().map_or_else(|| shade.label().to_string(), |z| format!("{z}, never sensed"))
+            }
             _ => shade.label().to_string(),
         };
         out.push((Swatch::Cell(shade), label));

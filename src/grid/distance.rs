@@ -154,7 +154,7 @@ impl DistanceField {
     /// of exactly two cells keeps the cells two cells away).
     pub fn squared_cells_within(&self, radius_m: f64) -> u32 {
         let cells = super::snap((radius_m / self.spec.cell_m()).powi(2));
-        if !(cells >= 0.0) {
+        if cells.is_nan() || cells < 0.0 {
             return 0;
         }
         cells.floor().min((FAR - 1) as f64) as u32

@@ -26,6 +26,14 @@ pub fn offline_panel(world: &World, case: &Case, problem: &Problem, plan: &Plan)
         plan.cells.len(),
         plan.expanded
     );
+    let title = match &problem.escape {
+        Some(e) => format!(
+            "{title}, out of the robot radius first: {} moves, {:.2} m",
+            e.cells.len() - 1,
+            e.length_m
+        ),
+        None => title,
+    };
     Panel::new(title, problem.grid.clone())
         .with_landmarks(world.landmark_points())
         .with_endpoints(case.start, case.goal)

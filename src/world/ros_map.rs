@@ -421,6 +421,9 @@ pub fn occupancy_values(grid: &OccupancyGrid) -> Vec<i8> {
 
 /// A map as map_saver writes it: the YAML text and the image bytes, for `spec` and `data`.
 /// `image_name` is the image's file name as the YAML names it (beside the YAML file).
+///
+/// # Panics
+/// When `data` does not hold one value per cell of `spec`.
 pub fn encode(spec: &GridSpec, data: &[i8], mode: MapMode, image_name: &str) -> Result<(String, Vec<u8>)> {
     let (w, h) = (spec.cols() as usize, spec.rows() as usize);
     assert_eq!(data.len(), w * h, "one value per cell");

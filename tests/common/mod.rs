@@ -80,3 +80,15 @@ pub const MODELS: [CostModel; 4] = [
 pub fn cases(default: u32) -> u32 {
     std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
+
+/// A file of ../shared/bench (outside the repository), or `None` with a line on stderr saying it is
+/// absent, so that a test can skip plainly instead of failing.
+pub fn shared_bench(rel: &str) -> Option<std::path::PathBuf> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench").join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("skipped: {} is absent (benchmark inputs live in ../shared, not in the repo)", p.display());
+        None
+    }
+}
