@@ -48,7 +48,8 @@ fn the_study_world_saved_as_a_ros_map_reads_back_as_its_grid() {
     let grid = world.grid(0.1, Inflation::new(0.3, Default::default()).unwrap()).unwrap();
     assert_eq!((back["width"].as_u64(), back["height"].as_u64()), (Some(70), Some(120)));
     let data: Vec<i64> = back["data"].as_array().unwrap().iter().map(|v| v.as_i64().unwrap()).collect();
-    for (i, (&v, s)) in data.iter().zip(grid.states()).enumerate() {
+    for (i, &v) in data.iter().enumerate() {
+        let s = grid.at(i);
         // Trinary keeps what blocks a robot: occupied and inflated cells both read back occupied.
         let want = if s.is_obstacle() { 100 } else { 0 };
         assert_eq!(v, want, "cell {i}");

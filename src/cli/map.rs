@@ -73,8 +73,8 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
         Some(f) => f.occupancy_values(),
         None => ros_map::occupancy_values(&grid),
     };
-    for (v, s) in data.iter_mut().zip(grid.states()) {
-        if *s == CellState::Inflated {
+    for (v, &c) in data.iter_mut().zip(grid.costs()) {
+        if c == gridnav::grid::cost::INSCRIBED {
             *v = 99;
         }
     }

@@ -19,7 +19,7 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
-use super::{Cell, CellState, GridSpec, OccupancyGrid};
+use super::{Cell, GridSpec, OccupancyGrid};
 use crate::geometry::Point;
 
 /// Squared distance of a cell with no occupied cell anywhere on the grid.
@@ -42,7 +42,7 @@ impl DistanceField {
         use rayon::prelude::*;
         let spec = *grid.spec();
         let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
-        let states = grid.states();
+        let costs = grid.costs();
         // Pass 1, down and up each column, a whole row at a time (contiguous memory): the signed
         // row offset to the nearest occupied cell in the same column (NONE where there is none).
         const NONE: i32 = i32::MIN;
@@ -52,7 +52,7 @@ impl DistanceField {
             let here = &mut here[..cols];
             let prev = if r > 0 { &above[(r - 1) * cols..] } else { &[][..] };
             for c in 0..cols {
-                here[c] = if states[r * cols + c] == CellState::Occupied {
+                here[c] = if costs[r * cols + c] == super::cost::LETHAL {
                     0
                 } else if r > 0 && prev[c] != NONE {
                     prev[c] - 1
@@ -184,6 +184,7 @@ impl DistanceField {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::CellState;
     use proptest::prelude::*;
 
     fn brute(grid: &OccupancyGrid, i: usize) -> u32 {

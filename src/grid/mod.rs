@@ -304,10 +304,25 @@ impl GridSpec {
     }
 }
 
+/// Cell costs on Nav2's costmap scale (`nav2_costmap_2d/cost_values.hpp`): every grid stores one
+/// per cell, and a binary grid is the special case of costs 0, 253, 254 and 255 only.
+pub mod cost {
+    /// Nothing in the way.
+    pub const FREE: u8 = 0;
+    /// The dearest cost a cell can have and still be entered: 1..=252 are graded.
+    pub const MAX_GRADED: u8 = 252;
+    /// Within the robot radius of an obstacle (the inscribed zone, or a landmark's inflation).
+    pub const INSCRIBED: u8 = 253;
+    /// Holds an obstacle.
+    pub const LETHAL: u8 = 254;
+    /// Nobody has seen it (a map's unknown).
+    pub const NO_INFORMATION: u8 = 255;
+}
+
 /// What one cell holds. Planners treat `Occupied`, `Inflated` and `Unmapped` alike (blocked or
 /// costly); figures tell them apart. `Unknown` is what online planning has not sensed yet, and is
-/// planned through as free; `Unmapped` is what nobody has seen (a ROS map's unknown, -1), which
-/// a robot should not plan through.
+/// planned through at its prior cost (free); `Unmapped` is what nobody has seen (a ROS map's
+/// unknown, -1), which a robot should not plan through. A `Free` cell may carry a graded cost.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[repr(u8)]
 #[serde(rename_all = "lowercase")]
@@ -329,6 +344,28 @@ impl CellState {
         matches!(self, CellState::Inflated | CellState::Occupied | CellState::Unmapped)
     }
 
+    /// The state of a known cell of this cost.
+    #[inline]
+    pub fn of_cost(c: u8) -> CellState {
+        match c {
+            cost::INSCRIBED => CellState::Inflated,
+            cost::LETHAL => CellState::Occupied,
+            cost::NO_INFORMATION => CellState::Unmapped,
+            _ => CellState::Free,
+        }
+    }
+
+    /// The cost a cell in this state has (free and unknown cells: 0, the prior).
+    #[inline]
+    pub fn cost(self) -> u8 {
+        match self {
+            CellState::Free | CellState::Unknown => cost::FREE,
+            CellState::Inflated => cost::INSCRIBED,
+            CellState::Occupied => cost::LETHAL,
+            CellState::Unmapped => cost::NO_INFORMATION,
+        }
+    }
+
     fn symbol(self) -> char {
         match self {
             CellState::Free => '.',
@@ -340,14 +377,17 @@ impl CellState {
     }
 }
 
-/// A grid of [`CellState`]s, one byte per cell.
+/// A grid of cell costs (Nav2's scale, see [`cost`]), one byte per cell, and for a map that is
+/// being learned (online planning) which cells are not sensed yet.
 ///
 /// Each grid has an identity and a revision that every change bumps, so that a planner can keep
 /// something it derived from a grid (JPS's bit rows) and know when it is stale.
 #[derive(Debug)]
 pub struct OccupancyGrid {
     spec: GridSpec,
-    states: Vec<CellState>,
+    costs: Vec<u8>,
+    /// `true` for cells not sensed yet; `None` when every cell is known.
+    unsensed: Option<Vec<bool>>,
     id: u64,
     revision: u64,
 }
@@ -360,13 +400,19 @@ fn next_id() -> u64 {
 impl Clone for OccupancyGrid {
     /// A copy is a new grid: its own identity, so changes to either never look like the other's.
     fn clone(&self) -> Self {
-        OccupancyGrid { spec: self.spec, states: self.states.clone(), id: next_id(), revision: 0 }
+        OccupancyGrid {
+            spec: self.spec,
+            costs: self.costs.clone(),
+            unsensed: self.unsensed.clone(),
+            id: next_id(),
+            revision: 0,
+        }
     }
 }
 
 impl PartialEq for OccupancyGrid {
     fn eq(&self, other: &Self) -> bool {
-        self.spec == other.spec && self.states == other.states
+        self.spec == other.spec && self.costs == other.costs && self.unsensed == other.unsensed
     }
 }
 
@@ -377,7 +423,8 @@ impl OccupancyGrid {
     }
 
     pub fn filled(spec: GridSpec, state: CellState) -> Self {
-        OccupancyGrid { spec, states: vec![state; spec.len()], id: next_id(), revision: 0 }
+        let unsensed = (state == CellState::Unknown).then(|| vec![true; spec.len()]);
+        OccupancyGrid { spec, costs: vec![state.cost(); spec.len()], unsensed, id: next_id(), revision: 0 }
     }
 
     /// Rasterises point obstacles (landmarks) with the given inflation (see [`Inflation`]).
@@ -389,48 +436,110 @@ impl OccupancyGrid {
         grid
     }
 
+    /// A grid of known cells from their costs in flat-index order; `None` when the count is not
+    /// the spec's.
+    pub fn from_costs(spec: GridSpec, costs: Vec<u8>) -> Option<Self> {
+        (costs.len() == spec.len()).then(|| OccupancyGrid {
+            spec,
+            costs,
+            unsensed: None,
+            id: next_id(),
+            revision: 0,
+        })
+    }
+
     pub fn spec(&self) -> &GridSpec {
         &self.spec
     }
 
     #[inline]
     pub fn get(&self, c: Cell) -> CellState {
-        self.states[self.spec.index(c)]
+        self.at(self.spec.index(c))
     }
 
     #[inline]
     pub fn at(&self, index: usize) -> CellState {
-        self.states[index]
+        match &self.unsensed {
+            Some(u) if u[index] => CellState::Unknown,
+            _ => CellState::of_cost(self.costs[index]),
+        }
+    }
+
+    /// The cell's cost (an unsensed cell's is its prior).
+    #[inline]
+    pub fn cost(&self, c: Cell) -> u8 {
+        self.costs[self.spec.index(c)]
+    }
+
+    #[inline]
+    pub fn cost_at(&self, index: usize) -> u8 {
+        self.costs[index]
+    }
+
+    /// Blocked for every planner that blocks obstacles: inscribed, lethal or unmapped. An
+    /// unsensed cell is not (it is planned through at its prior).
+    #[inline]
+    pub fn is_obstacle_at(&self, index: usize) -> bool {
+        self.costs[index] >= cost::INSCRIBED
     }
 
     #[inline]
     pub fn is_obstacle(&self, c: Cell) -> bool {
-        self.get(c).is_obstacle()
+        self.is_obstacle_at(self.spec.index(c))
+    }
+
+    /// Whether some cell is not sensed yet.
+    pub fn is_sensed(&self, c: Cell) -> bool {
+        self.unsensed.as_ref().is_none_or(|u| !u[self.spec.index(c)])
     }
 
     pub fn set(&mut self, c: Cell, state: CellState) {
         let i = self.spec.index(c);
-        self.states[i] = state;
+        self.costs[i] = state.cost();
+        if state == CellState::Unknown {
+            self.unsensed.get_or_insert_with(|| vec![false; self.costs.len()])[i] = true;
+        } else if let Some(u) = &mut self.unsensed {
+            u[i] = false;
+        }
+        self.revision += 1;
+    }
+
+    /// Sets a cell's cost; the cell becomes known (sensed).
+    pub fn set_cost(&mut self, c: Cell, value: u8) {
+        let i = self.spec.index(c);
+        self.costs[i] = value;
+        if let Some(u) = &mut self.unsensed {
+            u[i] = false;
+        }
         self.revision += 1;
     }
 
     /// Cells in flat-index order with their states.
     pub fn iter(&self) -> impl Iterator<Item = (Cell, CellState)> + '_ {
-        self.states.iter().enumerate().map(|(i, &s)| (self.spec.cell(i), s))
+        (0..self.costs.len()).map(|i| (self.spec.cell(i), self.at(i)))
     }
 
     pub fn count(&self, state: CellState) -> usize {
-        self.states.iter().filter(|&&s| s == state).count()
+        (0..self.costs.len()).filter(|&i| self.at(i) == state).count()
     }
 
-    /// Every cell in flat-index order: row-major from the bottom row.
-    pub fn states(&self) -> &[CellState] {
-        &self.states
+    /// Every cell's cost in flat-index order: row-major from the bottom row.
+    pub fn costs(&self) -> &[u8] {
+        &self.costs
     }
 
-    /// Builds a grid from its cells in flat-index order; `None` when the count is not the spec's.
-    pub fn from_states(spec: GridSpec, states: Vec<CellState>) -> Option<Self> {
-        (states.len() == spec.len()).then(|| OccupancyGrid { spec, states, id: next_id(), revision: 0 })
+    /// Whether any known cell has a graded cost (1..=252).
+    pub fn has_graded_costs(&self) -> bool {
+        self.costs.iter().any(|&c| (1..=cost::MAX_GRADED).contains(&c))
+    }
+
+    /// Raises every cell's cost to at least `layer`'s (Nav2's layers combine by maximum); the
+    /// layer has one cost per cell.
+    pub fn raise_to(&mut self, layer: &[u8]) {
+        for (c, &l) in self.costs.iter_mut().zip(layer) {
+            *c = (*c).max(l);
+        }
+        self.revision += 1;
     }
 
     /// Marks `Inflated` every free cell whose centre lies within `radius_m` of the centre of an
@@ -439,9 +548,9 @@ impl OccupancyGrid {
     pub fn inflate_cells(&mut self, field: &DistanceField, radius_m: f64) -> usize {
         let limit = field.squared_cells_within(radius_m);
         let mut marked = 0;
-        for (state, &d2) in self.states.iter_mut().zip(field.squared()) {
-            if *state == CellState::Free && d2 <= limit {
-                *state = CellState::Inflated;
+        for (c, &d2) in self.costs.iter_mut().zip(field.squared()) {
+            if *c <= cost::MAX_GRADED && d2 <= limit {
+                *c = cost::INSCRIBED;
                 marked += 1;
             }
         }

@@ -137,7 +137,7 @@ impl CostModel {
         diagonal: bool,
     ) -> Option<T> {
         let base = if diagonal { steps.diagonal } else { steps.straight };
-        let blocked = |i: usize| grid.at(i).is_obstacle();
+        let blocked = |i: usize| grid.is_obstacle_at(i);
         match *self {
             CostModel::Unit { obstacles } => match (blocked(to), obstacles) {
                 (false, _) => Some(base),
@@ -177,7 +177,7 @@ impl CostModel {
         for k in 0..8 {
             if inside >> k & 1 == 1 {
                 to[k] = index.wrapping_add_signed(offsets[k]);
-                blocked |= (grid.at(to[k]).is_obstacle() as u32) << k;
+                blocked |= (grid.is_obstacle_at(to[k]) as u32) << k;
             }
         }
         let free = inside & !blocked;

@@ -23,7 +23,7 @@
 
 use super::utias::read_text;
 use crate::error::{Error, ParseError, Result};
-use crate::grid::{Bounds, CellState, GridSpec, MAX_CELLS, OccupancyGrid, SEARCH_BYTES_PER_CELL};
+use crate::grid::{Bounds, CellState, GridSpec, MAX_CELLS, OccupancyGrid, SEARCH_BYTES_PER_CELL, cost};
 use serde_norway::Value;
 use std::path::{Path, PathBuf};
 
@@ -381,19 +381,19 @@ impl RosMap {
     /// The map as a grid: 100 occupied, -1 unknown (blocked or free, as asked), the rest free.
     pub fn grid(&self, unknown: UnknownSpace) -> OccupancyGrid {
         let unmapped = match unknown {
-            UnknownSpace::Blocked => CellState::Unmapped,
-            UnknownSpace::Free => CellState::Free,
+            UnknownSpace::Blocked => cost::NO_INFORMATION,
+            UnknownSpace::Free => cost::FREE,
         };
-        let states = self
+        let costs = self
             .data
             .iter()
             .map(|&v| match v {
-                100.. => CellState::Occupied,
+                100.. => cost::LETHAL,
                 ..0 => unmapped,
-                _ => CellState::Free,
+                _ => cost::FREE,
             })
             .collect();
-        OccupancyGrid::from_states(self.spec, states).expect("one value per cell")
+        OccupancyGrid::from_costs(self.spec, costs).expect("one value per cell")
     }
 
     /// The image file's name, without its folder (for captions and legends).
@@ -405,16 +405,18 @@ impl RosMap {
     }
 }
 
-/// `nav_msgs/OccupancyGrid` values of any grid: occupied 100, inflated (inscribed) 99, unknown
-/// and unmapped -1, free 0 (Nav2's costmap-to-occupancy translation for the inscribed zone).
+/// `nav_msgs/OccupancyGrid` values of any grid, by Nav2's costmap-to-occupancy translation:
+/// free 0, graded costs 1..=252 to `1 + 97 (cost - 1) / 251`, inscribed (or inflated) 99,
+/// occupied 100, unknown and unsensed -1.
 pub fn occupancy_values(grid: &OccupancyGrid) -> Vec<i8> {
-    grid.states()
-        .iter()
-        .map(|s| match s {
-            CellState::Free => 0,
-            CellState::Inflated => 99,
-            CellState::Occupied => 100,
-            CellState::Unknown | CellState::Unmapped => -1,
+    (0..grid.spec().len())
+        .map(|i| match (grid.at(i), grid.cost_at(i)) {
+            (CellState::Unknown, _) => -1,
+            (_, cost::FREE) => 0,
+            (_, c @ 1..=cost::MAX_GRADED) => (1 + 97 * (c as i32 - 1) / 251) as i8,
+            (_, cost::INSCRIBED) => 99,
+            (_, cost::LETHAL) => 100,
+            (_, cost::NO_INFORMATION) => -1,
         })
         .collect()
 }

@@ -18,8 +18,8 @@ impl Bits {
         let spec = grid.spec();
         let (c, r) = (spec.cols() as i32, spec.rows() as i32);
         let (mut rows, mut cols) = (BitRows::empty(c, r), BitRows::empty(r, c));
-        for (i, (_, state)) in grid.iter().enumerate() {
-            if !state.is_obstacle() {
+        for i in 0..spec.len() {
+            if !grid.is_obstacle_at(i) {
                 let (x, y) = ((i % c as usize) as i32, (i / c as usize) as i32);
                 rows.set(x, y);
                 cols.set(y, x);

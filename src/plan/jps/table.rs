@@ -41,9 +41,9 @@ impl Padded {
         let (cols, rows) = (spec.cols() as i32, spec.rows() as i32);
         let width = cols + 2;
         let mut free = vec![false; (width * (rows + 2)) as usize];
-        for (i, (_, state)) in grid.iter().enumerate() {
+        for i in 0..spec.len() {
             let (x, y) = (i as i32 % cols, i as i32 / cols);
-            free[((y + 1) * width + x + 1) as usize] = !state.is_obstacle();
+            free[((y + 1) * width + x + 1) as usize] = !grid.is_obstacle_at(i);
         }
         Padded { width, free }
     }
