@@ -1,5 +1,5 @@
-//! A* gives the same cost as an independent Dijkstra on random grids, for every cost model and
-//! every heuristic admissible for it.
+//! A* gives the same cost as an independent Dijkstra on random grids (with graded costs), for
+//! every cost model and every heuristic admissible for it.
 
 mod common;
 
@@ -25,6 +25,9 @@ fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
                     if v < density {
                         let state = if v < density / 2.0 { CellState::Occupied } else { CellState::Inflated };
                         grid.set(spec.cell(i), state);
+                    } else if v < density + 0.35 {
+                        // Graded cells: free to every model but the costmap one, which prices them.
+                        grid.set_cost(spec.cell(i), common::graded(v));
                     }
                 }
                 (grid, Cell::new(sc, sr), Cell::new(gc, gr))

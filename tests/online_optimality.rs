@@ -10,50 +10,60 @@ use gridnav::plan::online::{DStarLite, OnlineConfig, OnlinePlanner, Replanner, r
 use gridnav::plan::{AStar, Heuristic};
 use proptest::prelude::*;
 
-/// The map known after visiting `visited`: the truth within `radius` of each, unknown (free) elsewhere.
-fn known_after(truth: &OccupancyGrid, visited: &[Cell], radius: u32) -> OccupancyGrid {
+/// The map known after visiting `visited`: the truth within `radius` of each, the prior cost
+/// (0: free) elsewhere.
+fn known_after(truth: &OccupancyGrid, visited: &[Cell], radius: u32, prior: u8) -> OccupancyGrid {
     let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Free);
-    for (cell, state) in truth.iter() {
+    for i in 0..truth.spec().len() {
+        known.set_cost(truth.spec().cell(i), prior);
+    }
+    for (cell, _) in truth.iter() {
         if visited.iter().any(|v| v.chebyshev(cell) <= radius) {
-            known.set(cell, state);
+            known.set_cost(cell, truth.cost(cell));
         }
     }
     known
 }
 
-fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32)> {
-    (3u32..20, 3u32..20, 0.0f64..0.4, 1u32..4).prop_flat_map(|(cols, rows, density, radius)| {
-        let n = (cols * rows) as usize;
-        (prop::collection::vec(0.0f64..1.0, n), 0..cols, 0..rows, 0..cols, 0..rows).prop_map(
-            move |(noise, sc, sr, gc, gr)| {
-                let spec = GridSpec::with_size(cols, rows, 0.5).unwrap();
-                let mut grid = OccupancyGrid::filled(spec, CellState::Free);
-                for (i, v) in noise.into_iter().enumerate() {
-                    if v < density {
-                        grid.set(spec.cell(i), CellState::Occupied);
+fn random_world() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell, u32, u8)> {
+    (3u32..20, 3u32..20, 0.0f64..0.4, 1u32..4, prop::sample::select(vec![0u8, 0, 60, 252])).prop_flat_map(
+        |(cols, rows, density, radius, prior)| {
+            let n = (cols * rows) as usize;
+            (prop::collection::vec(0.0f64..1.0, n), 0..cols, 0..rows, 0..cols, 0..rows).prop_map(
+                move |(noise, sc, sr, gc, gr)| {
+                    let spec = GridSpec::with_size(cols, rows, 0.5).unwrap();
+                    let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+                    for (i, v) in noise.into_iter().enumerate() {
+                        if v < density {
+                            grid.set(spec.cell(i), CellState::Occupied);
+                        } else if v < density + 0.4 {
+                            // Graded cells: sensed as cost increases by the costmap model.
+                            grid.set_cost(spec.cell(i), common::graded(v));
+                        }
                     }
-                }
-                let (s, g) = (Cell::new(sc, sr), Cell::new(gc, gr));
-                grid.set(s, CellState::Free);
-                grid.set(g, CellState::Free);
-                (grid, s, g, radius)
-            },
-        )
-    })
+                    let (s, g) = (Cell::new(sc, sr), Cell::new(gc, gr));
+                    grid.set(s, CellState::Free);
+                    grid.set(g, CellState::Free);
+                    (grid, s, g, radius, prior)
+                },
+            )
+        },
+    )
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: common::cases(128), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn every_online_step_is_optimal_on_the_map_known_then((truth, start, goal, radius) in random_world()) {
+    fn every_online_step_is_optimal_on_the_map_known_then((truth, start, goal, radius, prior) in random_world()) {
         for (model, planner_name) in MODELS.into_iter().flat_map(|m| [(m, "replan"), (m, "dstar-lite")]) {
             let h = Heuristic::tightest(&model);
             let planner: Box<dyn OnlinePlanner> = match planner_name {
                 "replan" => Box::new(Replanner::new(AStar::new(model, h), goal)),
                 _ => Box::new(DStarLite::new(model, h, *truth.spec(), goal)),
             };
-            let config = OnlineConfig { sense_radius: radius, ..OnlineConfig::for_grid(&truth) };
+            // A prior above the truth's costs makes sensing lower them: D* Lite repairs both ways.
+            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, ..OnlineConfig::for_grid(&truth) };
             let run = run_online(&truth, start, goal, planner, config);
             let reachable = reference_cost(&truth, model, start, goal).is_some();
             prop_assert_eq!(run.reached(), reachable, "{} {:?} {:?} start {:?} goal {:?} cells {:?}\n{}", planner_name, model, run.failure, start, goal, run.cells, truth);
@@ -62,7 +72,7 @@ proptest! {
             }
             for (k, step) in run.steps.iter().enumerate() {
                 prop_assert_eq!(step.cell, run.cells[k]);
-                let known = known_after(&truth, &run.cells[..=k], radius);
+                let known = known_after(&truth, &run.cells[..=k], radius, prior);
                 let best = reference_cost(&known, model, step.cell, goal);
                 prop_assert!(
                     best.is_some_and(|b| same_cost(b, step.plan_cost)),
@@ -94,11 +104,11 @@ proptest! {
 
     /// D* Lite's paths (kept from step to step where they stay valid) cost what it says.
     #[test]
-    fn dstar_lite_paths_are_walkable_and_cost_what_they_say((truth, start, goal, radius) in random_world()) {
+    fn dstar_lite_paths_are_walkable_and_cost_what_they_say((truth, start, goal, radius, prior) in random_world()) {
         use gridnav::plan::online::OnlineSession;
         for model in MODELS {
             let planner = DStarLite::new(model, Heuristic::tightest(&model), *truth.spec(), goal);
-            let mut session = OnlineSession::new(&truth, planner, radius);
+            let mut session = OnlineSession::with_prior(&truth, planner, radius, prior);
             let mut at = start;
             for _ in 0..4 * truth.spec().len() {
                 session.sense(at);

@@ -427,6 +427,17 @@ impl OccupancyGrid {
         OccupancyGrid { spec, costs: vec![state.cost(); spec.len()], unsensed, id: next_id(), revision: 0 }
     }
 
+    /// A map nothing of which is sensed yet, every cell planned at `prior` (0: free).
+    pub fn unsensed(spec: GridSpec, prior: u8) -> Self {
+        OccupancyGrid {
+            spec,
+            costs: vec![prior; spec.len()],
+            unsensed: Some(vec![true; spec.len()]),
+            id: next_id(),
+            revision: 0,
+        }
+    }
+
     /// Rasterises point obstacles (landmarks) with the given inflation (see [`Inflation`]).
     pub fn from_points(spec: GridSpec, points: &[Point], inflation: Inflation) -> Self {
         let mut grid = OccupancyGrid::filled(spec, CellState::Free);

@@ -29,7 +29,14 @@ pub enum CostModel {
     /// obstacles impassable. Without corner cutting a diagonal move needs both cells beside it
     /// free (the Moving AI rule).
     Octile { corner_cutting: bool },
+    /// Graded costs (Smac's travel cost): moving into cell b costs the octile move's length
+    /// times `1 + penalty cost(b) / 252`, cells of cost 253 and above impassable, the same rule
+    /// for diagonals as [`CostModel::Octile`]. On a binary grid it is the octile model.
+    Costmap { corner_cutting: bool, penalty: f64 },
 }
+
+/// The largest `--cost-penalty`: costs stay far inside integer ticks.
+pub const MAX_PENALTY: f64 = 1000.0;
 
 impl Default for CostModel {
     fn default() -> Self {
@@ -56,14 +63,22 @@ impl<T: Copy> Neighbours<T> {
     }
 }
 
-/// What each kind of move costs: straight and diagonal between free cells, and entering an
-/// obstacle where the model allows it. `T` is `f64` for A*, integer ticks for D* Lite.
+/// What each kind of move costs: straight and diagonal between free cells, entering an
+/// obstacle where the model allows it, and (costmap model) what each unit of the entered cell's
+/// cost adds. `T` is `f64` for path costs in metres or moves, integer ticks for the planners.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepCosts<T = f64> {
     pub straight: T,
     pub diagonal: T,
     pub obstacle: T,
+    pub per_cost_straight: T,
+    pub per_cost_diagonal: T,
 }
+
+/// What a move cost is made of: ticks or floats.
+pub trait Step: Copy + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> + From<u8> {}
+impl Step for u64 {}
+impl Step for f64 {}
 
 /// Integer costs ("ticks"): every planner searches in them, so that sums equal in exact
 /// arithmetic compare equal (floating-point sums taken in different orders differ in the last
@@ -76,16 +91,34 @@ impl CostModel {
     pub fn step_ticks(&self) -> StepCosts<u64> {
         let diagonal = match self {
             CostModel::Unit { .. } => TICKS,
-            CostModel::Octile { .. } => (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64,
+            CostModel::Octile { .. } | CostModel::Costmap { .. } => {
+                (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64
+            }
         };
-        StepCosts { straight: TICKS, diagonal, obstacle: OBSTACLE_COST as u64 * TICKS }
+        let per = |base: u64| (base as f64 * self.penalty() / 252.0).round() as u64;
+        StepCosts {
+            straight: TICKS,
+            diagonal,
+            obstacle: OBSTACLE_COST as u64 * TICKS,
+            per_cost_straight: per(TICKS),
+            per_cost_diagonal: per(diagonal),
+        }
+    }
+
+    /// The costmap model's penalty, 0 for the others.
+    pub fn penalty(&self) -> f64 {
+        match self {
+            CostModel::Costmap { penalty, .. } => penalty.clamp(0.0, MAX_PENALTY),
+            _ => 0.0,
+        }
     }
 
     /// The dearest single move in ticks (entering an obstacle, where that is allowed).
     pub fn dearest_step_ticks(&self) -> u64 {
         let ticks = self.step_ticks();
         let obstacle = if self.blocks() { 0 } else { ticks.obstacle };
-        ticks.straight.max(ticks.diagonal).max(obstacle)
+        let graded = ticks.diagonal + crate::grid::cost::MAX_GRADED as u64 * ticks.per_cost_diagonal;
+        ticks.straight.max(ticks.diagonal).max(obstacle).max(graded)
     }
 
     /// What one tick is worth: moves (unit model) or metres (octile) per tick on `spec`.
@@ -95,10 +128,24 @@ impl CostModel {
 
     pub fn step_costs(&self, spec: &GridSpec) -> StepCosts {
         match self {
-            CostModel::Unit { .. } => StepCosts { straight: 1.0, diagonal: 1.0, obstacle: OBSTACLE_COST },
-            CostModel::Octile { .. } => {
+            CostModel::Unit { .. } => StepCosts {
+                straight: 1.0,
+                diagonal: 1.0,
+                obstacle: OBSTACLE_COST,
+                per_cost_straight: 0.0,
+                per_cost_diagonal: 0.0,
+            },
+            CostModel::Octile { .. } | CostModel::Costmap { .. } => {
                 let r = spec.cell_m();
-                StepCosts { straight: r, diagonal: r * std::f64::consts::SQRT_2, obstacle: f64::INFINITY }
+                let d = r * std::f64::consts::SQRT_2;
+                let p = self.penalty() / 252.0;
+                StepCosts {
+                    straight: r,
+                    diagonal: d,
+                    obstacle: f64::INFINITY,
+                    per_cost_straight: r * p,
+                    per_cost_diagonal: d * p,
+                }
             }
         }
     }
@@ -111,7 +158,7 @@ impl CostModel {
     /// The cost of moving from `from` to its neighbour `to`, `(dc, dr)` away, or `None` when the
     /// move is not allowed. `steps` is [`step_costs`](Self::step_costs) for this grid.
     #[inline]
-    pub fn move_cost<T: Copy>(
+    pub fn move_cost<T: Step>(
         &self,
         grid: &OccupancyGrid,
         steps: StepCosts<T>,
@@ -128,7 +175,7 @@ impl CostModel {
     /// [`move_cost`](Self::move_cost) by flat indices: `to`, and the two cells beside a diagonal
     /// move (read only for a diagonal without corner cutting). The move rules live here.
     #[inline(always)]
-    pub fn move_cost_at<T: Copy>(
+    pub fn move_cost_at<T: Step>(
         &self,
         grid: &OccupancyGrid,
         steps: StepCosts<T>,
@@ -144,11 +191,12 @@ impl CostModel {
                 (true, Obstacles::Costly) => Some(steps.obstacle),
                 (true, Obstacles::Blocked) => None,
             },
-            CostModel::Octile { corner_cutting } => {
+            CostModel::Octile { corner_cutting } | CostModel::Costmap { corner_cutting, .. } => {
                 if blocked(to) || (diagonal && !corner_cutting && (blocked(sides[0]) || blocked(sides[1]))) {
                     return None;
                 }
-                Some(base)
+                let per = if diagonal { steps.per_cost_diagonal } else { steps.per_cost_straight };
+                Some(base + T::from(grid.cost_at(to)) * per)
             }
         }
     }
@@ -157,7 +205,7 @@ impl CostModel {
     /// Each neighbour is read once, and the rule for diagonals is applied to all four at once
     /// on bit masks.
     #[inline(always)]
-    pub fn neighbours<T: Copy>(
+    pub fn neighbours<T: Step>(
         &self,
         grid: &OccupancyGrid,
         steps: StepCosts<T>,
@@ -189,14 +237,22 @@ impl CostModel {
         let allowed = match *self {
             CostModel::Unit { obstacles: Obstacles::Costly } => inside,
             CostModel::Unit { obstacles: Obstacles::Blocked }
-            | CostModel::Octile { corner_cutting: true } => free,
-            CostModel::Octile { corner_cutting: false } => free & (0x0f | sides << 4),
+            | CostModel::Octile { corner_cutting: true }
+            | CostModel::Costmap { corner_cutting: true, .. } => free,
+            CostModel::Octile { corner_cutting: false }
+            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | sides << 4),
         };
-        let cost = std::array::from_fn(|k| match (costly && blocked >> k & 1 == 1, k < 4) {
+        let mut cost: [T; 8] = std::array::from_fn(|k| match (costly && blocked >> k & 1 == 1, k < 4) {
             (true, _) => steps.obstacle,
             (false, true) => steps.straight,
             (false, false) => steps.diagonal,
         });
+        if let CostModel::Costmap { .. } = self {
+            for (k, c) in cost.iter_mut().enumerate() {
+                let per = if k < 4 { steps.per_cost_straight } else { steps.per_cost_diagonal };
+                *c = *c + T::from(grid.cost_at(to[k])) * per;
+            }
+        }
         // Moves not allowed point back at the cell itself, so that every entry can be read.
         for (k, t) in to.iter_mut().enumerate() {
             if allowed >> k & 1 == 0 {
@@ -210,7 +266,7 @@ impl CostModel {
     pub fn diagonal_ratio(&self) -> f64 {
         match self {
             CostModel::Unit { .. } => 1.0,
-            CostModel::Octile { .. } => std::f64::consts::SQRT_2,
+            CostModel::Octile { .. } | CostModel::Costmap { .. } => std::f64::consts::SQRT_2,
         }
     }
 
@@ -220,6 +276,8 @@ impl CostModel {
             CostModel::Unit { obstacles: Obstacles::Blocked } => "unit (obstacles blocked)",
             CostModel::Octile { corner_cutting: true } => "octile",
             CostModel::Octile { corner_cutting: false } => "octile (no corner cutting)",
+            CostModel::Costmap { corner_cutting: true, .. } => "costmap",
+            CostModel::Costmap { corner_cutting: false, .. } => "costmap (no corner cutting)",
         }
     }
 }
@@ -244,6 +302,26 @@ mod tests {
     use crate::grid::{CellState, GridSpec};
     use crate::plan::MOVES;
 
+    #[test]
+    fn the_costmap_model_prices_the_cell_entered() {
+        let spec = GridSpec::with_size(3, 1, 0.5).unwrap();
+        let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+        grid.set_cost(Cell::new(1, 0), 126);
+        grid.set_cost(Cell::new(2, 0), crate::grid::cost::INSCRIBED);
+        let model = CostModel::Costmap { corner_cutting: true, penalty: 2.0 };
+        // 0.5 m x (1 + 2 x 126 / 252) = 1 m; the inscribed cell is impassable.
+        let c = path_cost(&model, &grid, &[Cell::new(0, 0), Cell::new(1, 0)]).unwrap();
+        assert!((c - 1.0).abs() < 1e-12, "{c}");
+        assert_eq!(path_cost(&model, &grid, &[Cell::new(1, 0), Cell::new(2, 0)]), None);
+        // Leaving a graded cell costs what the next one costs.
+        let back = path_cost(&model, &grid, &[Cell::new(1, 0), Cell::new(0, 0)]).unwrap();
+        assert!((back - 0.5).abs() < 1e-12);
+        // The same move in ticks, within a tick per unit of cost.
+        let t = model.step_ticks();
+        let ticks = model.move_cost(&grid, t, Cell::new(0, 0), Cell::new(1, 0), false).unwrap();
+        assert!((ticks as f64 / TICKS as f64 - 2.0).abs() < 1e-9);
+    }
+
     /// Every cell of small grids of every shape, the 1-wide ones included.
     #[test]
     fn neighbour_costs_agree_with_move_cost_everywhere() {
@@ -252,6 +330,8 @@ mod tests {
             CostModel::Unit { obstacles: Obstacles::Blocked },
             CostModel::Octile { corner_cutting: true },
             CostModel::Octile { corner_cutting: false },
+            CostModel::Costmap { corner_cutting: true, penalty: 2.0 },
+            CostModel::Costmap { corner_cutting: false, penalty: 11.0 },
         ];
         let mut seed = 7u32;
         for (cols, rows) in [(1, 1), (1, 5), (5, 1), (2, 2), (7, 4), (9, 9)] {
@@ -261,6 +341,8 @@ mod tests {
                 seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
                 if (seed >> 16).is_multiple_of(3) {
                     grid.set(spec.cell(i), CellState::Occupied);
+                } else if (seed >> 16).is_multiple_of(2) {
+                    grid.set_cost(spec.cell(i), (seed >> 20) as u8 % 253);
                 }
             }
             for model in models {

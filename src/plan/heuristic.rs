@@ -44,7 +44,7 @@ impl Heuristic {
     pub fn tightest(model: &CostModel) -> Heuristic {
         match model {
             CostModel::Unit { .. } => Heuristic::Chebyshev,
-            CostModel::Octile { .. } => Heuristic::Octile,
+            CostModel::Octile { .. } | CostModel::Costmap { .. } => Heuristic::Octile,
         }
     }
 

@@ -40,15 +40,21 @@ pub fn reference_cost(grid: &OccupancyGrid, model: CostModel, start: Cell, goal:
                             Some(SCALE as u64)
                         }
                     }
-                    CostModel::Octile { corner_cutting } => {
+                    CostModel::Octile { corner_cutting } | CostModel::Costmap { corner_cutting, .. } => {
                         let corner_ok =
                             !diagonal || corner_cutting || (!is_blocked(nc, rw) && !is_blocked(c, nr));
+                        // The costmap rule restated: length x (1 + penalty cost / 252).
+                        let penalty = match model {
+                            CostModel::Costmap { penalty, .. } => penalty,
+                            _ => 0.0,
+                        };
+                        let graded =
+                            1.0 + penalty * grid.cost(Cell::new(nc as u32, nr as u32)) as f64 / 252.0;
+                        let length = if diagonal { r * std::f64::consts::SQRT_2 } else { r };
                         if is_blocked(nc, nr) || !corner_ok {
                             None
-                        } else if diagonal {
-                            Some((SCALE * r * std::f64::consts::SQRT_2).round() as u64)
                         } else {
-                            Some((SCALE * r).round() as u64)
+                            Some((SCALE * length * graded).round() as u64)
                         }
                     }
                 };
@@ -69,12 +75,19 @@ pub fn same_cost(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * a.abs().max(1.0)
 }
 
-pub const MODELS: [CostModel; 4] = [
+pub const MODELS: [CostModel; 6] = [
     CostModel::Unit { obstacles: Obstacles::Costly },
     CostModel::Unit { obstacles: Obstacles::Blocked },
     CostModel::Octile { corner_cutting: true },
     CostModel::Octile { corner_cutting: false },
+    CostModel::Costmap { corner_cutting: true, penalty: 2.0 },
+    CostModel::Costmap { corner_cutting: false, penalty: 7.5 },
 ];
+
+/// A graded cost (1..=252) from a number in [0, 1), for random worlds.
+pub fn graded(v: f64) -> u8 {
+    1 + ((v * 1e6) as u32 % 252) as u8
+}
 
 /// Property-test cases: `default`, or `PROPTEST_CASES` from the environment for longer runs.
 pub fn cases(default: u32) -> u32 {

@@ -16,7 +16,7 @@ pub use replan::Replanner;
 pub use verify::Verified;
 
 use crate::error::PlanError;
-use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::grid::{Cell, OccupancyGrid};
 use crate::plan::Plan;
 
 /// A planner for a map that grows: one goal, many starts.
@@ -91,7 +91,14 @@ pub struct OnlineSession<'a, P> {
 
 impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
     pub fn new(truth: &'a OccupancyGrid, planner: P, sense_radius: u32) -> Self {
-        let known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
+        Self::with_prior(truth, planner, sense_radius, crate::grid::cost::FREE)
+    }
+
+    /// A session whose unsensed cells are planned at `prior` (a graded cost the costmap model
+    /// prices; every other model plans through them as free): sensing then lowers costs as well
+    /// as raising them.
+    pub fn with_prior(truth: &'a OccupancyGrid, planner: P, sense_radius: u32, prior: u8) -> Self {
+        let known = OccupancyGrid::unsensed(*truth.spec(), prior.min(crate::grid::cost::MAX_GRADED));
         OnlineSession { truth, known, planner, sense_radius }
     }
 
@@ -185,12 +192,14 @@ pub struct OnlineConfig {
     pub sense_radius: u32,
     /// Steps before the run gives up with [`PlanError::StepLimit`].
     pub max_steps: usize,
+    /// The cost unsensed cells are planned at (0: free; at most 252).
+    pub prior_cost: u8,
 }
 
 impl OnlineConfig {
     /// Radius 1 and a step limit generous for any grid: every cell four times over.
     pub fn for_grid(grid: &OccupancyGrid) -> Self {
-        OnlineConfig { sense_radius: 1, max_steps: 4 * grid.spec().len() + 16 }
+        OnlineConfig { sense_radius: 1, max_steps: 4 * grid.spec().len() + 16, prior_cost: 0 }
     }
 }
 
@@ -203,7 +212,7 @@ pub fn run_online<P: OnlinePlanner>(
     planner: P,
     config: OnlineConfig,
 ) -> OnlineRun {
-    let mut session = OnlineSession::new(truth, planner, config.sense_radius);
+    let mut session = OnlineSession::with_prior(truth, planner, config.sense_radius, config.prior_cost);
     let mut cells = vec![start];
     let mut steps = Vec::new();
     let mut entered_occupied = 0;

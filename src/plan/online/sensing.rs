@@ -2,9 +2,10 @@
 
 use crate::grid::{Cell, CellState, OccupancyGrid};
 
-/// Copies into `known` the true state of every cell within Chebyshev distance `radius` of `at`
-/// (radius 1: the cell and its 8 neighbours). Returns the cells that became obstacles, the only
-/// change a planner that treats unknown as free needs to hear about.
+/// Copies into `known` the true cost of every cell within Chebyshev distance `radius` of `at`
+/// (radius 1: the cell and its 8 neighbours). Returns the cells whose cost is not the prior they
+/// were planned with (on a binary map: the cells that became obstacles), the only changes a
+/// planner needs to hear about.
 pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius: u32) -> Vec<Cell> {
     let spec = *truth.spec();
     let r = radius as i64;
@@ -18,9 +19,9 @@ pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius:
             if known.get(cell) != CellState::Unknown {
                 continue;
             }
-            let now = truth.get(cell);
-            known.set(cell, now);
-            if now.is_obstacle() {
+            let (before, now) = (known.cost(cell), truth.cost(cell));
+            known.set_cost(cell, now);
+            if now != before {
                 changed.push(cell);
             }
         }
