@@ -22,6 +22,9 @@ pub enum BenchCommand {
     /// ROS map_server maps: loading, the robot-radius zone, and random free start/goal pairs
     /// with A* and JPS against the `pathfinding` crate, every cost checked.
     Ros(RosArgs),
+    /// Binary planning (the robot-radius zone) against costmap planning (Nav2's inflation
+    /// costs) on the same random queries: path length, clearance along the path, time.
+    Costmap(CostmapArgs),
     /// A generated random map (4096 x 4096 by default) planned corner to corner.
     Large(LargeArgs),
     /// The whole report, written several times into a temporary folder, timed.
@@ -67,6 +70,37 @@ pub struct RosArgs {
 }
 
 #[derive(clap::Args, Debug)]
+pub struct CostmapArgs {
+    /// Map YAML files. Default: depot and warehouse of ../shared/bench/ros.
+    yaml: Vec<PathBuf>,
+    /// Robot (inscribed) radius, m.
+    #[arg(long, default_value_t = 0.22, value_parser = super::parse_non_negative)]
+    robot_radius: f64,
+    /// Inflation radius, m.
+    #[arg(long, default_value_t = gridnav::grid::InflationLayer::NAV2.inflation_radius_m, value_parser = super::parse_non_negative)]
+    inflation_radius: f64,
+    /// Cost scaling factor, 1/m.
+    #[arg(long, default_value_t = gridnav::grid::InflationLayer::NAV2.cost_scaling_factor, value_parser = super::parse_non_negative)]
+    cost_scaling_factor: f64,
+    /// The costmap model's penalty.
+    #[arg(long, default_value_t = 2.0, value_parser = super::parse_penalty)]
+    cost_penalty: f64,
+    /// Random free start/goal pairs per map.
+    #[arg(long, default_value_t = 100)]
+    queries: usize,
+    /// Seed of the pairs.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Draw one query of the first map both ways, side by side, as PNG: the longest of those
+    /// whose binary path passes within 0.3 m of a wall.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
 pub struct LargeArgs {
     /// Cells per side.
     #[arg(long, default_value_t = 4096)]
@@ -102,6 +136,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Online(a) => online(a),
         BenchCommand::Movingai(a) => movingai(a),
         BenchCommand::Ros(a) => ros(a),
+        BenchCommand::Costmap(a) => costmap(a),
         BenchCommand::Large(a) => large(a),
         BenchCommand::Report(a) => report(a),
     }
@@ -248,6 +283,117 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
         eprintln!("gridnav: D* Lite and replanning disagreed on some steps (column `diff`)");
     }
     Ok(if bad { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn costmap(a: CostmapArgs) -> Result<ExitCode> {
+    let mut files = a.yaml.clone();
+    if files.is_empty() {
+        let dir = std::path::Path::new("../shared/bench/ros");
+        if !dir.exists() {
+            return Err(usage("give map YAML files: ../shared/bench/ros is absent"));
+        }
+        files = vec![dir.join("depot.yaml"), dir.join("warehouse.yaml")];
+    }
+    let layer = gridnav::grid::InflationLayer {
+        robot_radius_m: a.robot_radius,
+        inflation_radius_m: a.inflation_radius,
+        cost_scaling_factor: a.cost_scaling_factor,
+    };
+    let mut reports = Vec::new();
+    for path in &files {
+        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.queries, a.seed)?);
+    }
+    if let Some(png) = &a.png {
+        costmap_figure(&files[0], layer, a.cost_penalty, a.queries, a.seed, png)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&json!({ "maps": reports }))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{:<16} {:<16} {:>6} {:>10} {:>12} {:>12} {:>10} {:>8} {:>9} {:>10}",
+        "map",
+        "model",
+        "found",
+        "length m",
+        "mean clear",
+        "median clear",
+        "min clear",
+        "< 0.3 m",
+        "plan us",
+        "build ms"
+    );
+    for r in &reports {
+        for m in [&r.binary, &r.costmap] {
+            println!(
+                "{:<16} {:<16} {:>6} {:>10.2} {:>12.3} {:>12.3} {:>10.3} {:>8} {:>9.1} {:>10.1}",
+                r.map,
+                m.model,
+                r.found,
+                m.mean_length_m,
+                m.mean_min_clearance_m,
+                m.median_min_clearance_m,
+                m.min_clearance_m,
+                m.within_0_3_m,
+                m.plan_us,
+                r.build_ms
+            );
+        }
+        println!("{:<16} costmap / binary time {:.2} x", r.map, r.time_ratio);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One query planned both ways, in two panels.
+fn costmap_figure(
+    yaml: &std::path::Path,
+    layer: gridnav::grid::InflationLayer,
+    penalty: f64,
+    queries: usize,
+    seed: u64,
+    png: &std::path::Path,
+) -> Result<()> {
+    use gridnav::bench::costmap::{path_clearance, prepare};
+    use gridnav::figure::{Figure, Panel, PathStyle};
+    use gridnav::plan::{AStar, Planner};
+    let p = prepare(yaml, layer, queries, seed)?;
+    let spec = *p.binary.spec();
+    let binary = CostModel::Octile { corner_cutting: false };
+    let costmap = CostModel::Costmap { corner_cutting: false, penalty };
+    let plan = |grid: &gridnav::grid::OccupancyGrid, model, (s, g)| {
+        AStar::new(model, Heuristic::Octile).plan(grid, s, g).ok()
+    };
+    let chosen = p
+        .pairs
+        .iter()
+        .filter_map(|&q| Some((q, plan(&p.binary, binary, q)?, plan(&p.costmap, costmap, q)?)))
+        .filter(|(_, b, _)| path_clearance(&p.field, &b.cells) < 0.3)
+        .max_by(|x, y| x.1.length_m(&spec).total_cmp(&y.1.length_m(&spec)))
+        .ok_or_else(|| usage("no query of the first map passes within 0.3 m of a wall"))?;
+    let ((s, g), b, c) = chosen;
+    let panel = |name: &str, grid: &gridnav::grid::OccupancyGrid, plan: &gridnav::plan::Plan| {
+        let title = format!(
+            "{name}: {:.2} m, clearance {:.2} m\n{} expanded",
+            plan.length_m(&spec),
+            path_clearance(&p.field, &plan.cells),
+            plan.expanded
+        );
+        let mut panel = Panel::new(title, grid.clone())
+            .with_endpoints(spec.cell_to_world(s), spec.cell_to_world(g))
+            .with_path("planned path", plan.waypoints(&spec), PathStyle::Planned);
+        panel.zone_label = Some(format!("within the robot radius ({} m)", layer.robot_radius_m));
+        panel
+    };
+    let name = yaml.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let figure = Figure::new(
+        format!("{name}: binary planning against costmap planning"),
+        vec![panel("binary (octile, zone only)", &p.binary, &b), panel(&format!("costmap (penalty {penalty})"), &p.costmap, &c)],
+    )
+    .with_caption(format!(
+        "Map: ROS map {name}. Inflation radius {} m, cost scaling factor {}, robot radius {} m; clearance: metres from the nearest occupied cell's centre.",
+        layer.inflation_radius_m, layer.cost_scaling_factor, layer.robot_radius_m
+    ));
+    super::write_file(png, &figure.to_png()?)
 }
 
 fn ros(a: RosArgs) -> Result<ExitCode> {

@@ -201,7 +201,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         ModeArg::Follow => DriveMode::Follow,
         ModeArg::PlanWhileDriving => DriveMode::PlanWhileDriving,
     };
-    let mut problem = a.world.problem(&world, &case, &a.endpoints)?;
+    let mut problem = a.world.problem(&world, &case, &a.endpoints, &model)?;
     if world.landmarks.is_empty() {
         // Clearance is measured to the map's occupied cells: one field for every seed.
         problem = problem.with_distance_field();

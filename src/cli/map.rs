@@ -23,6 +23,11 @@ pub struct MapArgs {
     /// --shape; --start and --goal, when both are given, are drawn.
     #[command(flatten)]
     grid: CaseArgs,
+    /// Print (`--json`: `costs`) and draw every cell's cost on Nav2's scale: 0 free, 1-252
+    /// graded, 253 inscribed, 254 lethal, 255 unknown; with Nav2's inflation layer (0.55 m unless
+    /// --inflation-radius says otherwise) around occupied cells.
+    #[arg(long)]
+    costmap: bool,
     /// Write the map as OUT.yaml and OUT.pgm (OUT.png in scale mode), as Nav2's map_saver does.
     #[arg(long, value_name = "OUT")]
     save: Option<PathBuf>,
@@ -64,9 +69,15 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
         }
     };
     let mut grid = grid;
-    if let Some(r) = a.world.robot_radius() {
-        let field = gridnav::grid::DistanceField::new(&grid);
-        grid.inflate_cells(&field, r);
+    let layer = a.world.inflation_layer(a.costmap);
+    match (layer, a.world.robot_radius()) {
+        (Some(layer), _) => {
+            grid.inflate(&gridnav::grid::DistanceField::new(&grid), &layer);
+        }
+        (None, Some(r)) => {
+            grid.inflate_cells(&gridnav::grid::DistanceField::new(&grid), r);
+        }
+        (None, None) => {}
     }
     // The file's own values (graded ones included), with the robot-radius zone as 99.
     let mut data = match file {
@@ -128,7 +139,9 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
             "robot_radius_m": a.world.robot_radius(),
             "counts": counts,
             "saved": saved.as_ref().map(|(y, i)| [y.display().to_string(), i.display().to_string()]),
+            "inflation": layer,
             "data": data,
+            "costs": a.costmap.then(|| grid.costs()),
         });
         println!("{}", serde_json::to_string(&out)?);
     } else {

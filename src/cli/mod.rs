@@ -111,6 +111,13 @@ fn parse_bounds(s: &str) -> Result<Bounds, String> {
     Bounds::new(*xmin, *xmax, *ymin, *ymax).map_err(|e| e.to_string())
 }
 
+pub fn parse_penalty(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=gridnav::plan::cost::MAX_PENALTY).contains(&v) => Ok(v),
+        _ => Err(format!("expected a penalty from 0 to {}, got `{s}`", gridnav::plan::cost::MAX_PENALTY)),
+    }
+}
+
 fn parse_positive(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
@@ -118,7 +125,7 @@ fn parse_positive(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_non_negative(s: &str) -> Result<f64, String> {
+pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
         _ => Err(format!("expected a number >= 0, got `{s}`")),
@@ -146,6 +153,14 @@ pub struct WorldArgs {
     /// inscribed rule), on any world.
     #[arg(long, value_name = "R", value_parser = parse_non_negative)]
     robot_radius: Option<f64>,
+    /// Graded costs around obstacles (Nav2's inflation layer), falling to 0 at D metres
+    /// [default: 0.55 with --cost costmap and gridnav map --costmap, otherwise none].
+    #[arg(long, value_name = "D", value_parser = parse_non_negative)]
+    inflation_radius: Option<f64>,
+    /// How fast the inflation layer's costs fall beyond the robot radius, 1/m (Nav2's
+    /// cost_scaling_factor).
+    #[arg(long, value_name = "K", default_value_t = gridnav::grid::InflationLayer::NAV2.cost_scaling_factor, value_parser = parse_non_negative)]
+    cost_scaling_factor: f64,
     /// What a ROS map's unknown cells are: `blocked` (nobody has seen them) or `free` (plan
     /// through them, Nav2's allow_unknown).
     #[arg(long, value_enum, default_value = "blocked")]
@@ -197,6 +212,19 @@ impl WorldArgs {
         self.robot_radius
     }
 
+    /// The inflation layer asked for: `--inflation-radius`, or Nav2's 0.55 m where `graded`
+    /// costs are wanted anyway (the costmap model); the robot radius is its inscribed radius.
+    pub fn inflation_layer(&self, graded: bool) -> Option<gridnav::grid::InflationLayer> {
+        let radius = self
+            .inflation_radius
+            .or(graded.then_some(gridnav::grid::InflationLayer::NAV2.inflation_radius_m))?;
+        Some(gridnav::grid::InflationLayer {
+            robot_radius_m: self.robot_radius.unwrap_or(0.0),
+            inflation_radius_m: radius,
+            cost_scaling_factor: self.cost_scaling_factor,
+        })
+    }
+
     /// Names the robot-radius zone in the figure's legend.
     pub fn label_zone(&self, mut figure: gridnav::figure::Figure) -> gridnav::figure::Figure {
         if let Some(r) = self.robot_radius {
@@ -207,7 +235,7 @@ impl WorldArgs {
         figure
     }
 
-    fn problem_unchecked(&self, world: &World, case: &Case) -> Result<gridnav::world::Problem> {
+    fn problem_unchecked(&self, world: &World, case: &Case, graded: bool) -> Result<gridnav::world::Problem> {
         let problem = match self.map_file()? {
             None => case.problem(world)?,
             Some(file) => {
@@ -219,9 +247,10 @@ impl WorldArgs {
                 gridnav::world::Problem::new(file.grid(self.unknown_space()), case.start, case.goal)?
             }
         };
-        Ok(match self.robot_radius {
-            Some(r) => problem.with_robot_radius(r),
-            None => problem,
+        Ok(match (self.inflation_layer(graded), self.robot_radius) {
+            (Some(layer), _) => problem.with_inflation(&layer),
+            (None, Some(r)) => problem.with_robot_radius(r),
+            (None, None) => problem,
         })
     }
 
@@ -233,8 +262,10 @@ impl WorldArgs {
         world: &World,
         case: &Case,
         endpoints: &EndpointArgs,
+        model: &gridnav::plan::CostModel,
     ) -> Result<gridnav::world::Problem> {
-        let mut problem = self.problem_unchecked(world, case)?;
+        let graded = matches!(model, gridnav::plan::CostModel::Costmap { .. });
+        let mut problem = self.problem_unchecked(world, case, graded)?;
         if !endpoints.allow_occupied {
             problem.check_endpoints(case.start, case.goal, !endpoints.no_escape).map_err(|e| {
                 use gridnav::error::EndpointError as E;
@@ -378,6 +409,8 @@ enum CostArg {
     Unit,
     /// r straight, r sqrt 2 diagonal (metres).
     Octile,
+    /// Octile lengths x (1 + penalty cost / 252) of the cell entered (Nav2's cost scale).
+    Costmap,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -411,9 +444,13 @@ pub struct SearchArgs {
     /// blocks them.
     #[arg(long, value_enum)]
     obstacles: Option<ObstaclesArg>,
-    /// Octile model: a diagonal move needs both cells beside it free (Moving AI rule).
+    /// Octile and costmap models: a diagonal move needs both cells beside it free (Moving AI rule).
     #[arg(long)]
     no_corner_cutting: bool,
+    /// Costmap model: how much a cell's cost adds to a move into it (Smac's cost_penalty): the
+    /// move's length x (1 + P cost / 252).
+    #[arg(long, value_name = "P", default_value_t = 2.0, value_parser = parse_penalty)]
+    cost_penalty: f64,
     /// Heuristic.
     #[arg(long, value_enum, default_value = "auto")]
     heuristic: HeuristicArg,
@@ -432,13 +469,17 @@ impl SearchArgs {
                 };
                 Ok(CostModel::Unit { obstacles })
             }
-            CostArg::Octile => {
+            CostArg::Octile | CostArg::Costmap => {
                 if self.obstacles == Some(ObstaclesArg::Costly) {
                     bail!(usage(
-                        "the octile model always blocks obstacles; --obstacles costly is for --cost unit"
+                        "the octile and costmap models always block obstacles; --obstacles costly is for --cost unit"
                     ));
                 }
-                Ok(CostModel::Octile { corner_cutting: !self.no_corner_cutting })
+                let corner_cutting = !self.no_corner_cutting;
+                Ok(match self.cost {
+                    CostArg::Costmap => CostModel::Costmap { corner_cutting, penalty: self.cost_penalty },
+                    _ => CostModel::Octile { corner_cutting },
+                })
             }
         }
     }

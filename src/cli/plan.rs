@@ -45,7 +45,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
     let case = a.case.case(&world)?;
     let model = a.search.model()?;
     let heuristic = a.search.heuristic(&model);
-    let problem = a.world.problem(&world, &case, &a.endpoints)?;
+    let problem = a.world.problem(&world, &case, &a.endpoints, &model)?;
     let spec = *problem.grid.spec();
     let sense_radius = a.online_args.sense_cells(spec.cell_m());
     let mut out = json!({
@@ -60,6 +60,8 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         "shape": case.shape,
         "robot_radius_m": a.world.robot_radius(),
         "cost_model": model.name(),
+        "cost_penalty": matches!(model, CostModel::Costmap { .. }).then(|| model.penalty()),
+        "inflation": a.world.inflation_layer(matches!(model, CostModel::Costmap { .. })),
         "heuristic": heuristic.name(),
         "online": a.online,
         "escape": problem.escape.as_ref().map(|e| json!({

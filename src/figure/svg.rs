@@ -27,9 +27,29 @@ enum Shade {
     Sensed,
     /// Unknown in the map itself (a ROS map's -1).
     Unmapped,
+    /// A free cell with a graded cost (1-252), by eighths of the scale.
+    Graded(u8),
+}
+
+/// The graded costs' colours, low to high (ColorBrewer's YlOrRd, eight classes).
+const GRADED: [&str; 8] =
+    ["#ffffcc", "#ffeda0", "#fed976", "#feb24c", "#fd8d3c", "#fc4e2a", "#e31a1c", "#b10026"];
+
+/// The eighth of the graded scale a cost falls in.
+fn grade(cost: u8) -> u8 {
+    ((cost.max(1) as u32 - 1) * GRADED.len() as u32 / crate::grid::cost::MAX_GRADED as u32) as u8
 }
 
 impl Shade {
+    fn at(panel: &Panel, cell: Cell) -> Shade {
+        let truth = panel.truth.get(cell);
+        let graded = panel.truth.cost(cell);
+        if truth == CellState::Free && graded > 0 {
+            return Shade::Graded(grade(graded));
+        }
+        Shade::of(truth, panel.known.as_ref().map(|g| g.get(cell)))
+    }
+
     fn of(truth: CellState, known: Option<CellState>) -> Shade {
         let seen = known.is_none_or(|k| k != CellState::Unknown);
         match (truth, seen) {
@@ -52,6 +72,7 @@ impl Shade {
             Shade::UnseenInflated => "#f6d8d8",
             Shade::Sensed => "#e4f0fa",
             Shade::Unmapped => "#d9cca3",
+            Shade::Graded(g) => GRADED[g as usize],
         }
     }
 
@@ -64,6 +85,7 @@ impl Shade {
             Shade::UnseenInflated => "inflated, never sensed",
             Shade::Sensed => "sensed free cell",
             Shade::Unmapped => "unknown in the map",
+            Shade::Graded(_) => "graded cost",
         }
     }
 
@@ -72,11 +94,12 @@ impl Shade {
         match self {
             Shade::Free => 0,
             Shade::Sensed => 1,
-            Shade::Unmapped => 2,
-            Shade::UnseenInflated => 3,
-            Shade::Inflated => 4,
-            Shade::UnseenOccupied => 5,
-            Shade::Occupied => 6,
+            Shade::Graded(g) => 2 + g,
+            Shade::Unmapped => 10,
+            Shade::UnseenInflated => 11,
+            Shade::Inflated => 12,
+            Shade::UnseenOccupied => 13,
+            Shade::Occupied => 14,
         }
     }
 }
@@ -176,7 +199,9 @@ pub(super) fn render(fig: &Figure) -> String {
     let legend_top = plot_top + max_h * scale + AXIS_H;
     let legend_at = legend_layout(&legend, width);
     let legend_rows = legend_at.last().map_or(0.0, |&(_, row)| row as f64 + 1.0);
-    let caption_top = legend_top + legend_rows * 22.0 + 6.0;
+    let graded = fig.panels.iter().any(|p| p.truth.has_graded_costs());
+    let bar_top = legend_top + legend_rows * 22.0 + 6.0;
+    let caption_top = bar_top + if graded { COLOUR_BAR_H } else { 0.0 };
     let height = (caption_top + if fig.caption.is_some() { 22.0 } else { 0.0 }).ceil();
 
     let mut s = String::with_capacity(64 * 1024);
@@ -195,6 +220,9 @@ pub(super) fn render(fig: &Figure) -> String {
         draw_panel(&mut s, panel, frame, id);
     }
     draw_legend(&mut s, &legend, &legend_at, legend_top);
+    if graded {
+        colour_bar(&mut s, bar_top);
+    }
     if let Some(caption) = &fig.caption {
         let _ = write!(
             s,
@@ -293,7 +321,7 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
     let k = if png_px >= 1.0 { 1 } else { (1.0 / png_px).ceil() as u32 };
     let shade_at = |c: u32, row: u32| {
         let cell = Cell::new(c, row);
-        Shade::of(panel.truth.get(cell), panel.known.as_ref().map(|g| g.get(cell)))
+        Shade::at(panel, cell)
     };
     let block = |bc: u32, br: u32| {
         let mut best = Shade::Free;
@@ -526,12 +554,42 @@ enum Swatch {
     Overlay,
 }
 
+/// Height of the colour bar of graded costs, under the legend.
+const COLOUR_BAR_H: f64 = 46.0;
+
+/// The graded costs' colours as a bar, with the scale's numbers.
+fn colour_bar(s: &mut String, top: f64) {
+    let (x0, w, h) = (16.0, 36.0, 12.0);
+    let _ = write!(
+        s,
+        r#"<text x="{x0}" y="{:.1}" font-size="12">cell cost (Nav2's scale; 253 inscribed, 254 lethal, 255 unknown)</text>"#,
+        top + 11.0
+    );
+    for (k, colour) in GRADED.iter().enumerate() {
+        let _ = write!(
+            s,
+            r##"<rect x="{:.1}" y="{:.1}" width="{w}" height="{h}" fill="{colour}" stroke="#777" stroke-width="0.4"/>"##,
+            x0 + k as f64 * w,
+            top + 16.0
+        );
+    }
+    for (k, label) in [(0, "1"), (4, "127"), (8, "252")] {
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle">{label}</text>"#,
+            x0 + k as f64 * w,
+            top + 16.0 + h + 12.0
+        );
+    }
+}
+
 fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
     let mut shades = Vec::new();
     let mut out = Vec::new();
     for panel in &fig.panels {
         for (cell, state) in panel.truth.iter() {
-            let shade = Shade::of(state, panel.known.as_ref().map(|k| k.get(cell)));
+            let _ = state;
+            let shade = Shade::at(panel, cell);
             if shade != Shade::Free && !shades.contains(&shade) {
                 shades.push(shade);
             }

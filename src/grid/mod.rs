@@ -18,9 +18,11 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
+mod costmap;
 mod distance;
 mod inflation;
 
+pub use costmap::InflationLayer;
 pub use distance::DistanceField;
 pub use inflation::{Inflation, InflationShape};
 
@@ -551,24 +553,6 @@ impl OccupancyGrid {
             *c = (*c).max(l);
         }
         self.revision += 1;
-    }
-
-    /// Marks `Inflated` every free cell whose centre lies within `radius_m` of the centre of an
-    /// occupied cell (distance <= radius, Nav2's inscribed rule), read off `field`. Unknown and
-    /// unmapped cells stay as they are. Returns how many cells it marked.
-    pub fn inflate_cells(&mut self, field: &DistanceField, radius_m: f64) -> usize {
-        let limit = field.squared_cells_within(radius_m);
-        let mut marked = 0;
-        for (c, &d2) in self.costs.iter_mut().zip(field.squared()) {
-            if *c <= cost::MAX_GRADED && d2 <= limit {
-                *c = cost::INSCRIBED;
-                marked += 1;
-            }
-        }
-        if marked > 0 {
-            self.revision += 1;
-        }
-        marked
     }
 }
 

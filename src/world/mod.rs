@@ -117,9 +117,15 @@ impl Problem {
     /// Blocks every free cell within `radius_m` of an occupied cell's centre (Nav2's inscribed
     /// rule; see [`OccupancyGrid::inflate_cells`]).
     pub fn with_robot_radius(self, radius_m: f64) -> Self {
+        self.with_inflation(&crate::grid::InflationLayer::inscribed(radius_m))
+    }
+
+    /// Raises the grid's costs by an inflation layer (the robot-radius zone and graded costs
+    /// around it; see [`InflationLayer`](crate::grid::InflationLayer)).
+    pub fn with_inflation(self, layer: &crate::grid::InflationLayer) -> Self {
         let mut p = self.with_distance_field();
         let field = p.distance.clone().expect("computed just above");
-        p.grid.inflate_cells(&field, radius_m);
+        p.grid.inflate(&field, layer);
         p
     }
 

@@ -19,7 +19,8 @@
 //! exactly the data it was saved from.
 //!
 //! **As a grid** (Nav2's static layer with its defaults): 100 is occupied, -1 unknown, and every
-//! other value free.
+//! other value free, but in a `scale` map, whose values are graded costs `floor(value x 254 /
+//! 100)`.
 
 use super::utias::read_text;
 use crate::error::{Error, ParseError, Result};
@@ -378,18 +379,22 @@ impl RosMap {
         Ok(RosMap { meta, spec, data })
     }
 
-    /// The map as a grid: 100 occupied, -1 unknown (blocked or free, as asked), the rest free.
+    /// The map as a grid, as Nav2's static layer reads it: 100 occupied (254), -1 unknown (255,
+    /// or free as asked); a `scale` map's other values graded as `floor(value x 254 / 100)`, and
+    /// a trinary or raw map's free (the layer's `trinary_costmap` default).
     pub fn grid(&self, unknown: UnknownSpace) -> OccupancyGrid {
         let unmapped = match unknown {
             UnknownSpace::Blocked => cost::NO_INFORMATION,
             UnknownSpace::Free => cost::FREE,
         };
+        let graded = self.meta.mode == MapMode::Scale;
         let costs = self
             .data
             .iter()
             .map(|&v| match v {
                 100.. => cost::LETHAL,
                 ..0 => unmapped,
+                v if graded => (v as u32 * cost::LETHAL as u32 / 100) as u8,
                 _ => cost::FREE,
             })
             .collect();
