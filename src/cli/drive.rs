@@ -45,6 +45,14 @@ pub struct DriveArgs {
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy)]
+enum LearnArg {
+    Known,
+    Sense,
+    Drive,
+    Never,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
 enum ModeArg {
     Follow,
     PlanWhileDriving,
@@ -127,6 +135,10 @@ pub struct SimArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// How the robot learns a world's terrain costs: `known` before it starts, by `sense`-ing
+    /// them as obstacles are, only by `drive`-ing over them (plan while driving), or `never`.
+    #[arg(long, value_enum, default_value = "sense")]
+    learn_terrain: LearnArg,
     /// Time closer than this to a landmark is reported as `time_near_landmarks_s`, m.
     #[arg(long, default_value_t = DriveConfig::default().safety_radius_m, value_parser = parse_non_negative)]
     safety_radius: f64,
@@ -163,6 +175,12 @@ impl SimArgs {
             seed: self.seed,
             sense_radius,
             safety_radius_m: self.safety_radius,
+            terrain: match self.learn_terrain {
+                LearnArg::Known => gridnav::sim::TerrainKnowledge::Known,
+                LearnArg::Sense => gridnav::sim::TerrainKnowledge::Sensed,
+                LearnArg::Drive => gridnav::sim::TerrainKnowledge::Driven,
+                LearnArg::Never => gridnav::sim::TerrainKnowledge::Blind,
+            },
         })
     }
 }
@@ -182,6 +200,7 @@ pub fn run_json(run: &DriveRun) -> Value {
         "min_clearance_m": run.min_clearance_m,
         "time_in_occupied_s": run.time_in_occupied_s,
         "time_in_landmark_cells_s": run.time_in_landmark_cells_s,
+        "time_on_terrain_s": run.time_on_terrain_s,
         "max_time_s": run.max_time_s,
         "time_near_landmarks_s": run.time_near_landmarks_s,
         "start_pose": [run.start.x, run.start.y, run.start.theta],

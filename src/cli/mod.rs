@@ -244,7 +244,14 @@ impl WorldArgs {
                         "a map file has its own cells and no landmark inflation: drop --cell and --inflate (--robot-radius grows its walls)"
                     ));
                 }
-                gridnav::world::Problem::new(file.grid(self.unknown_space()), case.start, case.goal)?
+                // A scale map's graded values are its terrain (a speed mask, say): a layer apart.
+                let grid = file.grid(self.unknown_space());
+                let graded = |c: u8| (1..=gridnav::grid::cost::MAX_GRADED).contains(&c);
+                let terrain: Vec<u8> = grid.costs().iter().map(|&c| if graded(c) { c } else { 0 }).collect();
+                let base: Vec<u8> = grid.costs().iter().map(|&c| if graded(c) { 0 } else { c }).collect();
+                let base =
+                    gridnav::grid::OccupancyGrid::from_costs(*grid.spec(), base).expect("one cost per cell");
+                gridnav::world::Problem::new(base, case.start, case.goal)?.with_terrain(terrain)
             }
         };
         Ok(match (self.inflation_layer(graded), self.robot_radius) {

@@ -517,6 +517,19 @@ impl OccupancyGrid {
         self.revision += 1;
     }
 
+    /// Sets the cost of every unsensed cell to its prior (graded costs, at most 252), leaving the
+    /// cells unsensed.
+    pub fn set_priors(&mut self, prior: &[u8]) {
+        if let Some(u) = &self.unsensed {
+            for ((c, &p), &unsensed) in self.costs.iter_mut().zip(prior).zip(u) {
+                if unsensed {
+                    *c = p.min(cost::MAX_GRADED);
+                }
+            }
+            self.revision += 1;
+        }
+    }
+
     /// Sets a cell's cost; the cell becomes known (sensed).
     pub fn set_cost(&mut self, c: Cell, value: u8) {
         let i = self.spec.index(c);

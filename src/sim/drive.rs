@@ -1,10 +1,10 @@
 //! The drive loop shared by both modes, and the controller alone on a list of points (Q8).
 
-use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TrajectoryRow};
+use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowledge, TrajectoryRow};
 use crate::control::{Controller, motion_model};
 use crate::geometry::{Point, Pose, Twist};
 use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
-use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online};
+use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online_with_prior};
 use crate::world::{Problem, World};
 
 /// The robot: its pose, the command it is executing, the noise on it, and its record.
@@ -33,10 +33,12 @@ impl<C: Controller> Robot<C> {
         }
     }
 
-    /// One control period toward `target`.
-    fn step(&mut self, target: Point) {
+    /// One control period toward `target`, on ground that lets the robot move at `speed` of
+    /// what it commands (1 off terrain).
+    fn step(&mut self, target: Point, speed: f64) {
         let command = self.controller.command(self.pose, self.twist, target, self.dt);
-        let executed = self.noise.executed(command);
+        let mut executed = self.noise.executed(command);
+        executed.v *= speed;
         let next = self.noise.disturb(motion_model::step(self.pose, executed, self.dt));
         self.distance_m += next.position().distance(self.pose.position());
         self.pose = next;
@@ -96,10 +98,18 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         None => (&[], Vec::new()),
     };
 
+    // What sensing shows of the terrain, and what the robot knows of it before it starts.
+    let terrain = problem.terrain.as_deref();
+    let (sensed, prior): (&OccupancyGrid, Option<&[u8]>) = match (terrain, config.terrain) {
+        (Some(t), TerrainKnowledge::Known) => (truth, Some(&t.costs)),
+        (Some(t), TerrainKnowledge::Driven | TerrainKnowledge::Blind) => (&t.base, None),
+        _ => (truth, None),
+    };
+    let learns_by_driving = terrain.is_some() && config.terrain == TerrainKnowledge::Driven;
     let (mut guide, planned, mut target) = match config.mode {
         DriveMode::Follow => {
             let online = OnlineConfig { sense_radius: config.sense_radius, ..OnlineConfig::for_grid(truth) };
-            let run = run_online(truth, problem.start, problem.goal, planner, online);
+            let run = run_online_with_prior(sensed, problem.start, problem.goal, planner, online, prior);
             replans = run.replans();
             expanded = run.expanded();
             if let Some(reason) = run.failure.clone() {
@@ -112,7 +122,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             (Guide::Follow { waypoints, next: 0, known: run.known }, planned, target)
         }
         DriveMode::PlanWhileDriving => {
-            let mut session = OnlineSession::new(truth, planner, config.sense_radius);
+            let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
             session.sense(cell);
             let (planned, target) = match session.plan_from(problem.start) {
                 Ok(plan) => {
@@ -156,14 +166,18 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let mut robot = Robot::new(controller, config, start_pose);
     let mut cells = vec![cell];
     let mut min_clearance = clearance(start);
-    let (mut in_occupied, mut in_landmark, mut near) = (0usize, 0usize, 0usize);
+    let (mut in_occupied, mut in_landmark, mut near, mut on_terrain) = (0usize, 0usize, 0usize, 0usize);
 
     while failure.is_none() && cell != problem.goal {
         if robot.t >= max_time_s - 1e-9 {
             failure = Some(DriveFailure::TimedOut(max_time_s));
             break;
         }
-        robot.step(target);
+        let ground = terrain.map_or(0, |t| t.costs[spec.index(cell)]);
+        if ground > 0 {
+            on_terrain += 1;
+        }
+        robot.step(target, super::terrain_speed_factor(ground));
         let p = robot.pose.position();
         let Some(now) = spec.world_to_cell(p) else {
             failure = Some(DriveFailure::LeftMap(p));
@@ -207,6 +221,9 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     }
                 }
                 let escaped_now = escaping && *next_escape == escape.len();
+                if entered && learns_by_driving {
+                    session.learn(cell, truth.cost(cell));
+                }
                 if !escaping || escaped_now {
                     let reached = p.distance(target) < reach && !*replanned_here;
                     if (entered || reached || escaped_now) && cell != *goal {
@@ -265,6 +282,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         time_in_occupied_s: in_occupied as f64 * dt,
         time_in_landmark_cells_s: in_landmark as f64 * dt,
         time_near_landmarks_s: near as f64 * dt,
+        time_on_terrain_s: on_terrain as f64 * dt,
     }
 }
 
@@ -295,7 +313,7 @@ pub fn drive_points<C: Controller>(
             if robot.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
                 return (start, robot.trajectory, false);
             }
-            robot.step(target);
+            robot.step(target, 1.0);
         }
     }
     (start, robot.trajectory, true)

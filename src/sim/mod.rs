@@ -11,6 +11,9 @@
 //! larger of [`DEFAULT_MAX_TIME_S`] and [`TIME_PER_METRE_S`] per metre of the first plan). A
 //! start inside the robot-radius zone first drives its way out ([`Problem::escape`]).
 //!
+//! On terrain the robot moves at `1 - cost / 254` of what it commands ([`terrain_speed_factor`]),
+//! and knows the terrain as [`TerrainKnowledge`] says.
+//!
 //! Planning while driving, a robot that noise pushes into the robot-radius zone (where a
 //! blocking cost model has no plan) drives out of it the same way, on the map it knows, and the
 //! drive counts a recovery.
@@ -49,6 +52,39 @@ impl DriveMode {
     }
 }
 
+/// What the robot knows of the terrain's costs (a world with terrain; see
+/// [`Problem::terrain`](crate::world::Problem::terrain)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TerrainKnowledge {
+    /// Known before it starts: unsensed cells are planned at their terrain cost.
+    Known,
+    /// Learned by sensing, as obstacles are (the default).
+    #[default]
+    Sensed,
+    /// Learned only by driving over it (planning while driving); sensing sees obstacles only.
+    Driven,
+    /// Never learned: the planner sees obstacles only.
+    Blind,
+}
+
+impl TerrainKnowledge {
+    pub fn name(self) -> &'static str {
+        match self {
+            TerrainKnowledge::Known => "known",
+            TerrainKnowledge::Sensed => "sensed",
+            TerrainKnowledge::Driven => "driven",
+            TerrainKnowledge::Blind => "blind",
+        }
+    }
+}
+
+/// The speed law on terrain: what moves the robot at commanded speed `v` on ground of cost `c`
+/// (1..=252) is `v (1 - c / 254)`, as if sand and mud took that share of every step.
+pub fn terrain_speed_factor(c: u8) -> f64 {
+    1.0 - c.min(crate::grid::cost::MAX_GRADED) as f64 / 254.0
+}
+
 /// How a drive is simulated. Units in the field names' docs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DriveConfig {
@@ -73,6 +109,8 @@ pub struct DriveConfig {
     /// A robot closer than this to a landmark counts as too close, m: a measure of safety that
     /// does not depend on the grid (the study's inflation, 0.3 m, by default).
     pub safety_radius_m: f64,
+    /// What the robot knows of the terrain.
+    pub terrain: TerrainKnowledge,
 }
 
 /// The shortest default time limit, s.
@@ -99,6 +137,7 @@ impl Default for DriveConfig {
             seed: 0,
             sense_radius: 1,
             safety_radius_m: 0.3,
+            terrain: TerrainKnowledge::Sensed,
         }
     }
 }
@@ -139,6 +178,8 @@ pub struct DriveRun {
     /// The time limit the drive ran under, s.
     pub max_time_s: f64,
     pub replans: usize,
+    /// Time spent on terrain (cells of the terrain layer with a cost), s.
+    pub time_on_terrain_s: f64,
     /// Times noise pushed the robot into the robot-radius zone where a blocking cost model has
     /// no plan, and it drove out by the shortest way to a free cell it knew.
     pub recoveries: usize,

@@ -43,7 +43,47 @@ pub struct Case {
     pub shape: InflationShape,
 }
 
-/// Bounds, landmarks and the cases defined on them.
+/// Ground that is slower or riskier to drive on than free cells: a region with a graded cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terrain {
+    /// The class it was named by (`sand`), or "terrain" for a bare cost.
+    pub class: String,
+    /// 1..=252 on Nav2's scale.
+    pub cost: u8,
+    pub region: Region,
+}
+
+/// Where a terrain lies: a cell belongs to it when its centre does (the boundary included).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Region {
+    Rect(Bounds),
+    /// A simple polygon, its vertices in order (even-odd rule).
+    Polygon(Vec<Point>),
+}
+
+impl Region {
+    pub fn contains(&self, p: Point) -> bool {
+        match self {
+            Region::Rect(b) => b.contains(p),
+            Region::Polygon(v) => {
+                let mut inside = false;
+                for (k, a) in v.iter().enumerate() {
+                    let b = v[(k + 1) % v.len()];
+                    if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                        inside = !inside;
+                    }
+                }
+                inside
+            }
+        }
+    }
+}
+
+/// The named terrain classes of scenario files and their costs (Nav2's scale).
+pub const TERRAIN_CLASSES: [(&str, u8); 5] =
+    [("grass", 40), ("gravel", 80), ("sand", 120), ("mud", 180), ("rubble", 220)];
+
+/// Bounds, landmarks, terrain and the cases defined on them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     pub name: String,
@@ -51,6 +91,8 @@ pub struct World {
     pub source: String,
     pub bounds: Bounds,
     pub landmarks: Vec<Landmark>,
+    /// Graded ground, combined with everything else by maximum.
+    pub terrain: Vec<Terrain>,
     pub cases: Vec<Case>,
 }
 
@@ -72,10 +114,25 @@ impl World {
         self.landmarks.iter().map(|l| l.position).collect()
     }
 
-    /// The true occupancy grid of this world at a cell size and inflation.
+    /// The true occupancy grid of this world at a cell size and inflation, terrain included.
     pub fn grid(&self, cell_m: f64, inflation: Inflation) -> Result<OccupancyGrid, GridError> {
         let spec = GridSpec::new(self.bounds, cell_m)?;
-        Ok(OccupancyGrid::from_points(spec, &self.landmark_points(), inflation))
+        let mut grid = OccupancyGrid::from_points(spec, &self.landmark_points(), inflation);
+        if !self.terrain.is_empty() {
+            grid.raise_to(&self.terrain_layer(&spec));
+        }
+        Ok(grid)
+    }
+
+    /// The terrain's cost at every cell of `spec` (the highest where regions overlap; 0 off
+    /// them).
+    pub fn terrain_layer(&self, spec: &GridSpec) -> Vec<u8> {
+        (0..spec.len())
+            .map(|i| {
+                let p = spec.cell_to_world(spec.cell(i));
+                self.terrain.iter().filter(|t| t.region.contains(p)).map(|t| t.cost).max().unwrap_or(0)
+            })
+            .collect()
     }
 
     /// The distance from `p` to the nearest landmark point (infinite when there is none).
@@ -96,6 +153,18 @@ pub struct Problem {
     /// Distances to the occupied cells, where something asked for them (the robot radius, a
     /// map's clearance): shared by every drive of a batch.
     pub distance: Option<Arc<DistanceField>>,
+    /// The ground's own graded costs, apart from obstacles and their inflation: what slows a
+    /// drive down, and what a robot may learn only by driving over it.
+    pub terrain: Option<Arc<TerrainLayer>>,
+}
+
+/// A world's terrain as a layer of the problem's grid.
+#[derive(Debug, Clone)]
+pub struct TerrainLayer {
+    /// The terrain's cost at each cell (0 off it).
+    pub costs: Vec<u8>,
+    /// The problem's grid without the terrain: what a robot that does not see terrain knows.
+    pub base: OccupancyGrid,
 }
 
 impl Problem {
@@ -103,7 +172,17 @@ impl Problem {
     pub fn new(grid: OccupancyGrid, start: Point, goal: Point) -> Result<Problem, GridError> {
         let start = grid.spec().locate("start", start)?;
         let goal = grid.spec().locate("goal", goal)?;
-        Ok(Problem { grid, start, goal, escape: None, distance: None })
+        Ok(Problem { grid, start, goal, escape: None, distance: None, terrain: None })
+    }
+
+    /// Raises the grid by a terrain layer (one cost per cell), keeping both apart for drives.
+    pub fn with_terrain(mut self, costs: Vec<u8>) -> Self {
+        if costs.len() == self.grid.spec().len() && costs.iter().any(|&c| c > 0) {
+            let base = self.grid.clone();
+            self.grid.raise_to(&costs);
+            self.terrain = Some(Arc::new(TerrainLayer { costs, base }));
+        }
+        self
     }
 
     /// Computes the distance field of the grid's occupied cells, if it is not there yet.
@@ -126,6 +205,9 @@ impl Problem {
         let mut p = self.with_distance_field();
         let field = p.distance.clone().expect("computed just above");
         p.grid.inflate(&field, layer);
+        if let Some(t) = &mut p.terrain {
+            Arc::make_mut(t).base.inflate(&field, layer);
+        }
         p
     }
 
@@ -257,6 +339,7 @@ impl MapFile {
             source: format!("{} {}", self.kind(), self.file_name()),
             bounds,
             landmarks: Vec::new(),
+            terrain: Vec::new(),
             cases: Vec::new(),
         }
     }
@@ -267,10 +350,13 @@ impl Case {
         Inflation::new(self.inflation_m, self.shape)
     }
 
-    /// Builds the case's grid over `world` and locates its start and goal on it.
+    /// Builds the case's grid over `world` (its terrain a layer of it) and locates its start
+    /// and goal on it.
     pub fn problem(&self, world: &World) -> Result<Problem> {
-        let grid = world.grid(self.cell_m, self.inflation()?)?;
-        Ok(Problem::new(grid, self.start, self.goal)?)
+        let spec = GridSpec::new(world.bounds, self.cell_m)?;
+        let grid = OccupancyGrid::from_points(spec, &world.landmark_points(), self.inflation()?);
+        let problem = Problem::new(grid, self.start, self.goal)?;
+        Ok(if world.terrain.is_empty() { problem } else { problem.with_terrain(world.terrain_layer(&spec)) })
     }
 }
 

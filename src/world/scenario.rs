@@ -22,7 +22,18 @@ struct File {
     #[serde(default)]
     landmark: Vec<Spanned<RawLandmark>>,
     #[serde(default)]
+    terrain: Vec<Spanned<RawTerrain>>,
+    #[serde(default)]
     case: Vec<Spanned<RawCase>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTerrain {
+    class: Option<String>,
+    cost: Option<i64>,
+    rect: Option<[f64; 4]>,
+    polygon: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Deserialize)]
@@ -86,6 +97,65 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         landmarks.push(Landmark { id: l.id, position: Point::new(l.x, l.y) });
     }
 
+    let mut terrain = Vec::with_capacity(file.terrain.len());
+    for raw in file.terrain {
+        let span = raw.span();
+        let t = raw.into_inner();
+        let (class, cost) = match (t.class, t.cost) {
+            (Some(_), Some(_)) => {
+                return Err(err(span, "cost", "give a terrain `class` or a `cost`, not both".into()));
+            }
+            (None, None) => {
+                return Err(err(span, "cost", "a terrain needs a `class` or a `cost` (1 to 252)".into()));
+            }
+            (None, Some(c)) => match u8::try_from(c) {
+                Ok(c @ 1..=252) => ("terrain".to_string(), c),
+                _ => {
+                    return Err(err(
+                        span,
+                        "cost",
+                        format!("a terrain cost must be 1 to 252 (253 and above are obstacles), got {c}"),
+                    ));
+                }
+            },
+            (Some(name), None) => match super::TERRAIN_CLASSES.iter().find(|(n, _)| *n == name) {
+                Some(&(n, c)) => (n.to_string(), c),
+                None => {
+                    let names: Vec<_> =
+                        super::TERRAIN_CLASSES.iter().map(|(n, c)| format!("{n} ({c})")).collect();
+                    return Err(err(
+                        span,
+                        "class",
+                        format!("unknown terrain class `{name}`; the classes: {}", names.join(", ")),
+                    ));
+                }
+            },
+        };
+        let region = match (t.rect, t.polygon) {
+            (Some([xmin, xmax, ymin, ymax]), None) => super::Region::Rect(
+                Bounds::new(xmin, xmax, ymin, ymax).map_err(|e| err(span.clone(), "rect", e.to_string()))?,
+            ),
+            (None, Some(v)) => {
+                if v.len() < 3 || v.iter().flatten().any(|c| !c.is_finite()) {
+                    return Err(err(
+                        span,
+                        "polygon",
+                        "a polygon needs at least 3 finite vertices [x, y]".into(),
+                    ));
+                }
+                super::Region::Polygon(v.into_iter().map(|[x, y]| Point::new(x, y)).collect())
+            }
+            _ => {
+                return Err(err(
+                    span,
+                    "rect",
+                    "a terrain needs a `rect` [xmin, xmax, ymin, ymax] or a `polygon`, not both".into(),
+                ));
+            }
+        };
+        terrain.push(super::Terrain { class, cost, region });
+    }
+
     let mut cases: Vec<Case> = Vec::with_capacity(file.case.len());
     for raw in file.case {
         let span = raw.span();
@@ -131,7 +201,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         });
     }
 
-    Ok(World { name: file.name, source: file.source, bounds, landmarks, cases })
+    Ok(World { name: file.name, source: file.source, bounds, landmarks, terrain, cases })
 }
 
 /// Reads and parses a scenario file.
@@ -167,6 +237,27 @@ mod tests {
         let case = "[[case]]\nname = \"A\"\nstart = [9.5, 0.5]\ngoal = [1.5, 1.5]\ncell = 1.0\n";
         let e = parse(&format!("{MINI}{case}"), "s.toml").unwrap_err();
         assert_eq!(e.field.as_deref(), Some("start"), "{e}");
+    }
+
+    #[test]
+    fn terrain_by_class_or_cost_in_rectangles_and_polygons() {
+        let text = format!(
+            "{MINI}[[terrain]]\nclass = \"sand\"\nrect = [0.0, 2.0, 0.0, 4.0]\n[[terrain]]\ncost = 200\npolygon = [[2.0, 0.0], [4.0, 0.0], [4.0, 2.0]]\n"
+        );
+        let w = parse(&text, "s.toml").unwrap();
+        assert_eq!(w.terrain.len(), 2);
+        let g = w.grid(1.0, crate::grid::Inflation::NONE).unwrap();
+        use crate::grid::Cell;
+        assert_eq!(g.cost(Cell::new(0, 3)), 120);
+        assert_eq!(g.cost(Cell::new(3, 0)), 200, "(3.5, 0.5) is inside the triangle");
+        assert_eq!(g.cost(Cell::new(2, 1)), 0, "(2.5, 1.5) is outside it");
+        let e =
+            parse(&format!("{MINI}[[terrain]]\nclass = \"lava\"\nrect = [0.0, 1.0, 0.0, 1.0]\n"), "s.toml")
+                .unwrap_err();
+        assert!(e.to_string().contains("unknown terrain class `lava`"), "{e}");
+        let e = parse(&format!("{MINI}[[terrain]]\ncost = 253\nrect = [0.0, 1.0, 0.0, 1.0]\n"), "s.toml")
+            .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("cost"), "{e}");
     }
 
     #[test]

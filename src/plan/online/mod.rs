@@ -102,6 +102,32 @@ impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
         OnlineSession { truth, known, planner, sense_radius }
     }
 
+    /// A session whose unsensed cells are planned at their own prior costs (a known terrain;
+    /// obstacles among them are still unknown), or at 0 without them.
+    pub fn with_prior_costs(
+        truth: &'a OccupancyGrid,
+        planner: P,
+        sense_radius: u32,
+        prior: Option<&[u8]>,
+    ) -> Self {
+        let mut s = Self::new(truth, planner, sense_radius);
+        if let Some(prior) = prior {
+            s.known.set_priors(prior);
+        }
+        s
+    }
+
+    /// Learns one cell's cost (the robot drove over it), and tells the planner if it changed.
+    pub fn learn(&mut self, at: Cell, cost: u8) {
+        if self.known.cost(at) != cost || !self.known.is_sensed(at) {
+            let changed = self.known.cost(at) != cost;
+            self.known.set_cost(at, cost);
+            if changed {
+                self.planner.observe(&self.known, &[at]);
+            }
+        }
+    }
+
     /// Senses around `at`, tells the planner, and returns how many obstacle cells were new.
     pub fn sense(&mut self, at: Cell) -> usize {
         let changed = sensing::sense(self.truth, &mut self.known, at, self.sense_radius);
@@ -212,7 +238,23 @@ pub fn run_online<P: OnlinePlanner>(
     planner: P,
     config: OnlineConfig,
 ) -> OnlineRun {
+    run_online_with_prior(truth, start, goal, planner, config, None)
+}
+
+/// [`run_online`] with the unsensed cells planned at per-cell prior costs (a known terrain)
+/// instead of `config.prior_cost`.
+pub fn run_online_with_prior<P: OnlinePlanner>(
+    truth: &OccupancyGrid,
+    start: Cell,
+    goal: Cell,
+    planner: P,
+    config: OnlineConfig,
+    prior: Option<&[u8]>,
+) -> OnlineRun {
     let mut session = OnlineSession::with_prior(truth, planner, config.sense_radius, config.prior_cost);
+    if let Some(prior) = prior {
+        session.known.set_priors(prior);
+    }
     let mut cells = vec![start];
     let mut steps = Vec::new();
     let mut entered_occupied = 0;
