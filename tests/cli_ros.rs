@@ -210,3 +210,51 @@ fn a_start_against_a_wall_drives_out_of_the_zone_first() {
     assert_eq!(code, 2);
     assert!(err.contains("the way out to the nearest free cell"), "{err}");
 }
+
+#[test]
+fn a_reader_recomputes_a_costmap_plan_from_the_costmap_json() {
+    let Some(yaml) = shared("depot.yaml") else { return };
+    let y = yaml.to_str().unwrap();
+    let layer = ["--robot-radius", "0.22", "--inflation-radius", "0.55", "--cost-scaling-factor", "3"];
+    let (code, map, err) = gridnav(&[&["map", y, "--costmap", "--json"][..], &layer[..]].concat());
+    assert_eq!(code, 0, "{err}");
+    let width = map["width"].as_u64().unwrap() as usize;
+    let r = map["resolution"].as_f64().unwrap();
+    let costs: Vec<u64> = map["costs"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let plan_args = [
+        "plan",
+        "--map",
+        y,
+        "--start",
+        "0.62,7",
+        "--goal",
+        "28,3",
+        "--cost",
+        "costmap",
+        "--cost-penalty",
+        "2",
+        "--json",
+    ];
+    let (code, plan, err) = gridnav(&[&plan_args[..], &layer[..]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(plan["planner"], "astar", "JPS does not apply to graded costs");
+    let cells: Vec<(i64, i64)> = plan["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c[0].as_i64().unwrap(), c[1].as_i64().unwrap()))
+        .collect();
+    let mut total = 0.0;
+    let mut graded = 0;
+    for w in cells.windows(2) {
+        let ((c0, r0), (c1, r1)) = (w[0], w[1]);
+        let length = if c0 != c1 && r0 != r1 { r * std::f64::consts::SQRT_2 } else { r };
+        let cost = costs[r1 as usize * width + c1 as usize];
+        assert!(cost < 253, "the path enters a cell of cost {cost}");
+        graded += (cost > 0) as usize;
+        total += length * (1.0 + 2.0 * cost as f64 / 252.0);
+    }
+    let said = plan["cost"].as_f64().unwrap();
+    assert!((total - said).abs() < 1e-6 * said, "recomputed {total}, the plan says {said}");
+    assert!(graded > 0, "the path crosses some graded cells");
+}

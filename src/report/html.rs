@@ -390,8 +390,69 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
         g.v0,
         f(r.min_turn_radius_m, 3)
     );
-    h.push_str("<p><b>Terrain with graded costs.</b> The unit model knows only free and occupied (1 or 1000). Graded costs (grass, ramps, a costmap's inflation gradient as in Nav2) would enter as a per-cell cost in the cost model; A* and D* Lite stay exact as long as every move costs at least the heuristic's straight-move cost.</p>");
+    h.push_str(&terrain_section(study));
     h.push_str("<p class=\"note\">Landmark positions: UTIAS Multi-Robot Cooperative Localization and Mapping Dataset, ds1 (Leung, Halpern, Barfoot and Liu, IJRR 2011). Made by gridnav.</p></body></html>\n");
+    h
+}
+
+/// Q12's terrain: graded costs learned while driving.
+fn terrain_section(study: &super::Study) -> String {
+    let t = &study.terrain;
+    let mut h = String::new();
+    let time = |k: &str, r: u32| {
+        t.rows
+            .iter()
+            .find(|x| x.knowledge == k && (r == 0 || x.sense_radius_cells == r))
+            .and_then(|x| x.mean_time_s)
+    };
+    let _ = write!(
+        h,
+        "<p><b>Terrain with graded costs, learned while driving.</b> The unit model knows only free and occupied (1 or 1000). gridnav's costmap model gives every cell a cost on Nav2's scale (0 free, 1-252 graded, 253 inscribed, 254 lethal) and charges a move into a cell its length times 1 + {} × cost / 252; on terrain the robot moves at 1 − cost/254 of what it commands. Case {} from ({}, {}) to ({}, {}) on set B's grid must cross a band of {}, or go round it east; plan while driving with D* Lite, speed noise sd {} m/s and rad/s, {} seeds each. The planner knows the mud from the start, senses it like obstacles (sensing radius in cells), learns it only by driving over it, or never learns it:</p>",
+        f(t.penalty, 1),
+        esc(&t.case),
+        t.start[0],
+        t.start[1],
+        t.goal[0],
+        t.goal[1],
+        esc(&t.terrain),
+        t.noise,
+        t.rows.first().map_or(0, |r| r.runs)
+    );
+    h.push_str(&table(
+        &[
+            "terrain",
+            "sensing radius [cells]",
+            "reached",
+            "mean time [s]",
+            "sd [s]",
+            "mean distance [m]",
+            "time on mud [s]",
+        ],
+        t.rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.knowledge.to_string(),
+                    r.sense_radius_cells.to_string(),
+                    format!("{}/{}", r.reached, r.runs),
+                    r.mean_time_s.map_or("n/a".into(), |v| f(v, 1)),
+                    r.sd_time_s.map_or("n/a".into(), |v| f(v, 2)),
+                    r.mean_distance_m.map_or("n/a".into(), |v| f(v, 2)),
+                    f(r.mean_time_on_terrain_s, 1),
+                ]
+            })
+            .collect(),
+    ));
+    if let (Some(known), Some(blind)) = (time("known", 0), time("blind", 0)) {
+        let _ = write!(
+            h,
+            "<p>Knowing the terrain buys {} s of {} ({} %): the planner goes round the mud, a longer way at full speed. Sensing it only one cell ahead, or learning it by driving onto it, buys next to nothing: by the time the robot knows it stands in the mud, going back costs more than going on. Sensing it 20 cells (2 m) ahead sees the band in time.</p>",
+            f(blind - known, 1),
+            f(blind, 1),
+            f(100.0 * (blind - known) / blind, 0)
+        );
+    }
+    h.push_str(&figure("q12", "the terrain case driven knowing the mud and blind to it"));
     h
 }
 

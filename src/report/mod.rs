@@ -10,6 +10,7 @@ mod html;
 pub mod panels;
 mod planning;
 pub mod robustness;
+pub mod terrain;
 
 pub use driving::{ComparisonRow, DriveRow, Driving, comparison_csv, driving, grid_comparison};
 pub use panels::{drive_panel, offline_panel, online_panel, trajectory_layer};
@@ -91,6 +92,7 @@ pub struct Study {
     pub drives: Vec<DriveRow>,
     pub comparison: Vec<ComparisonRow>,
     pub robustness: Robustness,
+    pub terrain: terrain::TerrainStudy,
 }
 
 /// A grid of the study and what it holds.
@@ -137,8 +139,11 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
         settings.q12_runs
     ));
     let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
+    progress(&format!("Q12: terrain learned while driving ({} seeds each)", settings.q12_runs));
+    let (terrain, terrain_figure) = terrain::terrain_study(world, &settings, settings.q12_runs)?;
     let mut figures = planning.figures;
     figures.extend(driving.figures);
+    figures.push(("q12".to_string(), terrain_figure));
     Ok(Study {
         world: world.name.clone(),
         source: world.source.clone(),
@@ -151,6 +156,7 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
         drives: driving.runs,
         comparison,
         robustness,
+        terrain,
     })
 }
 
