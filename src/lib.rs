@@ -12,6 +12,7 @@
 //!     Likhachev, AAAI 2002) ([`plan::online`]);
 //! - [`control`]: the unicycle motion model and the study's acceleration-limited P-controller;
 //! - [`sim`]: drives (follow a path, or plan while driving) with seeded noise, and batches;
+//! - [`eval`]: Monte Carlo experiments with confidence intervals, resumable and sharded;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
 //! - [`report`]: the whole study as figures, tables and an HTML page;
 //! - [`bench`](mod@bench): the benchmarks behind `gridnav bench`.
@@ -31,6 +32,7 @@
 pub mod bench;
 pub mod control;
 pub mod error;
+pub mod eval;
 pub mod figure;
 pub mod geometry;
 pub mod grid;

@@ -3,6 +3,7 @@
 
 mod bench;
 mod drive;
+mod eval;
 mod map;
 mod plan;
 mod report;
@@ -37,6 +38,9 @@ enum Command {
     Drive(drive::DriveArgs),
     /// A world's grid as data, as a figure, or saved as a ROS map_server map (YAML + image).
     Map(map::MapArgs),
+    /// A Monte Carlo experiment: cases x grids x modes x noise x planners x controllers x seeds,
+    /// with confidence intervals; resumable, and in shards that merge.
+    Eval(eval::EvalArgs),
     /// Run the study on the built-in world (or a scenario) and write its figures and tables.
     Report(report::ReportArgs),
     /// The coarse-versus-fine comparison (Q11) over many seeds, as a table.
@@ -51,6 +55,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Command::Plan(a) => plan::run(a),
         Command::Drive(a) => drive::run(a),
         Command::Map(a) => map::run(a),
+        Command::Eval(a) => eval::run(a),
         Command::Report(a) => report::run(a),
         Command::Compare(a) => report::compare(a),
         Command::Bench(c) => bench::run(c),

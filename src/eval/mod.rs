@@ -1,0 +1,531 @@
+//! Monte Carlo evaluation: an experiment is a cross product of axes (cases, grids, drive modes,
+//! noise levels, planners, controllers), each combination a *group* driven with many seeds. Every
+//! run's seed comes from the experiment's seed and the run's coordinates, so any run can be
+//! replayed alone with `gridnav drive` (the `replay` column), and a run's result does not depend
+//! on which other runs were made: runs can be split into shards and merged, or stopped and
+//! resumed, and the outputs are the same bytes.
+//!
+//! - [`Experiment`]: the axes, from flags or a TOML file;
+//! - [`Run`]: one run's coordinates, seed and metrics (a row of `runs.csv`);
+//! - [`GroupSummary`]: a group's success and collision rates with Wilson intervals, and time,
+//!   distance and clearance with intervals and quantiles ([`stats`]).
+
+pub mod output;
+pub mod stats;
+
+use crate::control::StudyController;
+use crate::error::{Error, ParseError, Result};
+use crate::plan::online::OnlinePlannerKind;
+use crate::plan::{CostModel, Heuristic};
+use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive};
+use crate::world::{Case, World};
+use serde::{Deserialize, Serialize};
+
+/// The controllers an experiment can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The study's dual P-controller with gridnav's default gains.
+    Study,
+}
+
+impl ControllerKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Study => "study",
+        }
+    }
+}
+
+/// What to run: the axes and the seeds. Every list is an axis of the cross product, in this
+/// order: case, cell, mode, noise, planner, controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Experiment {
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// A scenario file for the world; the built-in study when absent.
+    #[serde(default)]
+    pub scenario: Option<std::path::PathBuf>,
+    /// Case names of the world; all of them when empty.
+    #[serde(default)]
+    pub cases: Vec<String>,
+    /// Cell sizes in metres; each case's own when empty.
+    #[serde(default)]
+    pub cells: Vec<f64>,
+    /// Inflation radius in metres with `cells`; each case's own when absent.
+    #[serde(default)]
+    pub inflation: Option<f64>,
+    #[serde(default = "default_modes")]
+    pub modes: Vec<DriveMode>,
+    /// Standard deviation of the noise on the executed v (m/s) and omega (rad/s), as the study.
+    #[serde(default = "default_noise")]
+    pub noise: Vec<f64>,
+    #[serde(default = "default_planners")]
+    pub planners: Vec<OnlinePlannerKind>,
+    #[serde(default = "default_controllers")]
+    pub controllers: Vec<ControllerKind>,
+    /// Runs per group.
+    pub seeds: u64,
+    /// The experiment's seed, from which every run's is derived.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_name() -> String {
+    "experiment".into()
+}
+fn default_modes() -> Vec<DriveMode> {
+    vec![DriveMode::PlanWhileDriving]
+}
+fn default_noise() -> Vec<f64> {
+    vec![0.2]
+}
+fn default_planners() -> Vec<OnlinePlannerKind> {
+    vec![OnlinePlannerKind::DStarLite]
+}
+fn default_controllers() -> Vec<ControllerKind> {
+    vec![ControllerKind::Study]
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// One combination of the axes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Group {
+    pub index: usize,
+    pub case: String,
+    /// The grid's cell size and inflation (the case's own, or the experiment's).
+    pub cell_m: f64,
+    pub inflation_m: f64,
+    pub mode: DriveMode,
+    pub noise: f64,
+    pub planner: OnlinePlannerKind,
+    pub controller: ControllerKind,
+}
+
+impl Group {
+    /// The coordinates as text, the same on every machine: what a run's seed is derived from.
+    pub fn key(&self) -> String {
+        format!(
+            "case={};cell={};inflation={};mode={};noise={};planner={};controller={}",
+            self.case,
+            self.cell_m,
+            self.inflation_m,
+            self.mode.name(),
+            self.noise,
+            self.planner.name(),
+            self.controller.name()
+        )
+    }
+}
+
+/// SplitMix64's finaliser: a well-mixed 64-bit value from any 64-bit input.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// FNV-1a of a text, for seeds.
+fn fnv(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// A run's seed: from the experiment's seed, its group's coordinates and its number in the group.
+pub fn run_seed(experiment_seed: u64, group: &Group, k: u64) -> u64 {
+    mix(mix(experiment_seed ^ fnv(&group.key())) ^ k)
+}
+
+/// An experiment made concrete on its world: the groups and their cases.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub experiment: Experiment,
+    pub world: World,
+    pub groups: Vec<Group>,
+    cases: Vec<Case>,
+}
+
+fn bad(source: &str, field: &str, msg: String) -> Error {
+    Error::Parse(ParseError::new(source, msg).field(field))
+}
+
+impl Experiment {
+    /// Reads an experiment file (TOML): unknown keys are errors naming their line.
+    pub fn parse(text: &str, source_name: &str) -> Result<Experiment, ParseError> {
+        let line_of = |at: usize| text[..at.min(text.len())].matches('\n').count() + 1;
+        toml::from_str(text).map_err(|e| {
+            let pe = ParseError::new(source_name, e.message().to_string());
+            match e.span() {
+                Some(span) => pe.at_line(line_of(span.start)),
+                None => pe,
+            }
+        })
+    }
+
+    /// Checks the axes and expands them on `world`; `source` names the experiment in errors.
+    pub fn plan(&self, world: World, source: &str) -> Result<Plan> {
+        if self.seeds == 0 {
+            return Err(bad(source, "seeds", "an experiment needs at least 1 seed per group".into()));
+        }
+        for (field, empty) in [
+            ("modes", self.modes.is_empty()),
+            ("noise", self.noise.is_empty()),
+            ("planners", self.planners.is_empty()),
+            ("controllers", self.controllers.is_empty()),
+        ] {
+            if empty {
+                return Err(bad(
+                    source,
+                    field,
+                    format!("the `{field}` axis is empty: give at least one value"),
+                ));
+            }
+        }
+        if let Some(v) = self.noise.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(bad(source, "noise", format!("noise levels must be finite and >= 0, got {v}")));
+        }
+        if let Some(v) = self.cells.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(bad(source, "cells", format!("cell sizes must be finite and > 0, got {v}")));
+        }
+        if let Some(v) = self.inflation.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(bad(source, "inflation", format!("the inflation must be finite and >= 0, got {v}")));
+        }
+        let names: Vec<String> = if self.cases.is_empty() {
+            world.cases.iter().map(|c| c.name.clone()).collect()
+        } else {
+            self.cases.clone()
+        };
+        if names.is_empty() {
+            return Err(bad(source, "cases", format!("{} has no cases", world.name)));
+        }
+        let mut cases = Vec::new();
+        let mut groups = Vec::new();
+        for name in &names {
+            let base = world.case(name).ok_or_else(|| {
+                let all: Vec<_> = world.cases.iter().map(|c| c.name.as_str()).collect();
+                bad(
+                    source,
+                    "cases",
+                    format!("no case `{name}` in {}; its cases: {}", world.name, all.join(", ")),
+                )
+            })?;
+            let grids: Vec<(f64, f64)> = if self.cells.is_empty() {
+                vec![(base.cell_m, self.inflation.unwrap_or(base.inflation_m))]
+            } else {
+                self.cells.iter().map(|&c| (c, self.inflation.unwrap_or(base.inflation_m))).collect()
+            };
+            for (cell_m, inflation_m) in grids {
+                let case = Case { cell_m, inflation_m, ..base.clone() };
+                // Fail now, not in the middle of the runs: the grid must exist and hold the case.
+                case.problem(&world)?;
+                for &mode in &self.modes {
+                    for &noise in &self.noise {
+                        for &planner in &self.planners {
+                            for &controller in &self.controllers {
+                                groups.push(Group {
+                                    index: groups.len(),
+                                    case: base.name.clone(),
+                                    cell_m,
+                                    inflation_m,
+                                    mode,
+                                    noise,
+                                    planner,
+                                    controller,
+                                });
+                                cases.push(case.clone());
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Plan { experiment: self.clone(), world, groups, cases })
+    }
+}
+
+/// One run: where it sits in the experiment, its seed and what it measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub index: u64,
+    pub group: usize,
+    pub k: u64,
+    pub seed: u64,
+    pub reached: bool,
+    pub failure: String,
+    pub time_s: f64,
+    pub distance_m: f64,
+    pub replans: usize,
+    pub expanded: usize,
+    pub min_clearance_m: f64,
+    pub time_in_occupied_s: f64,
+    pub time_in_landmark_cells_s: f64,
+    pub time_near_obstacles_s: f64,
+    /// The largest |dv/dt| commanded, m/s².
+    pub max_accel: f64,
+}
+
+/// The columns of `runs.csv`.
+pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,planner,controller,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,replay";
+
+impl Plan {
+    pub fn runs_total(&self) -> u64 {
+        self.groups.len() as u64 * self.experiment.seeds
+    }
+
+    /// The group and number of the run at `index`.
+    pub fn locate(&self, index: u64) -> (usize, u64) {
+        ((index / self.experiment.seeds) as usize, index % self.experiment.seeds)
+    }
+
+    /// The `gridnav drive` command that replays a run.
+    pub fn replay(&self, group: &Group, seed: u64) -> String {
+        let scenario = self
+            .experiment
+            .scenario
+            .as_ref()
+            .map_or(String::new(), |p| format!(" --scenario {}", p.display()));
+        format!(
+            "gridnav drive{scenario} --case {} --cell {} --inflate {} --mode {} --noise-v {} --noise-w {} --planner {} --seed {seed}",
+            group.case,
+            group.cell_m,
+            group.inflation_m,
+            group.mode.name(),
+            group.noise,
+            group.noise,
+            group.planner.name()
+        )
+    }
+
+    /// Drives run `index`, with `gridnav drive`'s defaults for everything the axes leave open.
+    pub fn run(&self, index: u64) -> Result<Run> {
+        let (g, k) = self.locate(index);
+        let group = &self.groups[g];
+        let case = &self.cases[g];
+        let problem = case.problem(&self.world)?;
+        let seed = run_seed(self.experiment.seed, group, k);
+        let model = CostModel::default();
+        let heuristic = Heuristic::tightest(&model);
+        let planner = group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
+        let controller = match group.controller {
+            ControllerKind::Study => StudyController::default(),
+        };
+        let config = DriveConfig {
+            mode: group.mode,
+            noise: NoiseLevels::speeds(group.noise, group.noise),
+            seed,
+            ..DriveConfig::default()
+        };
+        let d = drive(&self.world, &problem, case.start, planner, controller, &config);
+        Ok(Run::of(index, g, k, seed, &d, config.dt))
+    }
+
+    /// A run as a `runs.csv` line (no newline).
+    pub fn row(&self, r: &Run) -> String {
+        let g = &self.groups[r.group];
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            r.index,
+            r.group,
+            g.case,
+            g.cell_m,
+            g.inflation_m,
+            g.mode.name(),
+            g.noise,
+            g.planner.name(),
+            g.controller.name(),
+            r.k,
+            r.seed,
+            r.reached,
+            r.failure,
+            r.time_s,
+            r.distance_m,
+            r.replans,
+            r.expanded,
+            r.min_clearance_m,
+            r.time_in_occupied_s,
+            r.time_in_landmark_cells_s,
+            r.time_near_obstacles_s,
+            r.max_accel,
+            self.replay(g, r.seed)
+        )
+    }
+
+    /// Reads a `runs.csv` line back (the columns this plan writes); `None` if it is not one.
+    pub fn parse_row(&self, line: &str) -> Option<Run> {
+        let cols: Vec<&str> = line.splitn(23, ',').collect();
+        if cols.len() != 23 {
+            return None;
+        }
+        let index: u64 = cols[0].parse().ok()?;
+        let group: usize = cols[1].parse().ok()?;
+        let (g, k) = self.locate(index);
+        if g != group || g >= self.groups.len() || cols[9].parse::<u64>().ok()? != k {
+            return None;
+        }
+        let f = |i: usize| cols[i].parse::<f64>().ok();
+        let run = Run {
+            index,
+            group,
+            k,
+            seed: cols[10].parse().ok()?,
+            reached: cols[11].parse().ok()?,
+            failure: cols[12].to_string(),
+            time_s: f(13)?,
+            distance_m: f(14)?,
+            replans: cols[15].parse().ok()?,
+            expanded: cols[16].parse().ok()?,
+            min_clearance_m: f(17)?,
+            time_in_occupied_s: f(18)?,
+            time_in_landmark_cells_s: f(19)?,
+            time_near_obstacles_s: f(20)?,
+            max_accel: f(21)?,
+        };
+        // The line must be exactly what this plan writes for that run.
+        (self.row(&run) == line).then_some(run)
+    }
+}
+
+impl Run {
+    fn of(index: u64, group: usize, k: u64, seed: u64, d: &DriveRun, dt: f64) -> Run {
+        let mut prev = 0.0;
+        let mut max_accel: f64 = 0.0;
+        for row in &d.trajectory {
+            max_accel = max_accel.max((row.command.v - prev).abs() / dt);
+            prev = row.command.v;
+        }
+        let failure = match &d.failure {
+            None => String::new(),
+            Some(crate::sim::DriveFailure::TimedOut(_)) => "timed-out".into(),
+            Some(crate::sim::DriveFailure::NoPath { .. }) => "no-path".into(),
+            Some(crate::sim::DriveFailure::LeftMap(_)) => "left-map".into(),
+        };
+        Run {
+            index,
+            group,
+            k,
+            seed,
+            reached: d.reached(),
+            failure,
+            time_s: d.time_s(),
+            distance_m: d.distance_m,
+            replans: d.replans,
+            expanded: d.expanded,
+            min_clearance_m: d.min_clearance_m,
+            time_in_occupied_s: d.time_in_occupied_s,
+            time_in_landmark_cells_s: d.time_in_landmark_cells_s,
+            time_near_obstacles_s: d.time_near_landmarks_s,
+            max_accel: (max_accel * 1e9).round() / 1e9,
+        }
+    }
+}
+
+/// A group's statistics.
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupSummary {
+    #[serde(flatten)]
+    pub group: Group,
+    pub n: usize,
+    pub reached: usize,
+    pub success_rate: f64,
+    pub success_ci: [f64; 2],
+    /// Runs that spent any time in an obstacle cell of the true map (occupied or inflated).
+    pub collisions: usize,
+    pub collision_rate: f64,
+    pub collision_ci: [f64; 2],
+    /// With no collision, the rule of three's 95 % upper bound on the rate.
+    pub collision_rule_of_three: Option<f64>,
+    /// Over the runs that reached the goal.
+    pub time_s: Option<stats::Spread>,
+    pub distance_m: Option<stats::Spread>,
+    /// Over every run.
+    pub clearance_p5_m: f64,
+    pub clearance_p50_m: f64,
+}
+
+/// The summaries of every group from its runs (any order).
+pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
+    let mut by_group: Vec<Vec<&Run>> = vec![Vec::new(); plan.groups.len()];
+    for r in runs {
+        by_group[r.group].push(r);
+    }
+    plan.groups
+        .iter()
+        .zip(by_group)
+        .map(|(g, rs)| {
+            let n = rs.len();
+            let reached = rs.iter().filter(|r| r.reached).count();
+            let collisions = rs.iter().filter(|r| r.time_in_occupied_s > 0.0).count();
+            let ok: Vec<&&Run> = rs.iter().filter(|r| r.reached).collect();
+            let mut clear: Vec<f64> = rs.iter().map(|r| r.min_clearance_m).collect();
+            clear.sort_by(f64::total_cmp);
+            let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+            let (s_lo, s_hi) = stats::wilson(reached, n);
+            let (c_lo, c_hi) = stats::wilson(collisions, n);
+            GroupSummary {
+                group: g.clone(),
+                n,
+                reached,
+                success_rate: rate(reached),
+                success_ci: [s_lo, s_hi],
+                collisions,
+                collision_rate: rate(collisions),
+                collision_ci: [c_lo, c_hi],
+                collision_rule_of_three: if collisions == 0 { stats::rule_of_three(n) } else { None },
+                time_s: stats::spread(&ok.iter().map(|r| r.time_s).collect::<Vec<_>>()),
+                distance_m: stats::spread(&ok.iter().map(|r| r.distance_m).collect::<Vec<_>>()),
+                clearance_p5_m: stats::quantile(&clear, 0.05),
+                clearance_p50_m: stats::quantile(&clear, 0.5),
+            }
+        })
+        .collect()
+}
+
+/// The summaries as CSV, one row per group.
+pub fn summary_csv(summaries: &[GroupSummary]) -> String {
+    let mut out = String::from(
+        "group,case,cell_m,inflation_m,mode,noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m\n",
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    for s in summaries {
+        let g = &s.group;
+        let t = s.time_s;
+        let d = s.distance_m;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            g.index,
+            g.case,
+            g.cell_m,
+            g.inflation_m,
+            g.mode.name(),
+            g.noise,
+            g.planner.name(),
+            g.controller.name(),
+            s.n,
+            s.reached,
+            s.success_rate,
+            s.success_ci[0],
+            s.success_ci[1],
+            s.collisions,
+            s.collision_rate,
+            s.collision_ci[0],
+            s.collision_ci[1],
+            opt(s.collision_rule_of_three),
+            opt(t.map(|t| t.mean)),
+            opt(t.map(|t| t.ci[0])),
+            opt(t.map(|t| t.ci[1])),
+            opt(t.map(|t| t.median)),
+            opt(t.map(|t| t.p5)),
+            opt(t.map(|t| t.p95)),
+            opt(d.map(|d| d.mean)),
+            opt(d.map(|d| d.ci[0])),
+            opt(d.map(|d| d.ci[1])),
+            opt(d.map(|d| d.median)),
+            s.clearance_p5_m,
+            s.clearance_p50_m
+        ));
+    }
+    out
+}
