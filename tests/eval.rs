@@ -43,7 +43,19 @@ fn whole_resumed_one_thread_and_sharded_runs_write_the_same_bytes() {
     run(&whole, &[]);
     let reference = files(&whole);
     let names: Vec<&str> = reference.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["experiment.json", "runs.csv", "summary.csv", "summary.json"]);
+    assert_eq!(
+        names,
+        [
+            "experiment.json",
+            "runs.csv",
+            "success.png",
+            "success.svg",
+            "summary.csv",
+            "summary.json",
+            "time.png",
+            "time.svg"
+        ]
+    );
     let runs = String::from_utf8(reference[1].1.clone()).unwrap();
     assert_eq!(runs.lines().count(), 1 + 2 * 2 * 2 * 15);
 
@@ -51,7 +63,7 @@ fn whole_resumed_one_thread_and_sharded_runs_write_the_same_bytes() {
     let resumed = tmp("resumed");
     std::fs::create_dir_all(&resumed).unwrap();
     std::fs::copy(whole.join("experiment.json"), resumed.join("experiment.json")).unwrap();
-    let bytes = &reference[1].1;
+    let bytes = &reference.iter().find(|(n, _)| n == "runs.csv").unwrap().1;
     std::fs::write(resumed.join("runs.csv"), &bytes[..bytes.len() / 2 + 17]).unwrap();
     let refused =
         gridnav().arg("eval").args(AXES).arg("--out").arg(&resumed).arg("--quiet").output().unwrap();

@@ -483,6 +483,77 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
         .collect()
 }
 
+/// What tells groups apart in a label: the axes with more than one value.
+fn label(plan: &Plan, g: &Group, with_noise: bool) -> String {
+    let e = &plan.experiment;
+    let mut parts = vec![g.case.clone()];
+    let cells: std::collections::BTreeSet<u64> = plan.groups.iter().map(|x| x.cell_m.to_bits()).collect();
+    if cells.len() > 1 {
+        parts.push(format!("{} m", g.cell_m));
+    }
+    if e.modes.len() > 1 {
+        parts.push(g.mode.name().to_string());
+    }
+    if with_noise && e.noise.len() > 1 {
+        parts.push(format!("noise {}", g.noise));
+    }
+    if e.planners.len() > 1 {
+        parts.push(g.planner.name().to_string());
+    }
+    if e.controllers.len() > 1 {
+        parts.push(g.controller.name().to_string());
+    }
+    parts.join(" ")
+}
+
+/// The experiment's figures: success rate against noise with Wilson intervals, one series per
+/// group of the other axes; and the time to the goal of every group as box plots.
+pub fn figures(
+    plan: &Plan,
+    runs: &[Run],
+    summaries: &[GroupSummary],
+) -> (crate::figure::chart::RateChart, crate::figure::chart::BoxChart) {
+    use crate::figure::chart::{BoxChart, BoxRow, RateChart, RateSeries};
+    let mut series: Vec<RateSeries> = Vec::new();
+    for s in summaries {
+        let name = label(plan, &s.group, false);
+        let point = (s.group.noise, s.success_rate, s.success_ci[0], s.success_ci[1]);
+        match series.iter_mut().find(|x| x.label == name) {
+            Some(x) => x.points.push(point),
+            None => series.push(RateSeries { label: name, points: vec![point] }),
+        }
+    }
+    let n = plan.experiment.seeds;
+    let rates = RateChart {
+        title: format!("{}: success rate against noise", plan.experiment.name),
+        x_label: "noise sd on v [m/s] and omega [rad/s]".into(),
+        y_label: "reached the goal (95 % Wilson interval)".into(),
+        series,
+        caption: format!("{n} seeds per point; {} runs in all.", runs.len()),
+    };
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); plan.groups.len()];
+    for r in runs.iter().filter(|r| r.reached) {
+        times[r.group].push(r.time_s);
+    }
+    let rows = plan
+        .groups
+        .iter()
+        .zip(times)
+        .map(|(g, mut t)| {
+            t.sort_by(f64::total_cmp);
+            let q = [0.05, 0.25, 0.5, 0.75, 0.95].map(|p| stats::quantile(&t, p));
+            BoxRow { label: label(plan, g, true), q, n: t.len() }
+        })
+        .collect();
+    let boxes = BoxChart {
+        title: format!("{}: time to the goal", plan.experiment.name),
+        x_label: "time [s] (whiskers p5 and p95, box p25 to p75, line: median)".into(),
+        rows,
+        caption: "Over the runs that reached the goal.".into(),
+    };
+    (rates, boxes)
+}
+
 /// The summaries as CSV, one row per group.
 pub fn summary_csv(summaries: &[GroupSummary]) -> String {
     let mut out = String::from(

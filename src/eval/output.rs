@@ -154,9 +154,12 @@ pub fn execute(
     Ok(done)
 }
 
-/// `summary.json` and `summary.csv`, both or neither.
+/// `summary.json`, `summary.csv` and the figures (`success`, `time`, SVG and PNG), all or none.
 fn write_summaries(plan: &Plan, dir: &Path, runs: &[Run]) -> Result<()> {
     let summaries = summarise(plan, runs);
+    let (rates, boxes) = super::figures(plan, runs, &summaries);
+    let (rates_svg, boxes_svg) = (rates.to_svg(), boxes.to_svg());
+    let (rates_png, boxes_png) = (rates.to_png()?, boxes.to_png()?);
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "experiment": plan.experiment.name,
         "runs": runs.len(),
@@ -168,6 +171,10 @@ fn write_summaries(plan: &Plan, dir: &Path, runs: &[Run]) -> Result<()> {
     write_all_atomic(&[
         (&dir.join("summary.json"), json.as_bytes()),
         (&dir.join("summary.csv"), csv.as_bytes()),
+        (&dir.join("success.svg"), rates_svg.as_bytes()),
+        (&dir.join("success.png"), &rates_png),
+        (&dir.join("time.svg"), boxes_svg.as_bytes()),
+        (&dir.join("time.png"), &boxes_png),
     ])
 }
 

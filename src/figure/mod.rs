@@ -12,6 +12,7 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
+pub mod chart;
 mod png;
 mod svg;
 
