@@ -27,8 +27,18 @@ pub enum BenchCommand {
     Costmap(CostmapArgs),
     /// A generated random map (4096 x 4096 by default) planned corner to corner.
     Large(LargeArgs),
+    /// `gridnav eval` on the study's six cases in both modes at noise 0.2: about 100,000 runs
+    /// (--runs) into a temporary folder, timed, with the peak memory.
+    Eval(EvalBenchArgs),
     /// The whole report, written several times into a temporary folder, timed.
     Report(ReportBenchArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct EvalBenchArgs {
+    /// About how many runs (rounded up to whole seeds per group).
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..))]
+    runs: u64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -139,6 +149,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Costmap(a) => costmap(a),
         BenchCommand::Large(a) => large(a),
         BenchCommand::Report(a) => report(a),
+        BenchCommand::Eval(a) => eval_bench(a),
     }
 }
 
@@ -283,6 +294,50 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
         eprintln!("gridnav: D* Lite and replanning disagreed on some steps (column `diff`)");
     }
     Ok(if bad { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+/// The peak resident memory of this process so far, from /proc (Linux), in MB.
+fn peak_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
+    use gridnav::eval::{ControllerKind, Experiment};
+    let world = gridnav::world::builtin();
+    let groups = (world.cases.len() * 2) as u64;
+    let experiment = Experiment {
+        name: "bench".into(),
+        scenario: None,
+        cases: Vec::new(),
+        cells: Vec::new(),
+        inflation: None,
+        modes: vec![gridnav::sim::DriveMode::Follow, gridnav::sim::DriveMode::PlanWhileDriving],
+        noise: vec![0.2],
+        planners: vec![gridnav::plan::online::OnlinePlannerKind::DStarLite],
+        controllers: vec![ControllerKind::Study],
+        seeds: a.runs.div_ceil(groups),
+        seed: 1,
+    };
+    let plan = experiment.plan(world, "bench")?;
+    let dir = std::env::temp_dir().join(format!("gridnav-bench-eval-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let t = std::time::Instant::now();
+    let runs = gridnav::eval::output::execute(&plan, &dir, None, false, &|_, _| {})?;
+    let secs = t.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    println!(
+        "gridnav eval, {} runs ({} groups x {} seeds) on {} threads: {secs:.2} s, {:.0} runs/s, peak memory {}",
+        runs.len(),
+        plan.groups.len(),
+        plan.experiment.seeds,
+        rayon::current_num_threads(),
+        runs.len() as f64 / secs,
+        peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"))
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 fn costmap(a: CostmapArgs) -> Result<ExitCode> {

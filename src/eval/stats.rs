@@ -120,7 +120,7 @@ mod tests {
     fn t_interval_and_quantiles() {
         // n = 5, mean 3, sd sqrt(2.5): half-width t(0.975, 4) sqrt(2.5 / 5) = 2.776 x 0.7071.
         let m = mean_interval(&[1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
-        assert!((m.ci[1] - 3.0 - 2.776_445 * 0.707_107).abs() < 1e-4, "{m:?}");
+        assert!((m.ci[1] - 3.0 - 2.776_445 * 0.5f64.sqrt()).abs() < 1e-4, "{m:?}");
         let sorted = [1.0, 2.0, 3.0, 4.0];
         assert_eq!(quantile(&sorted, 0.5), 2.5);
         assert!((quantile(&sorted, 0.05) - 1.15).abs() < 1e-12);
