@@ -93,6 +93,15 @@ fn whole_resumed_one_thread_and_sharded_runs_write_the_same_bytes() {
     let o = gridnav().args(["eval", "merge"]).args(&shards[..2]).arg("--out").arg(&merged).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!merged.exists());
+    // A shard of another experiment is refused too.
+    let other = tmp("other");
+    let o = gridnav().arg("eval").args(["--case", "A1", "--seeds", "3", "--shard", "3/3", "--quiet", "--out"]).arg(&other).output().unwrap();
+    assert!(o.status.success());
+    let o = gridnav().args(["eval", "merge"]).args(&shards[..2]).arg(&other).arg("--out").arg(&merged).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another experiment"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!merged.exists());
+    let _ = std::fs::remove_dir_all(&other);
     let o = gridnav().args(["eval", "merge"]).args(&shards).arg("--out").arg(&merged).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(files(&merged), reference);
