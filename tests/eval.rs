@@ -95,11 +95,27 @@ fn whole_resumed_one_thread_and_sharded_runs_write_the_same_bytes() {
     assert!(!merged.exists());
     // A shard of another experiment is refused too.
     let other = tmp("other");
-    let o = gridnav().arg("eval").args(["--case", "A1", "--seeds", "3", "--shard", "3/3", "--quiet", "--out"]).arg(&other).output().unwrap();
+    let o = gridnav()
+        .arg("eval")
+        .args(["--case", "A1", "--seeds", "3", "--shard", "3/3", "--quiet", "--out"])
+        .arg(&other)
+        .output()
+        .unwrap();
     assert!(o.status.success());
-    let o = gridnav().args(["eval", "merge"]).args(&shards[..2]).arg(&other).arg("--out").arg(&merged).output().unwrap();
+    let o = gridnav()
+        .args(["eval", "merge"])
+        .args(&shards[..2])
+        .arg(&other)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("another experiment"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("another experiment"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(!merged.exists());
     let _ = std::fs::remove_dir_all(&other);
     let o = gridnav().args(["eval", "merge"]).args(&shards).arg("--out").arg(&merged).output().unwrap();

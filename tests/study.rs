@@ -141,3 +141,37 @@ fn the_same_seed_writes_the_same_bytes() {
     }
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// A report that cannot be written whole (a full disk, simulated by a file-size limit) leaves the
+/// folder exactly as it was: no new figure beside an old page, no temporary file.
+#[test]
+fn a_report_that_fails_part_way_leaves_the_folder_as_it_was() {
+    let dir = std::env::temp_dir().join(format!("gridnav-full-disk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let bin = env!("CARGO_BIN_EXE_gridnav");
+    let ok =
+        std::process::Command::new(bin).args(["report", "--runs", "3", "--out"]).arg(&dir).output().unwrap();
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let snapshot = |d: &std::path::Path| {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let before = snapshot(&dir);
+    // 300 KB per file at most, and SIGXFSZ ignored: the write fails with EFBIG instead.
+    let script = format!(
+        "ulimit -f 300; trap '' XFSZ; exec '{bin}' report --runs 3 --seed 9 --out '{}'",
+        dir.display()
+    );
+    let failed = std::process::Command::new("sh").args(["-c", &script]).output().unwrap();
+    assert_eq!(failed.status.code(), Some(1), "{}", String::from_utf8_lossy(&failed.stderr));
+    assert!(String::from_utf8_lossy(&failed.stderr).contains("cannot write"));
+    assert_eq!(snapshot(&dir), before, "the folder changed");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,7 +20,7 @@ pub use robustness::Robustness;
 use crate::control::StudyController;
 use crate::error::Result;
 use crate::figure::Figure;
-use crate::output::{ensure_dir, write_atomic};
+use crate::output::ensure_dir;
 use crate::plan::online::OnlinePlannerKind;
 use crate::plan::{CostModel, Heuristic};
 use crate::sim::{DriveConfig, NoiseLevels};
@@ -160,34 +160,41 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
     })
 }
 
-/// Writes each figure as `NAME.svg` and `NAME.png` into `dir` (rendered in parallel); returns
-/// the files written.
-pub fn write_figures(dir: &Path, figures: &[(String, Figure)]) -> Result<Vec<PathBuf>> {
+/// Each figure as `NAME.svg` and `NAME.png` (rendered in parallel): file names and bytes.
+pub fn render_figures(figures: &[(String, Figure)]) -> Result<Vec<(String, Vec<u8>)>> {
     use rayon::prelude::*;
-    ensure_dir(dir)?;
-    let rendered: Vec<Result<Vec<PathBuf>>> = figures
+    let rendered: Vec<Result<[(String, Vec<u8>); 2]>> = figures
         .par_iter()
         .map(|(name, fig)| {
             let svg = fig.to_svg();
             let png = crate::figure::render_png(&svg)?;
-            let mut written = Vec::new();
-            for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
-                let path = dir.join(format!("{name}.{ext}"));
-                write_atomic(&path, bytes)?;
-                written.push(path);
-            }
-            Ok(written)
+            Ok([(format!("{name}.svg"), svg.into_bytes()), (format!("{name}.png"), png)])
         })
         .collect();
-    let mut written = Vec::new();
+    let mut files = Vec::new();
     for r in rendered {
-        written.extend(r?);
+        files.extend(r?);
     }
-    Ok(written)
+    Ok(files)
+}
+
+/// Writes each figure as `NAME.svg` and `NAME.png` into `dir`, as one set; returns the files.
+pub fn write_figures(dir: &Path, figures: &[(String, Figure)]) -> Result<Vec<PathBuf>> {
+    ensure_dir(dir)?;
+    write_set(dir, render_figures(figures)?)
+}
+
+/// Writes named files into `dir` as one set: all land, or the folder keeps what it held.
+fn write_set(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<PathBuf>> {
+    let paths: Vec<PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
+    let set: Vec<(&Path, &[u8])> =
+        paths.iter().zip(&files).map(|(p, (_, b))| (p.as_path(), b.as_slice())).collect();
+    crate::output::write_all_atomic(&set)?;
+    Ok(paths)
 }
 
 /// Runs the study on `world` and writes into `dir`: the figures, `q11.csv`, `report.json` and
-/// `index.html` (last, so that the page never points at missing files).
+/// `index.html`, as one set (a failure part-way, a full disk say, leaves the folder as it was).
 pub fn write_study(
     world: &World,
     settings: StudySettings,
@@ -196,17 +203,12 @@ pub fn write_study(
 ) -> Result<Vec<PathBuf>> {
     let study = run_study(world, settings, progress)?;
     progress("writing figures");
-    let mut written = write_figures(dir, &study.figures)?;
-    let csv = dir.join("q11.csv");
-    write_atomic(&csv, comparison_csv(&study.comparison).as_bytes())?;
-    written.push(csv);
-    let json = dir.join("report.json");
+    let mut files = render_figures(&study.figures)?;
+    files.push(("q11.csv".into(), comparison_csv(&study.comparison).into_bytes()));
     let text =
         serde_json::to_string_pretty(&study).map_err(|e| crate::error::Error::Figure(e.to_string()))?;
-    write_atomic(&json, text.as_bytes())?;
-    written.push(json);
-    let page = dir.join("index.html");
-    write_atomic(&page, html::render(&study).as_bytes())?;
-    written.push(page);
-    Ok(written)
+    files.push(("report.json".into(), text.into_bytes()));
+    files.push(("index.html".into(), html::render(&study).into_bytes()));
+    ensure_dir(dir)?;
+    write_set(dir, files)
 }
