@@ -167,17 +167,17 @@ fn a_runs_replay_command_drives_it_again() {
     run(&dir, &[]);
     let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
     for line in runs.lines().skip(1).step_by(17) {
-        let cols: Vec<&str> = line.splitn(23, ',').collect();
-        let replay = cols[22].trim_matches('"');
+        let cols: Vec<&str> = line.splitn(24, ',').collect();
+        let replay = cols[23].trim_matches('"');
         let args: Vec<&str> = replay.split(' ').skip(1).collect();
         let o = gridnav().args(&args).arg("--json").output().unwrap();
         let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         // (serde_json reads floats to within an ulp, so compare as numbers)
         let same =
             |j: &serde_json::Value, c: &str| (j.as_f64().unwrap() - c.parse::<f64>().unwrap()).abs() <= 1e-12;
-        assert!(same(&json["time_s"], cols[13]), "{replay}: {} vs {}", json["time_s"], cols[13]);
-        assert!(same(&json["distance_m"], cols[14]), "{replay}: {} vs {}", json["distance_m"], cols[14]);
-        assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[11]);
+        assert!(same(&json["time_s"], cols[14]), "{replay}: {} vs {}", json["time_s"], cols[14]);
+        assert!(same(&json["distance_m"], cols[15]), "{replay}: {} vs {}", json["distance_m"], cols[15]);
+        assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[12]);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -316,8 +316,12 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
         inflation: None,
         modes: vec![gridnav::sim::DriveMode::Follow, gridnav::sim::DriveMode::PlanWhileDriving],
         noise: vec![0.2],
+        pose_noise: vec![0.0],
+        grids: Vec::new(),
         planners: vec![gridnav::plan::online::OnlinePlannerKind::DStarLite],
         controllers: vec![ControllerKind::Study],
+        heuristic: None,
+        max_time_s: None,
         seeds: a.runs.div_ceil(groups),
         seed: 1,
     };

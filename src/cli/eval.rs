@@ -118,8 +118,12 @@ impl RunArgs {
             inflation: self.inflate,
             modes: vec![DriveMode::PlanWhileDriving],
             noise: vec![0.2],
+            pose_noise: vec![0.0],
+            grids: Vec::new(),
             planners: vec![OnlinePlannerKind::DStarLite],
             controllers: vec![ControllerKind::Study],
+            heuristic: None,
+            max_time_s: None,
             seeds,
             seed: self.seed.unwrap_or(1),
         };

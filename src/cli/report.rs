@@ -77,19 +77,21 @@ pub fn compare(a: CompareArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The table for people: mean ± sd per metric.
+/// The table for people: means with their 95 % intervals.
 pub fn comparison_table(rows: &[ComparisonRow]) -> String {
-    let pm = |s: &Option<gridnav::sim::Stat>| {
-        s.map_or("n/a".to_string(), |s| format!("{:.2} ± {:.2}", s.mean, s.sd))
+    let ci = |s: &Option<gridnav::eval::stats::Spread>| {
+        s.map_or("n/a".to_string(), |s| format!("{:.2} [{:.2}, {:.2}]", s.mean, s.ci[0], s.ci[1]))
     };
+    let mean =
+        |s: &Option<gridnav::eval::stats::Spread>| s.map_or("n/a".to_string(), |s| format!("{:.2}", s.mean));
     let mut out = format!(
-        "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>14} {:>14}\n",
+        "{:<5} {:<7} {:>8} {:>22} {:>22} {:>14} {:>14} {:>12} {:>8}\n",
         "case",
         "grid",
         "reached",
         "time [s]",
         "distance [m]",
-        "clearance [m]",
+        "clear. p50 [m]",
         "in obst. [s]",
         "< 0.3 m [s]",
         "replans"
@@ -97,16 +99,16 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> String {
     for r in rows {
         let m = &r.summary;
         out.push_str(&format!(
-            "{:<5} {:<7} {:>8} {:>14} {:>14} {:>16} {:>14} {:>14} {:>14}\n",
+            "{:<5} {:<7} {:>8} {:>22} {:>22} {:>14.3} {:>14} {:>12} {:>8}\n",
             r.case,
             r.grid,
-            format!("{}/{}", m.reached, m.runs),
-            pm(&m.time_s),
-            pm(&m.distance_m),
-            pm(&m.min_clearance_m),
-            pm(&m.time_in_occupied_s),
-            pm(&m.time_near_landmarks_s),
-            pm(&m.replans)
+            format!("{}/{}", m.reached, m.n),
+            ci(&m.time_s),
+            ci(&m.distance_m),
+            m.clearance_p50_m,
+            mean(&m.time_in_occupied_s),
+            mean(&m.time_near_obstacles_s),
+            mean(&m.replans)
         ));
     }
     out

@@ -56,15 +56,27 @@ pub struct Experiment {
     /// Inflation radius in metres with `cells`; each case's own when absent.
     #[serde(default)]
     pub inflation: Option<f64>,
+    /// Grids as `[cell, inflation]` pairs in metres, instead of `cells` and `inflation`.
+    #[serde(default)]
+    pub grids: Vec<[f64; 2]>,
     #[serde(default = "default_modes")]
     pub modes: Vec<DriveMode>,
     /// Standard deviation of the noise on the executed v (m/s) and omega (rad/s), as the study.
     #[serde(default = "default_noise")]
     pub noise: Vec<f64>,
+    /// Standard deviation of the noise on x and y after each step, m: a pose error that grows.
+    #[serde(default = "default_pose_noise")]
+    pub pose_noise: Vec<f64>,
     #[serde(default = "default_planners")]
     pub planners: Vec<OnlinePlannerKind>,
     #[serde(default = "default_controllers")]
     pub controllers: Vec<ControllerKind>,
+    /// The planners' heuristic; the tightest for the cost model when absent (as `gridnav drive`).
+    #[serde(default)]
+    pub heuristic: Option<Heuristic>,
+    /// Simulated time before a run gives up, s; `gridnav drive`'s rule when absent.
+    #[serde(default)]
+    pub max_time_s: Option<f64>,
     /// Runs per group.
     pub seeds: u64,
     /// The experiment's seed, from which every run's is derived.
@@ -80,6 +92,9 @@ fn default_modes() -> Vec<DriveMode> {
 }
 fn default_noise() -> Vec<f64> {
     vec![0.2]
+}
+fn default_pose_noise() -> Vec<f64> {
+    vec![0.0]
 }
 fn default_planners() -> Vec<OnlinePlannerKind> {
     vec![OnlinePlannerKind::DStarLite]
@@ -101,6 +116,7 @@ pub struct Group {
     pub inflation_m: f64,
     pub mode: DriveMode,
     pub noise: f64,
+    pub pose_noise: f64,
     pub planner: OnlinePlannerKind,
     pub controller: ControllerKind,
 }
@@ -108,8 +124,10 @@ pub struct Group {
 impl Group {
     /// The coordinates as text, the same on every machine: what a run's seed is derived from.
     pub fn key(&self) -> String {
+        let pose =
+            if self.pose_noise == 0.0 { String::new() } else { format!(";pose_noise={}", self.pose_noise) };
         format!(
-            "case={};cell={};inflation={};mode={};noise={};planner={};controller={}",
+            "case={};cell={};inflation={};mode={};noise={}{pose};planner={};controller={}",
             self.case,
             self.cell_m,
             self.inflation_m,
@@ -184,8 +202,31 @@ impl Experiment {
                 ));
             }
         }
-        if let Some(v) = self.noise.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-            return Err(bad(source, "noise", format!("noise levels must be finite and >= 0, got {v}")));
+        for (field, axis) in [("noise", &self.noise), ("pose_noise", &self.pose_noise)] {
+            if axis.is_empty() {
+                return Err(bad(
+                    source,
+                    field,
+                    format!("the `{field}` axis is empty: give at least one value"),
+                ));
+            }
+            if let Some(v) = axis.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(bad(source, field, format!("noise levels must be finite and >= 0, got {v}")));
+            }
+        }
+        if let Some(v) = self.grids.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(bad(
+                source,
+                "grids",
+                format!("grids are [cell, inflation] in metres, finite and >= 0, got {v}"),
+            ));
+        }
+        if let Some(t) = self.max_time_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(bad(
+                source,
+                "max_time_s",
+                format!("the time limit must be finite and > 0 s, got {t}"),
+            ));
         }
         if let Some(v) = self.cells.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
             return Err(bad(source, "cells", format!("cell sizes must be finite and > 0, got {v}")));
@@ -212,7 +253,9 @@ impl Experiment {
                     format!("no case `{name}` in {}; its cases: {}", world.name, all.join(", ")),
                 )
             })?;
-            let grids: Vec<(f64, f64)> = if self.cells.is_empty() {
+            let grids: Vec<(f64, f64)> = if !self.grids.is_empty() {
+                self.grids.iter().map(|&[c, i]| (c, i)).collect()
+            } else if self.cells.is_empty() {
                 vec![(base.cell_m, self.inflation.unwrap_or(base.inflation_m))]
             } else {
                 self.cells.iter().map(|&c| (c, self.inflation.unwrap_or(base.inflation_m))).collect()
@@ -223,19 +266,22 @@ impl Experiment {
                 case.problem(&world)?;
                 for &mode in &self.modes {
                     for &noise in &self.noise {
-                        for &planner in &self.planners {
-                            for &controller in &self.controllers {
-                                groups.push(Group {
-                                    index: groups.len(),
-                                    case: base.name.clone(),
-                                    cell_m,
-                                    inflation_m,
-                                    mode,
-                                    noise,
-                                    planner,
-                                    controller,
-                                });
-                                cases.push(case.clone());
+                        for &pose_noise in &self.pose_noise {
+                            for &planner in &self.planners {
+                                for &controller in &self.controllers {
+                                    groups.push(Group {
+                                        index: groups.len(),
+                                        case: base.name.clone(),
+                                        cell_m,
+                                        inflation_m,
+                                        mode,
+                                        noise,
+                                        pose_noise,
+                                        planner,
+                                        controller,
+                                    });
+                                    cases.push(case.clone());
+                                }
                             }
                         }
                     }
@@ -268,7 +314,7 @@ pub struct Run {
 }
 
 /// The columns of `runs.csv`.
-pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,planner,controller,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,replay";
+pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,replay";
 
 impl Plan {
     pub fn runs_total(&self) -> u64 {
@@ -307,26 +353,41 @@ impl Plan {
         let problem = case.problem(&self.world)?;
         let seed = run_seed(self.experiment.seed, group, k);
         let model = CostModel::default();
-        let heuristic = Heuristic::tightest(&model);
+        let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
         let planner = group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
         let controller = match group.controller {
             ControllerKind::Study => StudyController::default(),
         };
         let config = DriveConfig {
             mode: group.mode,
-            noise: NoiseLevels::speeds(group.noise, group.noise),
+            noise: NoiseLevels {
+                position: group.pose_noise,
+                ..NoiseLevels::speeds(group.noise, group.noise)
+            },
             seed,
+            max_time_s: self.experiment.max_time_s,
             ..DriveConfig::default()
         };
         let d = drive(&self.world, &problem, case.start, planner, controller, &config);
         Ok(Run::of(index, g, k, seed, &d, config.dt))
     }
 
+    /// Every run, in parallel, in run order (for callers that keep them all: the report).
+    pub fn run_all(&self) -> Result<Vec<Run>> {
+        use rayon::prelude::*;
+        (0..self.runs_total()).into_par_iter().map(|i| self.run(i)).collect()
+    }
+
+    /// Runs the whole experiment in memory and summarises its groups.
+    pub fn summaries(&self) -> Result<Vec<GroupSummary>> {
+        Ok(summarise(self, &self.run_all()?))
+    }
+
     /// A run as a `runs.csv` line (no newline).
     pub fn row(&self, r: &Run) -> String {
         let g = &self.groups[r.group];
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.index,
             r.group,
             g.case,
@@ -334,6 +395,7 @@ impl Plan {
             g.inflation_m,
             g.mode.name(),
             g.noise,
+            g.pose_noise,
             g.planner.name(),
             g.controller.name(),
             r.k,
@@ -355,10 +417,12 @@ impl Plan {
 
     /// Reads a `runs.csv` line back (the columns this plan writes); `None` if it is not one.
     pub fn parse_row(&self, line: &str) -> Option<Run> {
-        let cols: Vec<&str> = line.splitn(23, ',').collect();
-        if cols.len() != 23 {
+        let cols: Vec<&str> = line.splitn(24, ',').collect();
+        if cols.len() != 24 {
             return None;
         }
+        // The columns after `noise` and `pose_noise`, by their place in `RUNS_HEADER`.
+        let cols: Vec<&str> = cols[..7].iter().chain(&cols[8..]).copied().collect();
         let index: u64 = cols[0].parse().ok()?;
         let group: usize = cols[1].parse().ok()?;
         let (g, k) = self.locate(index);
@@ -443,6 +507,11 @@ pub struct GroupSummary {
     /// Over every run.
     pub clearance_p5_m: f64,
     pub clearance_p50_m: f64,
+    pub time_in_occupied_s: Option<stats::Spread>,
+    pub time_near_obstacles_s: Option<stats::Spread>,
+    pub replans: Option<stats::Spread>,
+    /// Runs that failed by leaving the map.
+    pub left_map: usize,
 }
 
 /// The summaries of every group from its runs (any order).
@@ -478,6 +547,14 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
                 distance_m: stats::spread(&ok.iter().map(|r| r.distance_m).collect::<Vec<_>>()),
                 clearance_p5_m: stats::quantile(&clear, 0.05),
                 clearance_p50_m: stats::quantile(&clear, 0.5),
+                time_in_occupied_s: stats::spread(
+                    &rs.iter().map(|r| r.time_in_occupied_s).collect::<Vec<_>>(),
+                ),
+                time_near_obstacles_s: stats::spread(
+                    &rs.iter().map(|r| r.time_near_obstacles_s).collect::<Vec<_>>(),
+                ),
+                replans: stats::spread(&rs.iter().map(|r| r.replans as f64).collect::<Vec<_>>()),
+                left_map: rs.iter().filter(|r| r.failure == "left-map").count(),
             }
         })
         .collect()
@@ -496,6 +573,9 @@ fn label(plan: &Plan, g: &Group, with_noise: bool) -> String {
     }
     if with_noise && e.noise.len() > 1 {
         parts.push(format!("noise {}", g.noise));
+    }
+    if e.pose_noise.len() > 1 {
+        parts.push(format!("pose noise {}", g.pose_noise));
     }
     if e.planners.len() > 1 {
         parts.push(g.planner.name().to_string());
@@ -557,7 +637,7 @@ pub fn figures(
 /// The summaries as CSV, one row per group.
 pub fn summary_csv(summaries: &[GroupSummary]) -> String {
     let mut out = String::from(
-        "group,case,cell_m,inflation_m,mode,noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m\n",
+        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for s in summaries {
@@ -565,13 +645,14 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
         let t = s.time_s;
         let d = s.distance_m;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             g.index,
             g.case,
             g.cell_m,
             g.inflation_m,
             g.mode.name(),
             g.noise,
+            g.pose_noise,
             g.planner.name(),
             g.controller.name(),
             s.n,
@@ -595,7 +676,11 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
             opt(d.map(|d| d.ci[1])),
             opt(d.map(|d| d.median)),
             s.clearance_p5_m,
-            s.clearance_p50_m
+            s.clearance_p50_m,
+            opt(s.time_in_occupied_s.map(|t| t.mean)),
+            opt(s.time_near_obstacles_s.map(|t| t.mean)),
+            opt(s.replans.map(|t| t.mean)),
+            s.left_map
         ));
     }
     out

@@ -37,6 +37,20 @@ pub fn rule_of_three(n: usize) -> Option<f64> {
     (n > 0).then(|| (3.0 / n as f64).min(1.0))
 }
 
+/// Mean, sample standard deviation (0 for one value), smallest and largest; `None` for none.
+pub fn mean_sd_range(values: &[f64]) -> Option<(f64, f64, f64, f64)> {
+    let n = values.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let var =
+        if n > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
+    let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
+    let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    Some((mean, var.sqrt(), min, max))
+}
+
 /// A mean with its 95 % Student t interval.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MeanInterval {

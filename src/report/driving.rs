@@ -7,9 +7,7 @@ use crate::error::Result;
 use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
 use crate::geometry::Point;
 use crate::grid::{CellState, GridSpec, OccupancyGrid};
-use crate::sim::{
-    DriveConfig, DriveMode, DriveRun, NoiseLevels, Stat, drive, drive_points, monte_carlo, summarise,
-};
+use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, drive_points};
 use crate::world::{Case, Problem, World};
 use serde::Serialize;
 
@@ -242,69 +240,56 @@ pub struct ComparisonRow {
     pub grid: &'static str,
     pub cell_m: f64,
     pub inflation_m: f64,
-    pub summary: crate::sim::Summary,
+    pub summary: crate::eval::GroupSummary,
 }
 
-/// Q11 as numbers: every set-A case on the fine and the coarse grid, `s.runs` seeds each.
+/// The study's settings as an experiment on `cases`: its heuristic, planner and seeds.
+pub(crate) fn study_experiment(s: &StudySettings, name: &str, cases: Vec<String>) -> crate::eval::Experiment {
+    crate::eval::Experiment {
+        name: name.into(),
+        scenario: None,
+        cases,
+        cells: Vec::new(),
+        inflation: None,
+        grids: Vec::new(),
+        modes: vec![DriveMode::PlanWhileDriving],
+        noise: vec![s.drive_noise.v],
+        pose_noise: vec![0.0],
+        planners: vec![s.online_planner],
+        controllers: vec![crate::eval::ControllerKind::Study],
+        heuristic: Some(s.heuristic),
+        max_time_s: s.drive.max_time_s,
+        seeds: s.runs,
+        seed: s.seed,
+    }
+}
+
+/// Q11 as numbers: every set-A case on the fine and the coarse grid, `s.runs` seeds each, run as
+/// a `gridnav eval` experiment (the same runs and statistics).
 pub fn grid_comparison(world: &World, s: StudySettings) -> Result<Vec<ComparisonRow>> {
-    let mut rows = Vec::new();
-    for case in cases(world, 'A') {
-        for (grid, c) in [("fine", fine(case, &s)), ("coarse", case.clone())] {
-            let problem = c.problem(world)?;
-            let runs = monte_carlo(s.seed..s.seed + s.runs, |seed| {
-                drive_case(
-                    world,
-                    &c,
-                    &problem,
-                    &s,
-                    config(&s, DriveMode::PlanWhileDriving, s.drive_noise, seed),
-                )
-            });
-            rows.push(ComparisonRow {
-                case: case.name.clone(),
-                grid,
-                cell_m: c.cell_m,
-                inflation_m: c.inflation_m,
-                summary: summarise(&runs),
-            });
-        }
-    }
-    Ok(rows)
+    let names: Vec<String> = cases(world, 'A').map(|c| c.name.clone()).collect();
+    let coarse: Vec<(f64, f64)> = cases(world, 'A').map(|c| (c.cell_m, c.inflation_m)).collect();
+    let mut e = study_experiment(&s, "Q11: coarse versus fine", names);
+    // The set-A cases' own grid is the coarse one (1 m, no inflation).
+    let (cell, inflation) = coarse.first().copied().unwrap_or((1.0, 0.0));
+    e.grids = vec![[s.fine_cell_m, s.fine_inflation_m], [cell, inflation]];
+    e.max_time_s = Some(600.0);
+    let plan = e.plan(world.clone(), "the study")?;
+    Ok(plan
+        .summaries()?
+        .into_iter()
+        .map(|summary| ComparisonRow {
+            case: summary.group.case.clone(),
+            grid: if summary.group.cell_m == s.fine_cell_m { "fine" } else { "coarse" },
+            cell_m: summary.group.cell_m,
+            inflation_m: summary.group.inflation_m,
+            summary,
+        })
+        .collect())
 }
 
-/// The table as CSV, one row per case and grid; `mean`/`sd` columns per metric.
+/// The table as CSV: `gridnav eval`'s summary, one row per case and grid.
 pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
-    let mut out = String::from(
-        "case,grid,cell_m,inflation_m,runs,reached,success_rate,time_s_mean,time_s_sd,distance_m_mean,distance_m_sd,min_clearance_m_mean,min_clearance_m_sd,min_clearance_m_min,time_in_occupied_s_mean,time_in_occupied_s_sd,time_in_landmark_cells_s_mean,time_near_landmarks_s_mean,time_near_landmarks_s_sd,replans_mean\n",
-    );
-    let f = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
-    let mean = |s: &Option<Stat>| f(s.map(|s| s.mean));
-    let sd = |s: &Option<Stat>| f(s.map(|s| s.sd));
-    for r in rows {
-        let m = &r.summary;
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            r.case,
-            r.grid,
-            r.cell_m,
-            r.inflation_m,
-            m.runs,
-            m.reached,
-            m.success_rate,
-            mean(&m.time_s),
-            sd(&m.time_s),
-            mean(&m.distance_m),
-            sd(&m.distance_m),
-            mean(&m.min_clearance_m),
-            sd(&m.min_clearance_m),
-            f(m.min_clearance_m.map(|s| s.min)),
-            mean(&m.time_in_occupied_s),
-            sd(&m.time_in_occupied_s),
-            mean(&m.time_in_landmark_cells_s),
-            mean(&m.time_near_landmarks_s),
-            sd(&m.time_near_landmarks_s),
-            mean(&m.replans),
-        ));
-    }
-    out
+    let summaries: Vec<_> = rows.iter().map(|r| r.summary.clone()).collect();
+    crate::eval::summary_csv(&summaries)
 }

@@ -298,11 +298,15 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
     h.push_str(&table(&dhead, drive_rows("q11")));
     let _ = write!(
         h,
-        "<p>Over {} seeds per case and grid (time and distance over the runs that reached the goal; mean ± standard deviation):</p>",
+        "<p>Over {} seeds per case and grid, run as a <code>gridnav eval</code> experiment (time and distance over the runs that reached the goal, with 95 % Student t intervals; the share of runs that reach the goal and that enter an obstacle cell with 95 % Wilson intervals; clearance as the median and 5th percentile of each run's smallest):</p>",
         s.runs
     );
-    let pm = |x: &Option<crate::sim::Stat>, d: usize| {
-        x.map_or("–".into(), |x| format!("{} ± {}", f(x.mean, d), f(x.sd, d)))
+    let ci = |x: &Option<crate::eval::stats::Spread>, d: usize| {
+        x.map_or("–".into(), |x| format!("{} [{}, {}]", f(x.mean, d), f(x.ci[0], d), f(x.ci[1], d)))
+    };
+    let mean = |x: &Option<crate::eval::stats::Spread>, d: usize| x.map_or("–".into(), |x| f(x.mean, d));
+    let pct = |r: f64, lo: f64, hi: f64| {
+        format!("{} % [{}, {}]", f(100.0 * r, 0), f(100.0 * lo, 0), f(100.0 * hi, 0))
     };
     h.push_str(&table(
         &[
@@ -311,7 +315,8 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
             "reached",
             "time [s]",
             "distance [m]",
-            "min clearance [m]",
+            "clearance p50 (p5) [m]",
+            "runs entering obstacle cells",
             "in obstacle cells [s]",
             &format!("closer than {} m [s]", s.drive.safety_radius_m),
             "replans",
@@ -324,13 +329,14 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
                 vec![
                     esc(&r.case),
                     r.grid.into(),
-                    format!("{}/{}", m.reached, m.runs),
-                    pm(&m.time_s, 1),
-                    pm(&m.distance_m, 2),
-                    pm(&m.min_clearance_m, 3),
-                    pm(&m.time_in_occupied_s, 2),
-                    pm(&m.time_near_landmarks_s, 2),
-                    pm(&m.replans, 1),
+                    pct(m.success_rate, m.success_ci[0], m.success_ci[1]),
+                    ci(&m.time_s, 1),
+                    ci(&m.distance_m, 2),
+                    format!("{} ({})", f(m.clearance_p50_m, 3), f(m.clearance_p5_m, 3)),
+                    pct(m.collision_rate, m.collision_ci[0], m.collision_ci[1]),
+                    mean(&m.time_in_occupied_s, 2),
+                    mean(&m.time_near_obstacles_s, 2),
+                    mean(&m.replans, 1),
                 ]
             })
             .collect(),
@@ -485,19 +491,20 @@ fn batch_table(rows: &[super::robustness::BatchRow], label: &str) -> String {
 
 /// What the table says, in words, with its own numbers.
 fn comparison_text(study: &Study) -> String {
-    let mean = |grid: &str, f: fn(&crate::sim::Summary) -> Option<f64>| {
+    type Of = fn(&crate::eval::GroupSummary) -> Option<f64>;
+    let mean = |grid: &str, f: Of| {
         let v: Vec<f64> =
             study.comparison.iter().filter(|r| r.grid == grid).filter_map(|r| f(&r.summary)).collect();
         if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
     };
-    let t = |s: &crate::sim::Summary| s.time_s.map(|x| x.mean);
-    let d = |s: &crate::sim::Summary| s.distance_m.map(|x| x.mean);
-    let c = |s: &crate::sim::Summary| s.min_clearance_m.map(|x| x.mean);
-    let n = |s: &crate::sim::Summary| s.time_near_landmarks_s.map(|x| x.mean);
+    let t: Of = |s| s.time_s.map(|x| x.mean);
+    let d: Of = |s| s.distance_m.map(|x| x.mean);
+    let c: Of = |s| Some(s.clearance_p50_m);
+    let n: Of = |s| s.time_near_obstacles_s.map(|x| x.mean);
     format!(
         "<p>Averaged over the three cases: the fine grid takes {} s against {} s on the coarse grid and drives {} m against {} m, \
 because its waypoints are 0.1 m apart (the P-law's speed Kv·e_d + v0 stays near v0) and its unit-cost paths zigzag; \
-its mean smallest clearance is {} m against {} m, and it spends {} s closer than the safety radius against {} s. \
+its median smallest clearance is {} m against {} m, and it spends {} s closer than the safety radius against {} s. \
 The coarse grid is faster and smoother but knows only which 1 m cell holds a landmark, so its paths pass corners close by.</p>",
         f(mean("fine", t), 1),
         f(mean("coarse", t), 1),

@@ -160,10 +160,13 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
     })
 }
 
+/// A file to write: its name and its bytes.
+pub type NamedFile = (String, Vec<u8>);
+
 /// Each figure as `NAME.svg` and `NAME.png` (rendered in parallel): file names and bytes.
-pub fn render_figures(figures: &[(String, Figure)]) -> Result<Vec<(String, Vec<u8>)>> {
+pub fn render_figures(figures: &[(String, Figure)]) -> Result<Vec<NamedFile>> {
     use rayon::prelude::*;
-    let rendered: Vec<Result<[(String, Vec<u8>); 2]>> = figures
+    let rendered: Vec<Result<[NamedFile; 2]>> = figures
         .par_iter()
         .map(|(name, fig)| {
             let svg = fig.to_svg();
@@ -185,7 +188,7 @@ pub fn write_figures(dir: &Path, figures: &[(String, Figure)]) -> Result<Vec<Pat
 }
 
 /// Writes named files into `dir` as one set: all land, or the folder keeps what it held.
-fn write_set(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<PathBuf>> {
+fn write_set(dir: &Path, files: Vec<NamedFile>) -> Result<Vec<PathBuf>> {
     let paths: Vec<PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
     let set: Vec<(&Path, &[u8])> =
         paths.iter().zip(&files).map(|(p, (_, b))| (p.as_path(), b.as_slice())).collect();

@@ -5,7 +5,6 @@ use super::StudySettings;
 use crate::error::Result;
 use crate::grid::{CellState, Inflation, InflationShape};
 use crate::plan::online::{OnlineConfig, run_online};
-use crate::sim::{DriveConfig, DriveMode, NoiseLevels, drive, monte_carlo, summarise};
 use crate::world::World;
 use serde::Serialize;
 
@@ -61,60 +60,49 @@ pub const SPEED_NOISE: [f64; 5] = [0.0, 0.1, 0.2, 0.3, 0.5];
 pub const POSE_NOISE: [f64; 3] = [0.0, 0.01, 0.03];
 
 pub fn robustness(world: &World, s: StudySettings, runs: u64) -> Result<Robustness> {
-    let set_b: Vec<_> = world.cases.iter().filter(|c| c.name.starts_with('B')).collect();
-    let batch = |setting: String, value: f64, noise: NoiseLevels| -> Result<Vec<BatchRow>> {
-        set_b
-            .iter()
-            .map(|case| {
-                let problem = case.problem(world)?;
-                let runs = monte_carlo(s.seed..s.seed + runs, |seed| {
-                    let planner = s.online_planner.build(
-                        s.model,
-                        s.heuristic,
-                        *problem.grid.spec(),
-                        problem.goal,
-                        false,
-                    );
-                    let c = DriveConfig {
-                        mode: DriveMode::PlanWhileDriving,
-                        noise,
-                        seed,
-                        sense_radius: s.sense_radius,
-                        ..s.drive
-                    };
-                    drive(world, &problem, case.start, planner, s.controller, &c)
-                });
-                let m = summarise(&runs);
-                Ok(BatchRow {
-                    setting: setting.clone(),
-                    value,
-                    case: case.name.clone(),
-                    runs: m.runs,
-                    reached: m.reached,
-                    left_map: runs
-                        .iter()
-                        .filter(|r| matches!(r.failure, Some(crate::sim::DriveFailure::LeftMap(_))))
-                        .count(),
-                    success_rate: m.success_rate,
-                    mean_time_s: m.time_s.map(|t| t.mean),
-                    mean_time_in_occupied_s: m.time_in_occupied_s.map_or(0.0, |t| t.mean),
-                    mean_time_near_landmarks_s: m.time_near_landmarks_s.map_or(0.0, |t| t.mean),
-                })
+    let set_b: Vec<String> =
+        world.cases.iter().filter(|c| c.name.starts_with('B')).map(|c| c.name.clone()).collect();
+    // Each batch is a `gridnav eval` experiment on set B: the same runs and statistics.
+    let batch = |setting: &str,
+                 e: crate::eval::Experiment,
+                 value: fn(&crate::eval::Group) -> f64|
+     -> Result<Vec<BatchRow>> {
+        let plan = e.plan(world.clone(), "the study")?;
+        Ok(plan
+            .summaries()?
+            .into_iter()
+            .map(|m| BatchRow {
+                setting: setting.to_string(),
+                value: value(&m.group),
+                case: m.group.case.clone(),
+                runs: m.n,
+                reached: m.reached,
+                left_map: m.left_map,
+                success_rate: m.success_rate,
+                mean_time_s: m.time_s.map(|t| t.mean),
+                mean_time_in_occupied_s: m.time_in_occupied_s.map_or(0.0, |t| t.mean),
+                mean_time_near_landmarks_s: m.time_near_obstacles_s.map_or(0.0, |t| t.mean),
             })
-            .collect()
+            .collect())
     };
-    let mut speed_noise = Vec::new();
-    for sd in SPEED_NOISE {
-        speed_noise.extend(batch("speed noise sd".into(), sd, NoiseLevels::speeds(sd, sd))?);
-    }
-    let mut pose_noise = Vec::new();
-    for sd in POSE_NOISE {
-        let noise = NoiseLevels { position: sd, ..s.drive_noise };
-        pose_noise.extend(batch("position noise sd per step".into(), sd, noise)?);
-    }
+    let base = |name: &str| {
+        let mut e = super::driving::study_experiment(&s, name, set_b.clone());
+        e.seeds = runs;
+        e
+    };
+    let mut e = base("Q12: speed noise");
+    e.noise = SPEED_NOISE.to_vec();
+    let mut speed_noise = batch("speed noise sd", e, |g| g.noise)?;
+    // Set B case by case, as the page lists it: the experiment's order is case, then noise.
+    speed_noise.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.case.cmp(&b.case)));
+    let mut e = base("Q12: pose noise");
+    e.pose_noise = POSE_NOISE.to_vec();
+    let mut pose_noise = batch("position noise sd per step", e, |g| g.pose_noise)?;
+    pose_noise.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.case.cmp(&b.case)));
     let mut sensing = Vec::new();
+    let set_b_cases: Vec<_> = world.cases.iter().filter(|c| c.name.starts_with('B')).collect();
     for radius in [1, 3, 5] {
-        for case in &set_b {
+        for case in &set_b_cases {
             let p = case.problem(world)?;
             let planner = s.online_planner.build(s.model, s.heuristic, *p.grid.spec(), p.goal, false);
             let config = OnlineConfig { sense_radius: radius, ..OnlineConfig::for_grid(&p.grid) };

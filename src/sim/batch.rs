@@ -23,17 +23,9 @@ pub struct Stat {
 }
 
 impl Stat {
+    /// From the one statistics module ([`crate::eval::stats`]).
     fn of(values: &[f64]) -> Option<Stat> {
-        let n = values.len();
-        if n == 0 {
-            return None;
-        }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let var =
-            if n > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-        let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
-        let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        Some(Stat { mean, sd: var.sqrt(), min, max })
+        crate::eval::stats::mean_sd_range(values).map(|(mean, sd, min, max)| Stat { mean, sd, min, max })
     }
 }
 
