@@ -2,6 +2,8 @@
 //! resumes (cut mid-row, or killed), runs on one thread, or runs in shards that are merged; a
 //! run's `replay` command reproduces it; bad experiments are refused and change nothing.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
@@ -26,15 +28,7 @@ fn run(out: &Path, extra: &[&str]) -> std::process::Output {
 }
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
-            let e = e.unwrap();
-            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
-        })
-        .collect();
-    v.sort();
-    v
+    common::snapshot(dir)
 }
 
 #[test]

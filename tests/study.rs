@@ -152,17 +152,7 @@ fn a_report_that_fails_part_way_leaves_the_folder_as_it_was() {
     let ok =
         std::process::Command::new(bin).args(["report", "--runs", "3", "--out"]).arg(&dir).output().unwrap();
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
-    let snapshot = |d: &std::path::Path| {
-        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
-            .unwrap()
-            .map(|e| {
-                let e = e.unwrap();
-                (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
-            })
-            .collect();
-        v.sort();
-        v
-    };
+    let snapshot = common::snapshot;
     let before = snapshot(&dir);
     // 300 KB per file at most, and SIGXFSZ ignored: the write fails with EFBIG instead.
     let script = format!(

@@ -61,13 +61,9 @@ pub struct MovingaiArgs {
     json: bool,
 }
 
+/// Random queries on maps, and how to print the results.
 #[derive(clap::Args, Debug)]
-pub struct RosArgs {
-    /// Map YAML files. Default: every `.yaml` in ../shared/bench/ros, when that folder exists.
-    yaml: Vec<PathBuf>,
-    /// Robot radius for the zone, m.
-    #[arg(long, default_value_t = 0.22, value_parser = super::parse_non_negative)]
-    robot_radius: f64,
+pub struct QueryArgs {
     /// Random free start/goal pairs per map.
     #[arg(long, default_value_t = 100)]
     queries: usize,
@@ -77,6 +73,17 @@ pub struct RosArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RosArgs {
+    /// Map YAML files. Default: every `.yaml` in ../shared/bench/ros, when that folder exists.
+    yaml: Vec<PathBuf>,
+    /// Robot radius for the zone, m.
+    #[arg(long, default_value_t = 0.22, value_parser = super::parse_non_negative)]
+    robot_radius: f64,
+    #[command(flatten)]
+    q: QueryArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -95,15 +102,8 @@ pub struct CostmapArgs {
     /// The costmap model's penalty.
     #[arg(long, default_value_t = 2.0, value_parser = super::parse_penalty)]
     cost_penalty: f64,
-    /// Random free start/goal pairs per map.
-    #[arg(long, default_value_t = 100)]
-    queries: usize,
-    /// Seed of the pairs.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    q: QueryArgs,
     /// Draw one query of the first map both ways, side by side, as PNG: the longest of those
     /// whose binary path passes within 0.3 m of a wall.
     #[arg(long, value_name = "FILE")]
@@ -360,12 +360,12 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
     };
     let mut reports = Vec::new();
     for path in &files {
-        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.queries, a.seed)?);
+        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.q.queries, a.q.seed)?);
     }
     if let Some(png) = &a.png {
-        costmap_figure(&files[0], layer, a.cost_penalty, a.queries, a.seed, png)?;
+        costmap_figure(&files[0], layer, a.cost_penalty, a.q.queries, a.q.seed, png)?;
     }
-    if a.json {
+    if a.q.json {
         println!("{}", serde_json::to_string(&json!({ "maps": reports }))?);
         return Ok(ExitCode::SUCCESS);
     }
@@ -473,7 +473,7 @@ fn ros(a: RosArgs) -> Result<ExitCode> {
     }
     let mut reports = Vec::new();
     for path in &files {
-        let r = gridnav::bench::ros::run_map(path, a.robot_radius, a.queries, a.seed)?;
+        let r = gridnav::bench::ros::run_map(path, a.robot_radius, a.q.queries, a.q.seed)?;
         eprintln!("gridnav: {} done ({} queries, {} mismatches)", r.map, r.queries, r.mismatches);
         reports.push(r);
     }
@@ -481,7 +481,7 @@ fn ros(a: RosArgs) -> Result<ExitCode> {
     let med_j = median(reports.iter().map(|r| r.ratio_jps).collect());
     let med_s = median(reports.iter().map(|r| r.ratio_jps_scan).collect());
     let mismatches: usize = reports.iter().map(|r| r.mismatches).sum();
-    if a.json {
+    if a.q.json {
         let out = json!({ "robot_radius_m": a.robot_radius, "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "median_ratio_jps_scan": med_s, "mismatches": mismatches });
         println!("{}", serde_json::to_string(&out)?);
     } else {

@@ -122,6 +122,22 @@ pub struct Group {
 }
 
 impl Group {
+    /// The coordinates as CSV fields: case, cell, inflation, mode, noise, pose noise, planner,
+    /// controller (the same in `runs.csv` and `summary.csv`).
+    fn csv_fields(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{}",
+            self.case,
+            self.cell_m,
+            self.inflation_m,
+            self.mode.name(),
+            self.noise,
+            self.pose_noise,
+            self.planner.name(),
+            self.controller.name()
+        )
+    }
+
     /// The coordinates as text, the same on every machine: what a run's seed is derived from.
     pub fn key(&self) -> String {
         let pose =
@@ -387,17 +403,10 @@ impl Plan {
     pub fn row(&self, r: &Run) -> String {
         let g = &self.groups[r.group];
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.index,
             r.group,
-            g.case,
-            g.cell_m,
-            g.inflation_m,
-            g.mode.name(),
-            g.noise,
-            g.pose_noise,
-            g.planner.name(),
-            g.controller.name(),
+            g.csv_fields(),
             r.k,
             r.seed,
             r.reached,
@@ -645,16 +654,9 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
         let t = s.time_s;
         let d = s.distance_m;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             g.index,
-            g.case,
-            g.cell_m,
-            g.inflation_m,
-            g.mode.name(),
-            g.noise,
-            g.pose_noise,
-            g.planner.name(),
-            g.controller.name(),
+            g.csv_fields(),
             s.n,
             s.reached,
             s.success_rate,

@@ -15,6 +15,31 @@ fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// The document's start: its size, a white ground and the title.
+fn open(s: &mut String, width: f64, height: f64, title: &str) {
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="{FONT}"><rect width="100%" height="100%" fill="#ffffff"/>"##
+    );
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="28" font-size="18" font-weight="bold" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        esc(title)
+    );
+}
+
+/// The caption under the chart, and the document's end.
+fn close(s: &mut String, height: f64, caption: &str) {
+    let _ = write!(
+        s,
+        r##"<text x="10" y="{:.1}" font-size="12" fill="#444">{}</text></svg>"##,
+        height - 10.0,
+        esc(caption)
+    );
+    s.push('\n');
+}
+
 /// One series of a [`RateChart`]: at each level, a rate and its interval.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RateSeries {
@@ -84,16 +109,7 @@ impl RateChart {
         let px = |x: f64| left + (x - x0) / (x1 - x0) * w;
         let py = |y: f64| top + (1.0 - y) * h;
         let mut s = String::new();
-        let _ = write!(
-            s,
-            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="{FONT}"><rect width="100%" height="100%" fill="#ffffff"/>"##
-        );
-        let _ = write!(
-            s,
-            r#"<text x="{:.1}" y="28" font-size="18" font-weight="bold" text-anchor="middle">{}</text>"#,
-            width / 2.0,
-            esc(&self.title)
-        );
+        open(&mut s, width, height, &self.title);
         for k in 0..=10 {
             let y = k as f64 / 10.0;
             let _ = write!(
@@ -172,13 +188,7 @@ impl RateChart {
                 esc(&series.label)
             );
         }
-        let _ = write!(
-            s,
-            r##"<text x="10" y="{:.1}" font-size="12" fill="#444">{}</text></svg>"##,
-            height - 10.0,
-            esc(&self.caption)
-        );
-        s.push('\n');
+        close(&mut s, height, &self.caption);
         s
     }
 
@@ -200,16 +210,7 @@ impl BoxChart {
         let x1 = (hi / step).ceil() * step;
         let px = |x: f64| left + x / x1 * w;
         let mut s = String::new();
-        let _ = write!(
-            s,
-            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="{FONT}"><rect width="100%" height="100%" fill="#ffffff"/>"##
-        );
-        let _ = write!(
-            s,
-            r#"<text x="{:.1}" y="28" font-size="18" font-weight="bold" text-anchor="middle">{}</text>"#,
-            width / 2.0,
-            esc(&self.title)
-        );
+        open(&mut s, width, height, &self.title);
         let mut v = 0.0;
         while v <= x1 + 1e-9 {
             let _ = write!(
@@ -264,13 +265,7 @@ impl BoxChart {
             top + h + 36.0,
             esc(&self.x_label)
         );
-        let _ = write!(
-            s,
-            r##"<text x="10" y="{:.1}" font-size="12" fill="#444">{}</text></svg>"##,
-            height - 10.0,
-            esc(&self.caption)
-        );
-        s.push('\n');
+        close(&mut s, height, &self.caption);
         s
     }
 

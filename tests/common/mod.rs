@@ -105,3 +105,17 @@ pub fn shared_bench(rel: &str) -> Option<std::path::PathBuf> {
         None
     }
 }
+
+/// Every file of a folder, by name, with its bytes: two folders compare equal when they hold
+/// the same files byte for byte.
+pub fn snapshot(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect();
+    v.sort();
+    v
+}
