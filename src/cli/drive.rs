@@ -35,6 +35,11 @@ pub struct DriveArgs {
     /// replan from the cell the robot is actually in, on entering a cell or reaching a waypoint.
     #[arg(long, value_enum, default_value = "plan-while-driving")]
     mode: ModeArg,
+    /// `study`: the study's two P-laws toward the next cell centre. `pursuit`: regulated pure
+    /// pursuit along the path thinned by line of sight, turning in place and slowing before
+    /// obstacles (its parameters are gridnav's defaults; the limits are this command's).
+    #[arg(long, value_enum, default_value = "study")]
+    controller: ControllerArg,
     /// Run this many seeds (from --seed on) and print their summary instead of one run.
     #[arg(long, value_name = "N")]
     runs: Option<u64>,
@@ -42,6 +47,12 @@ pub struct DriveArgs {
     endpoints: EndpointArgs,
     #[command(flatten)]
     output: OutputArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+enum ControllerArg {
+    Study,
+    Pursuit,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy)]
@@ -215,7 +226,13 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     let case = a.case.case(&world)?;
     let model = a.search.model()?;
     let heuristic = a.search.heuristic(&model);
-    let controller = a.control.controller()?;
+    let study = a.control.controller()?;
+    let controller = match a.controller {
+        ControllerArg::Study => gridnav::control::AnyController::Study(study),
+        ControllerArg::Pursuit => gridnav::control::AnyController::Pursuit(
+            gridnav::control::PurePursuit::new(gridnav::control::PursuitParams::default(), study.limits),
+        ),
+    };
     let mode = match a.mode {
         ModeArg::Follow => DriveMode::Follow,
         ModeArg::PlanWhileDriving => DriveMode::PlanWhileDriving,
@@ -245,8 +262,9 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         "planner": a.online.planner_name(),
         "noise": config.noise,
         "dt": config.dt,
-        "gains": controller.gains,
-        "limits": controller.limits,
+        "controller": gridnav::control::Controller::name(&controller),
+        "gains": study.gains,
+        "limits": study.limits,
     });
     if let Some(n) = a.runs {
         if n == 0 {

@@ -49,6 +49,7 @@ enum PlannerArg {
 #[derive(ValueEnum, Debug, Clone, Copy)]
 enum ControllerArg {
     Study,
+    Pursuit,
 }
 
 #[derive(clap::Args, Debug)]
@@ -151,8 +152,14 @@ impl RunArgs {
                 .collect();
         }
         if !self.controller.is_empty() {
-            e.controllers =
-                self.controller.iter().map(|ControllerArg::Study| ControllerKind::Study).collect();
+            e.controllers = self
+                .controller
+                .iter()
+                .map(|c| match c {
+                    ControllerArg::Study => ControllerKind::Study,
+                    ControllerArg::Pursuit => ControllerKind::Pursuit,
+                })
+                .collect();
         }
         Ok((e, "the command line".into()))
     }

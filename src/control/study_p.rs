@@ -50,11 +50,15 @@ impl StudyController {
 }
 
 impl Controller for StudyController {
-    fn command(&mut self, pose: Pose, previous: Twist, target: Point, dt: f64) -> Twist {
-        self.limits.apply(previous, self.desired(pose, target), dt)
+    fn command(&mut self, input: &super::ControlInput) -> Twist {
+        self.limits.apply(input.previous, self.desired(input.pose, input.target), input.dt)
     }
 
     fn limits(&self) -> &Limits {
         &self.limits
+    }
+
+    fn name(&self) -> &'static str {
+        "study"
     }
 }

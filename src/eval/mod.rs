@@ -27,12 +27,25 @@ use serde::{Deserialize, Serialize};
 pub enum ControllerKind {
     /// The study's dual P-controller with gridnav's default gains.
     Study,
+    /// Regulated pure pursuit on line-of-sight-thinned paths, with its default parameters.
+    Pursuit,
 }
 
 impl ControllerKind {
     pub fn name(self) -> &'static str {
         match self {
             ControllerKind::Study => "study",
+            ControllerKind::Pursuit => "pursuit",
+        }
+    }
+
+    /// The controller, with gridnav's defaults (as `gridnav drive --controller`).
+    pub fn build(self) -> crate::control::AnyController {
+        match self {
+            ControllerKind::Study => crate::control::AnyController::Study(StudyController::default()),
+            ControllerKind::Pursuit => {
+                crate::control::AnyController::Pursuit(crate::control::PurePursuit::default())
+            }
         }
     }
 }
@@ -344,20 +357,28 @@ impl Plan {
 
     /// The `gridnav drive` command that replays a run.
     pub fn replay(&self, group: &Group, seed: u64) -> String {
-        let scenario = self
-            .experiment
-            .scenario
-            .as_ref()
-            .map_or(String::new(), |p| format!(" --scenario {}", p.display()));
+        let e = &self.experiment;
+        let mut extra = String::new();
+        if group.pose_noise > 0.0 {
+            extra += &format!(" --noise-xy {}", group.pose_noise);
+        }
+        if let Some(h) = e.heuristic {
+            extra += &format!(" --heuristic {}", h.name());
+        }
+        if let Some(t) = e.max_time_s {
+            extra += &format!(" --max-time {t}");
+        }
+        let scenario = e.scenario.as_ref().map_or(String::new(), |p| format!(" --scenario {}", p.display()));
         format!(
-            "gridnav drive{scenario} --case {} --cell {} --inflate {} --mode {} --noise-v {} --noise-w {} --planner {} --seed {seed}",
+            "gridnav drive{scenario} --case {} --cell {} --inflate {} --mode {} --noise-v {} --noise-w {}{extra} --planner {} --controller {} --seed {seed}",
             group.case,
             group.cell_m,
             group.inflation_m,
             group.mode.name(),
             group.noise,
             group.noise,
-            group.planner.name()
+            group.planner.name(),
+            group.controller.name()
         )
     }
 
@@ -371,9 +392,7 @@ impl Plan {
         let model = CostModel::default();
         let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
         let planner = group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
-        let controller = match group.controller {
-            ControllerKind::Study => StudyController::default(),
-        };
+        let controller = group.controller.build();
         let config = DriveConfig {
             mode: group.mode,
             noise: NoiseLevels {

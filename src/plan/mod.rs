@@ -24,6 +24,7 @@ pub mod heuristic;
 mod jps;
 pub mod online;
 mod open_list;
+pub mod smooth;
 
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};

@@ -1,7 +1,7 @@
 //! The drive loop shared by both modes, and the controller alone on a list of points (Q8).
 
 use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowledge, TrajectoryRow};
-use crate::control::{Controller, motion_model};
+use crate::control::{ControlInput, Controller, motion_model};
 use crate::geometry::{Point, Pose, Twist};
 use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
 use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online_with_prior};
@@ -33,10 +33,11 @@ impl<C: Controller> Robot<C> {
         }
     }
 
-    /// One control period toward `target`, on ground that lets the robot move at `speed` of
-    /// what it commands (1 off terrain).
-    fn step(&mut self, target: Point, speed: f64) {
-        let command = self.controller.command(self.pose, self.twist, target, self.dt);
+    /// One control period toward `target` (and along `path`, which starts with it), on ground
+    /// that lets the robot move at `speed` of what it commands (1 off terrain).
+    fn step(&mut self, target: Point, path: &[Point], known: Option<&OccupancyGrid>, speed: f64) {
+        let input = ControlInput { pose: self.pose, previous: self.twist, target, path, known, dt: self.dt };
+        let command = self.controller.command(&input);
         let mut executed = self.noise.executed(command);
         executed.v *= speed;
         let next = self.noise.disturb(motion_model::step(self.pose, executed, self.dt));
@@ -63,14 +64,40 @@ enum Guide<'a, P> {
         next: usize,
         known: OccupancyGrid,
     },
-    /// `escape`: the way out of the robot-radius zone, driven before the first replan.
+    /// `escape`: the way out of the robot-radius zone, driven before the first replan; `path`:
+    /// the last plan's waypoints after the robot's cell.
     Plan {
         session: OnlineSession<'a, P>,
         goal: Cell,
         replanned_here: bool,
         escape: Vec<Point>,
         next_escape: usize,
+        path: Vec<Point>,
     },
+}
+
+impl<P: OnlinePlanner> Guide<'_, P> {
+    /// The path ahead and the map known, for the controller.
+    fn ahead(&self) -> (&[Point], &OccupancyGrid) {
+        match self {
+            Guide::Follow { waypoints, next, known } => (&waypoints[(*next).min(waypoints.len())..], known),
+            Guide::Plan { session, escape, next_escape, path, .. } => {
+                if *next_escape < escape.len() {
+                    (&escape[*next_escape..], session.known())
+                } else {
+                    (path, session.known())
+                }
+            }
+        }
+    }
+}
+
+/// A plan's waypoints after its first cell: every cell centre, or (for a controller that wants
+/// them) the cells that line of sight on `known` keeps.
+fn waypoints_of(cells: &[Cell], known: &OccupancyGrid, thinned: bool) -> Vec<Point> {
+    let spec = known.spec();
+    let kept = if thinned { crate::plan::smooth::thin(known, cells) } else { cells.to_vec() };
+    kept.iter().skip(1).map(|&c| spec.cell_to_world(c)).collect()
 }
 
 /// Drives `problem` from its start point (`start`, in metres) to its goal cell.
@@ -115,8 +142,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             if let Some(reason) = run.failure.clone() {
                 failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
             }
-            let waypoints: Vec<Point> =
-                escape.iter().copied().chain(run.cells.iter().skip(1).map(|&c| centre(c))).collect();
+            let thinned = waypoints_of(&run.cells, &run.known, controller.wants_thinned_path());
+            let waypoints: Vec<Point> = escape.iter().copied().chain(thinned).collect();
             let target = waypoints.first().copied().unwrap_or(centre(problem.goal));
             let planned = escape_cells.iter().chain(&run.cells).copied().collect();
             (Guide::Follow { waypoints, next: 0, known: run.known }, planned, target)
@@ -124,21 +151,28 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         DriveMode::PlanWhileDriving => {
             let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
             session.sense(cell);
-            let (planned, target) = match session.plan_from(problem.start) {
+            let (planned, target, path) = match session.plan_from(problem.start) {
                 Ok(plan) => {
                     replans += 1;
                     expanded += plan.expanded;
-                    let next = plan.cells.get(1).map_or(centre(problem.goal), |&c| centre(c));
+                    let path = waypoints_of(&plan.cells, session.known(), controller.wants_thinned_path());
+                    let next = path.first().copied().unwrap_or(centre(problem.goal));
                     let target = escape.first().copied().unwrap_or(next);
-                    (escape_cells.iter().chain(&plan.cells).copied().collect(), target)
+                    (escape_cells.iter().chain(&plan.cells).copied().collect(), target, path)
                 }
                 Err(reason) => {
                     failure = Some(DriveFailure::NoPath { cell: problem.start, reason });
-                    (vec![cell], centre(problem.goal))
+                    (vec![cell], centre(problem.goal), vec![centre(problem.goal)])
                 }
             };
-            let guide =
-                Guide::Plan { session, goal: problem.goal, replanned_here: false, escape, next_escape: 0 };
+            let guide = Guide::Plan {
+                session,
+                goal: problem.goal,
+                replanned_here: false,
+                escape,
+                next_escape: 0,
+                path,
+            };
             (guide, planned, target)
         }
     };
@@ -163,6 +197,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let clearance = |p: Point| field.as_ref().map_or_else(|| world.clearance(p), |f| f.clearance_m(p));
 
     let start_pose = start_pose(start, target, config.theta0);
+    let thins = controller.wants_thinned_path();
     let mut robot = Robot::new(controller, config, start_pose);
     let mut cells = vec![cell];
     let mut min_clearance = clearance(start);
@@ -177,7 +212,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         if ground > 0 {
             on_terrain += 1;
         }
-        robot.step(target, super::terrain_speed_factor(ground));
+        let (path, known) = guide.ahead();
+        robot.step(target, path, Some(known), super::terrain_speed_factor(ground));
         let p = robot.pose.position();
         let Some(now) = spec.world_to_cell(p) else {
             failure = Some(DriveFailure::LeftMap(p));
@@ -210,7 +246,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     target = w;
                 }
             }
-            Guide::Plan { session, goal, replanned_here, escape, next_escape } => {
+            Guide::Plan { session, goal, replanned_here, escape, next_escape, path } => {
                 let escaping = *next_escape < escape.len();
                 if escaping {
                     while *next_escape < escape.len() && p.distance(escape[*next_escape]) < reach {
@@ -232,7 +268,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                             Ok(plan) => {
                                 replans += 1;
                                 expanded += plan.expanded;
-                                target = centre(plan.cells[1]);
+                                *path = waypoints_of(&plan.cells, session.known(), thins);
+                                target = path.first().copied().unwrap_or(centre(plan.cells[1]));
                                 if config.max_time_s.is_none() {
                                     let remaining = &mut plan.cells.iter().map(|&c| centre(c));
                                     max_time_s = max_time_s.max(limit_for(remaining));
@@ -313,7 +350,7 @@ pub fn drive_points<C: Controller>(
             if robot.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
                 return (start, robot.trajectory, false);
             }
-            robot.step(target, 1.0);
+            robot.step(target, std::slice::from_ref(&target), None, 1.0);
         }
     }
     (start, robot.trajectory, true)
