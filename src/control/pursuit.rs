@@ -132,6 +132,48 @@ impl PurePursuit {
         true
     }
 
+    /// Whether the straight line from the robot to `p` crosses no known obstacle cell (the
+    /// robot's own cell aside).
+    fn in_sight(&self, input: &ControlInput, p: Point) -> bool {
+        let Some(known) = input.known else { return true };
+        let spec = known.spec();
+        let here = spec.world_to_cell(input.pose.position());
+        let from = input.pose.position();
+        let n = (from.distance(p) / (spec.cell_m() / 4.0)).ceil().max(1.0) as usize;
+        (1..=n).all(|k| {
+            let t = k as f64 / n as f64;
+            let q = Point::new(from.x + t * (p.x - from.x), from.y + t * (p.y - from.y));
+            match spec.world_to_cell(q) {
+                Some(c) => Some(c) == here || !known.is_obstacle(c),
+                None => false,
+            }
+        })
+    }
+
+    /// How far the robot can go along the arc of curvature `k` (at most `reach` metres) through
+    /// cells it has sensed and found free: beyond, it has seen nothing, and it must be able to
+    /// stop before it gets there.
+    fn known_free(&self, input: &ControlInput, k: f64, reach: f64) -> f64 {
+        let Some(known) = input.known else { return reach };
+        let here = known.spec().world_to_cell(input.pose.position());
+        if here.is_some_and(|c| known.is_obstacle(c)) {
+            return reach;
+        }
+        let step = known.spec().cell_m() / 4.0;
+        let mut pose = input.pose;
+        let mut gone = 0.0;
+        while gone < reach {
+            pose = super::motion_model::step(pose, Twist::new(step, step * k), 1.0);
+            gone += step;
+            match known.spec().world_to_cell(pose.position()) {
+                Some(c) if Some(c) == here => {}
+                Some(c) if known.is_sensed(c) && !known.is_obstacle(c) => {}
+                _ => return gone - step,
+            }
+        }
+        reach
+    }
+
     /// The command before limits.
     pub fn desired(&self, input: &ControlInput) -> Twist {
         let p = &self.params;
@@ -142,7 +184,14 @@ impl PurePursuit {
         let (seg, from) = nearest(&full, pose.position());
         let lookahead =
             (p.lookahead_time * input.previous.v.abs()).clamp(p.min_lookahead_dist, p.max_lookahead_dist);
-        let (goal_point, remaining) = along(&full, seg, from, lookahead);
+        // The lookahead point must be in sight: shorten the lookahead while the straight line to
+        // it crosses a known obstacle (pure pursuit would otherwise cut the corner into it).
+        let mut reach = lookahead;
+        let (mut goal_point, mut remaining) = along(&full, seg, from, reach);
+        while reach > 0.02 && !self.in_sight(input, goal_point) {
+            reach *= 0.5;
+            (goal_point, remaining) = along(&full, seg, from, reach);
+        }
         if remaining < 1e-9 && from.distance(pose.position()) < 0.02 {
             return Twist::ZERO; // at the path's end
         }
@@ -164,6 +213,9 @@ impl PurePursuit {
         if to_end < p.approach_velocity_scaling_dist {
             v = v.min((v * to_end / p.approach_velocity_scaling_dist).max(p.min_approach_linear_velocity));
         }
+        // No faster than it can stop within what it has seen ahead: v² / (2 dv_max) <= free.
+        let free = self.known_free(input, curvature, v * v / (2.0 * self.limits.dv_max) + 0.5);
+        v = v.min((2.0 * self.limits.dv_max * free).sqrt().max(p.min_approach_linear_velocity));
         // Slower until the arc ahead stays clear of what the robot knows, down to a stop.
         for _ in 0..4 {
             if self.clear(input, v, v * curvature) {
