@@ -132,8 +132,8 @@ impl PurePursuit {
         true
     }
 
-    /// Whether the straight line from the robot to `p` crosses no known obstacle cell (the
-    /// robot's own cell aside).
+    /// Whether the straight line from the robot to `p` crosses only cells it has sensed and
+    /// found free (its own cell aside): a chord through unseen space could cross anything.
     fn in_sight(&self, input: &ControlInput, p: Point) -> bool {
         let Some(known) = input.known else { return true };
         let spec = known.spec();
@@ -144,7 +144,7 @@ impl PurePursuit {
             let t = k as f64 / n as f64;
             let q = Point::new(from.x + t * (p.x - from.x), from.y + t * (p.y - from.y));
             match spec.world_to_cell(q) {
-                Some(c) => Some(c) == here || !known.is_obstacle(c),
+                Some(c) => Some(c) == here || (known.is_sensed(c) && !known.is_obstacle(c)),
                 None => false,
             }
         })
