@@ -2,15 +2,21 @@
 //!
 //! The pipeline, one module per stage:
 //!
-//! - [`world`]: landmarks, bounds and named cases, from the built-in study (UTIAS MRCLAM ds1,
-//!   Leung et al. 2011), TOML scenarios, MRCLAM landmark files or Moving AI maps;
-//! - [`grid`]: the occupancy grid, cells and metres, obstacle inflation (square or disc);
-//! - [`plan`]: cost models, heuristics and planners:
-//!   - A* (Hart, Nilsson & Raphael, 1968) on integer costs with a radix-heap open list;
+//! - [`world`]: landmarks, terrain, bounds and named cases, from the built-in study (UTIAS
+//!   MRCLAM ds1, Leung et al. 2011), TOML scenarios, MRCLAM landmark files, Moving AI maps or
+//!   ROS map_server maps (read and saved as Nav2 does);
+//! - [`grid`]: the grid of cell costs on Nav2's scale, cells and metres (a yaw too), landmark
+//!   inflation (square or disc), the exact distance field (Felzenszwalb & Huttenlocher 2012) and
+//!   Nav2's inflation layer;
+//! - [`plan`]: cost models (unit, octile, costmap), heuristics and planners:
+//!   - A* (Hart, Nilsson & Raphael, 1968) on integer costs with a bucket-ring open list;
 //!   - Jump Point Search (Harabor & Grastien, AAAI 2011) for octile grids without corner cutting;
 //!   - online planning that senses as it goes: replanning from scratch, and D* Lite (Koenig &
 //!     Likhachev, AAAI 2002) ([`plan::online`]);
-//! - [`control`]: the unicycle motion model and the study's acceleration-limited P-controller;
+//!   - the way out of the robot-radius zone ([`plan::escape`]) and line-of-sight thinning
+//!     ([`plan::smooth`]);
+//! - [`control`]: the unicycle motion model, the study's acceleration-limited P-controller and
+//!   regulated pure pursuit (Macenski et al. 2023);
 //! - [`sim`]: drives (follow a path, or plan while driving) with seeded noise, and batches;
 //! - [`eval`]: Monte Carlo experiments with confidence intervals, resumable and sharded;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
