@@ -13,7 +13,7 @@
 //!   - Jump Point Search (Harabor & Grastien, AAAI 2011) for octile grids without corner cutting;
 //!   - online planning that senses as it goes: replanning from scratch, and D* Lite (Koenig &
 //!     Likhachev, AAAI 2002) ([`plan::online`]);
-//!   - the way out of the robot-radius zone ([`plan::escape`]) and line-of-sight thinning
+//!   - the way out of the robot-radius zone ([`plan::escape()`]) and line-of-sight thinning
 //!     ([`plan::smooth`]);
 //! - [`control`]: the unicycle motion model, the study's acceleration-limited P-controller and
 //!   regulated pure pursuit (Macenski et al. 2023);

@@ -36,7 +36,7 @@ pub struct DistanceField {
 }
 
 impl DistanceField {
-    /// The field of `grid`'s [`CellState::Occupied`] cells (inflated, unknown and unmapped cells
+    /// The field of `grid`'s [`CellState::Occupied`](super::CellState::Occupied) cells (inflated, unknown and unmapped cells
     /// are not sources: a robot radius grows walls, not what nobody has seen).
     pub fn new(grid: &OccupancyGrid) -> Self {
         use rayon::prelude::*;
