@@ -8,7 +8,6 @@ use crate::error::Result;
 use crate::grid::{Cell, DistanceField, InflationLayer, OccupancyGrid};
 use crate::plan::{AStar, CostModel, Heuristic, Plan, Planner};
 use crate::world::ros_map::{RosMap, UnknownSpace};
-use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -120,20 +119,7 @@ pub fn prepare(yaml: &Path, layer: InflationLayer, queries: usize, seed: u64) ->
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
     let mut binary = loaded;
     binary.inflate_cells(&field, layer.robot_radius_m);
-    let spec = *binary.spec();
-    let free: Vec<usize> = (0..spec.len()).filter(|&i| !costmap.is_obstacle_at(i)).collect();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let pairs: Vec<(Cell, Cell)> = if free.is_empty() {
-        Vec::new()
-    } else {
-        (0..queries)
-            .map(|_| {
-                let pick =
-                    |rng: &mut rand_chacha::ChaCha8Rng| spec.cell(free[rng.random_range(0..free.len())]);
-                (pick(&mut rng), pick(&mut rng))
-            })
-            .collect()
-    };
+    let pairs = super::random_free_pairs(&costmap, queries, seed);
     Ok(Prepared { binary, costmap, field, pairs, build_ms })
 }
 

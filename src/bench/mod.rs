@@ -10,3 +10,20 @@ pub mod costmap;
 pub mod movingai;
 pub mod online;
 pub mod ros;
+
+/// `n` start/goal pairs drawn (seeded) from the cells of `grid` no planner blocks.
+pub fn random_free_pairs(
+    grid: &crate::grid::OccupancyGrid,
+    n: usize,
+    seed: u64,
+) -> Vec<(crate::grid::Cell, crate::grid::Cell)> {
+    use rand::{Rng, SeedableRng};
+    let spec = *grid.spec();
+    let free: Vec<usize> = (0..spec.len()).filter(|&i| !grid.is_obstacle_at(i)).collect();
+    if free.is_empty() {
+        return Vec::new();
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut pick = || spec.cell(free[rng.random_range(0..free.len())]);
+    (0..n).map(|_| (pick(), pick())).collect()
+}

@@ -6,10 +6,9 @@
 
 use super::movingai::peer_astar;
 use crate::error::Result;
-use crate::grid::{CellState, DistanceField};
+use crate::grid::DistanceField;
 use crate::plan::{AStar, CostModel, Heuristic, Jps, Planner, Precompute};
 use crate::world::ros_map::{RosMap, UnknownSpace};
-use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -54,19 +53,7 @@ pub fn run_map(yaml: &Path, radius_m: f64, queries: usize, seed: u64) -> Result<
     grid.inflate_cells(&field, radius_m);
     let zone = t.elapsed();
     let spec = *grid.spec();
-    let free: Vec<usize> = (0..spec.len()).filter(|&i| grid.at(i) == CellState::Free).collect();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let pairs: Vec<_> = if free.is_empty() {
-        Vec::new()
-    } else {
-        (0..queries)
-            .map(|_| {
-                let a = free[rng.random_range(0..free.len())];
-                let b = free[rng.random_range(0..free.len())];
-                (spec.cell(a), spec.cell(b))
-            })
-            .collect()
-    };
+    let pairs = super::random_free_pairs(&grid, queries, seed);
     let model = CostModel::Octile { corner_cutting: false };
     let mut astar = AStar::new(model, Heuristic::Octile);
     let t = Instant::now();

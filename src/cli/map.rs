@@ -54,7 +54,7 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
     }
     let world = a.world.world()?;
     let file = a.world.map_file()?;
-    let grid: OccupancyGrid = match file {
+    let mut grid: OccupancyGrid = match file {
         Some(f) => {
             if a.grid.sets_grid() {
                 return Err(usage(
@@ -68,17 +68,10 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
             world.grid(case.cell_m, case.inflation()?)?
         }
     };
-    let mut grid = grid;
-    let layer = a.world.inflation_layer(a.costmap);
-    match (layer, a.world.robot_radius()) {
-        (Some(layer), _) => {
-            grid.inflate(&gridnav::grid::DistanceField::new(&grid), &layer);
-        }
-        (None, Some(r)) => {
-            grid.inflate_cells(&gridnav::grid::DistanceField::new(&grid), r);
-        }
-        (None, None) => {}
+    if let Some(layer) = a.world.grid_layer(a.costmap) {
+        grid.inflate(&gridnav::grid::DistanceField::new(&grid), &layer);
     }
+    let layer = a.world.inflation_layer(a.costmap);
     // The file's own values (graded ones included), with the robot-radius zone as 99.
     let mut data = match file {
         Some(f) => f.occupancy_values(),
@@ -90,10 +83,7 @@ pub fn run(mut a: MapArgs) -> Result<ExitCode> {
         }
     }
     let spec = *grid.spec();
-    let name = match (&a.world, file) {
-        (_, Some(f)) => f.file_name(),
-        _ => world.name.clone(),
-    };
+    let name = file.map_or_else(|| world.name.clone(), |f| f.file_name());
     let own_mode = match file {
         Some(gridnav::world::MapFile::Ros(m)) => m.meta.mode,
         _ => MapMode::Trinary,

@@ -217,6 +217,11 @@ impl WorldArgs {
         self.robot_radius
     }
 
+    /// What raises the grid around its walls: the inflation layer, or the robot-radius zone alone.
+    pub fn grid_layer(&self, graded: bool) -> Option<gridnav::grid::InflationLayer> {
+        self.inflation_layer(graded).or(self.robot_radius.map(gridnav::grid::InflationLayer::inscribed))
+    }
+
     /// The inflation layer asked for: `--inflation-radius`, or Nav2's 0.55 m where `graded`
     /// costs are wanted anyway (the costmap model); the robot radius is its inscribed radius.
     pub fn inflation_layer(&self, graded: bool) -> Option<gridnav::grid::InflationLayer> {
@@ -249,20 +254,12 @@ impl WorldArgs {
                         "a map file has its own cells and no landmark inflation: drop --cell and --inflate (--robot-radius grows its walls)"
                     ));
                 }
-                // A scale map's graded values are its terrain (a speed mask, say): a layer apart.
-                let grid = file.grid(self.unknown_space());
-                let graded = |c: u8| (1..=gridnav::grid::cost::MAX_GRADED).contains(&c);
-                let terrain: Vec<u8> = grid.costs().iter().map(|&c| if graded(c) { c } else { 0 }).collect();
-                let base: Vec<u8> = grid.costs().iter().map(|&c| if graded(c) { 0 } else { c }).collect();
-                let base =
-                    gridnav::grid::OccupancyGrid::from_costs(*grid.spec(), base).expect("one cost per cell");
-                gridnav::world::Problem::new(base, case.start, case.goal)?.with_terrain(terrain)
+                file.problem(self.unknown_space(), case.start, case.goal)?
             }
         };
-        Ok(match (self.inflation_layer(graded), self.robot_radius) {
-            (Some(layer), _) => problem.with_inflation(&layer),
-            (None, Some(r)) => problem.with_robot_radius(r),
-            (None, None) => problem,
+        Ok(match self.grid_layer(graded) {
+            Some(layer) => problem.with_inflation(&layer),
+            None => problem,
         })
     }
 

@@ -180,17 +180,18 @@ impl PurePursuit {
         let pose = input.pose;
         let path = if input.path.is_empty() { std::slice::from_ref(&input.target) } else { input.path };
         // A path of one point is the segment from the robot to it.
-        let full: Vec<Point> = if path.len() == 1 { vec![pose.position(), path[0]] } else { path.to_vec() };
-        let (seg, from) = nearest(&full, pose.position());
+        let single = [pose.position(), path[0]];
+        let full: &[Point] = if path.len() == 1 { &single } else { path };
+        let (seg, from) = nearest(full, pose.position());
         let lookahead =
             (p.lookahead_time * input.previous.v.abs()).clamp(p.min_lookahead_dist, p.max_lookahead_dist);
         // The lookahead point must be in sight: shorten the lookahead while the straight line to
         // it crosses a known obstacle (pure pursuit would otherwise cut the corner into it).
         let mut reach = lookahead;
-        let (mut goal_point, mut remaining) = along(&full, seg, from, reach);
+        let (mut goal_point, mut remaining) = along(full, seg, from, reach);
         while reach > 0.02 && !self.in_sight(input, goal_point) {
             reach *= 0.5;
-            (goal_point, remaining) = along(&full, seg, from, reach);
+            (goal_point, remaining) = along(full, seg, from, reach);
         }
         if remaining < 1e-9 && from.distance(pose.position()) < 0.02 {
             return Twist::ZERO; // at the path's end

@@ -589,11 +589,16 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
 }
 
 /// What tells groups apart in a label: the axes with more than one value.
-fn label(plan: &Plan, g: &Group, with_noise: bool) -> String {
+fn labeller(plan: &Plan) -> impl Fn(&Group, bool) -> String + '_ {
+    let cells: std::collections::BTreeSet<u64> = plan.groups.iter().map(|x| x.cell_m.to_bits()).collect();
+    let cells_vary = cells.len() > 1;
+    move |g, with_noise| label(plan, g, with_noise, cells_vary)
+}
+
+fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
     let e = &plan.experiment;
     let mut parts = vec![g.case.clone()];
-    let cells: std::collections::BTreeSet<u64> = plan.groups.iter().map(|x| x.cell_m.to_bits()).collect();
-    if cells.len() > 1 {
+    if cells_vary {
         parts.push(format!("{} m", g.cell_m));
     }
     if e.modes.len() > 1 {
@@ -621,10 +626,11 @@ pub fn figures(
     runs: &[Run],
     summaries: &[GroupSummary],
 ) -> (crate::figure::chart::RateChart, crate::figure::chart::BoxChart) {
+    let label = labeller(plan);
     use crate::figure::chart::{BoxChart, BoxRow, RateChart, RateSeries};
     let mut series: Vec<RateSeries> = Vec::new();
     for s in summaries {
-        let name = label(plan, &s.group, false);
+        let name = label(&s.group, false);
         let point = (s.group.noise, s.success_rate, s.success_ci[0], s.success_ci[1]);
         match series.iter_mut().find(|x| x.label == name) {
             Some(x) => x.points.push(point),
@@ -650,7 +656,7 @@ pub fn figures(
         .map(|(g, mut t)| {
             t.sort_by(f64::total_cmp);
             let q = [0.05, 0.25, 0.5, 0.75, 0.95].map(|p| stats::quantile(&t, p));
-            BoxRow { label: label(plan, g, true), q, n: t.len() }
+            BoxRow { label: label(g, true), q, n: t.len() }
         })
         .collect();
     let boxes = BoxChart {

@@ -587,9 +587,8 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
     let mut shades = Vec::new();
     let mut out = Vec::new();
     for panel in &fig.panels {
-        for (cell, state) in panel.truth.iter() {
-            let _ = state;
-            let shade = Shade::at(panel, cell);
+        for i in 0..panel.truth.spec().len() {
+            let shade = Shade::at(panel, panel.truth.spec().cell(i));
             if shade != Shade::Free && !shades.contains(&shade) {
                 shades.push(shade);
             }

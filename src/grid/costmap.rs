@@ -21,7 +21,8 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
-use super::{DistanceField, OccupancyGrid, cost, snap};
+use super::distance::squared_cells_within;
+use super::{DistanceField, OccupancyGrid, cost};
 
 /// Nav2's inflation layer parameters (its names: `inflation_radius`, `cost_scaling_factor`; the
 /// robot's inscribed radius).
@@ -53,34 +54,29 @@ impl InflationLayer {
         } else if d <= self.robot_radius_m {
             cost::INSCRIBED
         } else if d <= self.inflation_radius_m {
-            (cost::MAX_GRADED as f64 * (-self.cost_scaling_factor * (d - self.robot_radius_m)).exp()).floor()
-                as u8
+            self.graded(d)
         } else {
             cost::FREE
         }
     }
 
+    /// Nav2's fall-off beyond the robot radius: `floor(252 exp(-k (d - radius)))`.
+    fn graded(&self, d: f64) -> u8 {
+        let fall = (-self.cost_scaling_factor * (d - self.robot_radius_m).max(0.0)).exp();
+        (cost::MAX_GRADED as f64 * fall).floor() as u8
+    }
+
     /// The layer's cost by squared cell distance, up to the last one within the inflation
-    /// radius (snapped, so that a radius of exactly k cells keeps the cells k cells away).
+    /// radius (the radii read as [`DistanceField::squared_cells_within`] reads them).
     fn table(&self, cell_m: f64, largest_d2: u64) -> Vec<u8> {
-        let reach = self.inflation_radius_m.max(self.robot_radius_m);
-        let limit = snap((reach / cell_m).powi(2)).floor().clamp(0.0, largest_d2 as f64) as u64;
-        (0..=limit)
-            .map(|d2| {
-                let cells = (d2 as f64).sqrt();
-                // Distances on the radii themselves count as within, whatever the rounding.
-                let d = cells * cell_m;
-                let at_radius = |r: f64| snap(cells * cells) <= snap((r / cell_m).powi(2));
-                if d2 == 0 {
-                    cost::LETHAL
-                } else if at_radius(self.robot_radius_m) {
-                    cost::INSCRIBED
-                } else if at_radius(self.inflation_radius_m) {
-                    let fall = (-self.cost_scaling_factor * (d - self.robot_radius_m).max(0.0)).exp();
-                    (cost::MAX_GRADED as f64 * fall).floor() as u8
-                } else {
-                    cost::FREE
-                }
+        let inscribed = squared_cells_within(self.robot_radius_m, cell_m) as u64;
+        let reach = (squared_cells_within(self.inflation_radius_m.max(self.robot_radius_m), cell_m) as u64)
+            .min(largest_d2);
+        (0..=reach)
+            .map(|d2| match d2 {
+                0 => cost::LETHAL,
+                d2 if d2 <= inscribed => cost::INSCRIBED,
+                d2 => self.graded((d2 as f64).sqrt() * cell_m),
             })
             .collect()
     }

@@ -35,6 +35,16 @@ pub struct DistanceField {
     nearest: Vec<u32>,
 }
 
+/// The largest squared distance in cells of `cell_m` metres that lies within `radius_m` (snapped,
+/// so that a radius of exactly k cells keeps the cells k cells away).
+pub(crate) fn squared_cells_within(radius_m: f64, cell_m: f64) -> u32 {
+    let cells = super::snap((radius_m / cell_m).powi(2));
+    if cells.is_nan() || cells < 0.0 {
+        return 0;
+    }
+    cells.floor().min((FAR - 1) as f64) as u32
+}
+
 impl DistanceField {
     /// The field of `grid`'s [`CellState::Occupied`](super::CellState::Occupied) cells (inflated, unknown and unmapped cells
     /// are not sources: a robot radius grows walls, not what nobody has seen).
@@ -153,11 +163,7 @@ impl DistanceField {
     /// The largest squared cell distance that lies within `radius_m` (snapped, so that a radius
     /// of exactly two cells keeps the cells two cells away).
     pub fn squared_cells_within(&self, radius_m: f64) -> u32 {
-        let cells = super::snap((radius_m / self.spec.cell_m()).powi(2));
-        if cells.is_nan() || cells < 0.0 {
-            return 0;
-        }
-        cells.floor().min((FAR - 1) as f64) as u32
+        squared_cells_within(radius_m, self.spec.cell_m())
     }
 
     /// Metres from a world point to the nearest occupied cell's centre: the nearest cells of the

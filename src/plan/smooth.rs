@@ -21,21 +21,17 @@ pub fn line_of_sight(grid: &OccupancyGrid, a: Cell, b: Cell) -> bool {
     let (x1, y1) = (b.col as i64, b.row as i64);
     let (dx, dy) = ((x1 - x).abs(), (y1 - y).abs());
     let (sx, sy) = ((x1 - x).signum(), (y1 - y).signum());
-    let spec = *grid.spec();
     let blocked = |x: i64, y: i64| {
         let c = Cell::new(x as u32, y as u32);
         grid.is_obstacle(c) || !grid.is_sensed(c)
     };
-    // Between centres, in units of half cells: the segment crosses a vertical cell edge every
-    // 2 dx... steps of the other axis (Bresenham on the doubled grid).
+    // Edges crossed so far along x and y; the next one comes first whose crossing, at
+    // (2 e + 1) / (2 d) of the way, is the nearer.
     let (mut ex, mut ey) = (0i64, 0i64);
-    let _ = spec;
     while (x, y) != (x1, y1) {
         if blocked(x, y) {
             return false;
         }
-        // Which edge comes first: the next vertical one at (ex + 1) / dx, the horizontal at
-        // (ey + 1) / dy of the way (in half-cell offsets from the centre).
         let tx = (2 * ex + 1) * dy;
         let ty = (2 * ey + 1) * dx;
         if dy == 0 || (dx != 0 && tx < ty) {

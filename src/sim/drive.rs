@@ -180,8 +180,9 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     // The default limit follows the longest plan made: the first, and (planning while driving)
     // every replan, which grows as the robot finds the way blocked.
     let limit_for = |points: &mut dyn Iterator<Item = Point>| {
-        let points: Vec<Point> = points.collect();
-        let length: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let first = points.next();
+        let (length, _) =
+            points.fold((0.0, first), |(sum, prev), p| (sum + prev.map_or(0.0, |q| q.distance(p)), Some(p)));
         (super::TIME_PER_METRE_S * length)
             .max(super::DEFAULT_MAX_TIME_S)
             .min(super::MAX_DRIVE_STEPS as f64 * config.dt)

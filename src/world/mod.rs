@@ -303,6 +303,17 @@ impl MapFile {
         }
     }
 
+    /// The problem of planning from `start` to `goal` on the map: a scale map's graded values
+    /// (a speed mask, say) become its terrain layer, apart from the obstacles.
+    pub fn problem(&self, unknown: ros_map::UnknownSpace, start: Point, goal: Point) -> Result<Problem> {
+        let grid = self.grid(unknown);
+        let graded = |c: u8| (1..=crate::grid::cost::MAX_GRADED).contains(&c);
+        let terrain: Vec<u8> = grid.costs().iter().map(|&c| if graded(c) { c } else { 0 }).collect();
+        let base = grid.costs().iter().map(|&c| if graded(c) { 0 } else { c }).collect();
+        let base = OccupancyGrid::from_costs(*grid.spec(), base).expect("one cost per cell");
+        Ok(Problem::new(base, start, goal)?.with_terrain(terrain))
+    }
+
     /// The `nav_msgs/OccupancyGrid` values of the file (a ROS map's own, graded ones included).
     pub fn occupancy_values(&self) -> Vec<i8> {
         match self {

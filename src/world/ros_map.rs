@@ -273,27 +273,24 @@ fn decode_image(bytes: &[u8], path: &Path) -> Result<Pixels> {
     use image::DynamicImage as D;
     let to8 = |v: u16| ((v as u32 * 255 + 32767) / 65535) as u8;
     let avg = |r: u32, g: u32, b: u32| ((r + g + b + 1) / 3) as u8;
+    let with_alpha = |(grey, alpha): (Vec<u8>, Vec<u8>)| (grey, Some(alpha));
     let (grey, alpha): (Vec<u8>, Option<Vec<u8>>) = match img {
         D::ImageLuma8(b) => (b.into_raw(), None),
-        D::ImageLumaA8(b) => b.pixels().map(|p| (p[0], p[1])).unzip::<_, _, Vec<_>, Vec<_>>().map_alpha(),
+        D::ImageLumaA8(b) => with_alpha(b.pixels().map(|p| (p[0], p[1])).unzip()),
         D::ImageRgb8(b) => (b.pixels().map(|p| avg(p[0] as u32, p[1] as u32, p[2] as u32)).collect(), None),
-        D::ImageRgba8(b) => b
-            .pixels()
-            .map(|p| (avg(p[0] as u32, p[1] as u32, p[2] as u32), p[3]))
-            .unzip::<_, _, Vec<_>, Vec<_>>()
-            .map_alpha(),
-        D::ImageLuma16(b) => (b.pixels().map(|p| to8(p[0])).collect(), None),
-        D::ImageLumaA16(b) => {
-            b.pixels().map(|p| (to8(p[0]), to8(p[1]))).unzip::<_, _, Vec<_>, Vec<_>>().map_alpha()
+        D::ImageRgba8(b) => {
+            with_alpha(b.pixels().map(|p| (avg(p[0] as u32, p[1] as u32, p[2] as u32), p[3])).unzip())
         }
+        D::ImageLuma16(b) => (b.pixels().map(|p| to8(p[0])).collect(), None),
+        D::ImageLumaA16(b) => with_alpha(b.pixels().map(|p| (to8(p[0]), to8(p[1]))).unzip()),
         D::ImageRgb16(b) => {
             (b.pixels().map(|p| avg(to8(p[0]) as u32, to8(p[1]) as u32, to8(p[2]) as u32)).collect(), None)
         }
-        D::ImageRgba16(b) => b
-            .pixels()
-            .map(|p| (avg(to8(p[0]) as u32, to8(p[1]) as u32, to8(p[2]) as u32), to8(p[3])))
-            .unzip::<_, _, Vec<_>, Vec<_>>()
-            .map_alpha(),
+        D::ImageRgba16(b) => with_alpha(
+            b.pixels()
+                .map(|p| (avg(to8(p[0]) as u32, to8(p[1]) as u32, to8(p[2]) as u32), to8(p[3])))
+                .unzip(),
+        ),
         other => {
             return Err(bad(format!(
                 "pixels of type {:?} are not supported (8 or 16 bits per channel)",
@@ -302,16 +299,6 @@ fn decode_image(bytes: &[u8], path: &Path) -> Result<Pixels> {
         }
     };
     Ok(Pixels { width, height, grey, alpha })
-}
-
-trait MapAlpha {
-    fn map_alpha(self) -> (Vec<u8>, Option<Vec<u8>>);
-}
-
-impl MapAlpha for (Vec<u8>, Vec<u8>) {
-    fn map_alpha(self) -> (Vec<u8>, Option<Vec<u8>>) {
-        (self.0, Some(self.1))
-    }
 }
 
 /// Occupancy values from pixels, as Nav2's `loadMapFromFile`: single-precision arithmetic, the
