@@ -2,7 +2,7 @@
 //! reaches its goal without noise, and planning while driving recovers from being pushed off
 //! its plan.
 
-use gridnav::control::{Limits, StudyController};
+use gridnav::control::{AnyController, Limits, PurePursuit, StudyController};
 use gridnav::plan::online::Replanner;
 use gridnav::plan::{AStar, CostModel, Heuristic};
 use gridnav::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, obeys_limits};
@@ -30,6 +30,32 @@ fn every_study_case_reaches_its_goal_without_noise_in_both_modes() {
     }
 }
 
+#[test]
+fn pursuit_reaches_every_study_case_without_noise_in_both_modes_without_chatter() {
+    let world = gridnav::world::builtin();
+    for mode in [DriveMode::Follow, DriveMode::PlanWhileDriving] {
+        for case in &world.cases {
+            let problem = case.problem(&world).unwrap();
+            let planner =
+                Replanner::new(AStar::new(CostModel::default(), Heuristic::Chebyshev), problem.goal);
+            let config = DriveConfig { mode, ..DriveConfig::default() };
+            let run = drive(&world, &problem, case.start, planner, PurePursuit::default(), &config);
+            assert!(run.reached(), "{} {mode:?}: {:?}", case.name, run.failure);
+            assert!(obeys_limits(&run.trajectory, &Limits::default(), 0.1));
+            // Turning one way then the other is fine; a command that flips every step is not.
+            let signs: Vec<f64> = run
+                .trajectory
+                .iter()
+                .map(|r| r.command.omega)
+                .filter(|w| w.abs() > 1e-9)
+                .map(f64::signum)
+                .collect();
+            let flips = signs.windows(2).filter(|w| w[0] != w[1]).count();
+            assert!(flips <= 20, "{} {mode:?}: omega changes sign {flips} times", case.name);
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -42,12 +68,17 @@ proptest! {
         dw_max in 0.5f64..8.0,
         noise in 0.0f64..0.5,
         follow in prop::bool::ANY,
+        pursuit in prop::bool::ANY,
     ) {
         let world = gridnav::world::builtin();
         let case = &world.cases[case_index];
         let problem = case.problem(&world).unwrap();
         let limits = Limits { dv_max, domega_max: dw_max, ..Limits::default() };
-        let controller = StudyController { limits, ..StudyController::default() };
+        let controller = if pursuit {
+            AnyController::Pursuit(PurePursuit { limits, ..PurePursuit::default() })
+        } else {
+            AnyController::Study(StudyController { limits, ..StudyController::default() })
+        };
         let mode = if follow { DriveMode::Follow } else { DriveMode::PlanWhileDriving };
         let config = DriveConfig { mode, noise: NoiseLevels::speeds(noise, noise), seed, max_time_s: Some(120.0), ..DriveConfig::default() };
         let planner = Replanner::new(AStar::new(CostModel::default(), Heuristic::Chebyshev), problem.goal);

@@ -81,7 +81,7 @@ fn report_writes_the_page_its_data_and_figures_and_keeps_other_files() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("notes.txt"), "mine").unwrap();
     let written = write(&dir);
-    let names = ["q1", "q3", "q5", "q7", "q8", "q9", "q10", "q11", "q12"];
+    let names = ["q1", "q3", "q5", "q7", "q8", "q9", "q10", "q11", "q12", "q12-controllers"];
     assert_eq!(written.len(), 2 * names.len() + 3);
     for name in names {
         for ext in ["svg", "png"] {

@@ -44,7 +44,8 @@ pub struct ControlInput<'a> {
     pub previous: Twist,
     /// The waypoint being steered to.
     pub target: Point,
-    /// The path from that waypoint on (it first, the goal last), for controllers that look ahead.
+    /// The path through that waypoint to the goal (last), for controllers that look ahead; it may
+    /// begin with the waypoint passed last, so that the segment the robot is on is part of it.
     pub path: &'a [Point],
     /// The map the robot knows, for controllers that check ahead for obstacles.
     pub known: Option<&'a OccupancyGrid>,

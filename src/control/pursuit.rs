@@ -4,13 +4,15 @@
 //! goal and before obstacles; turn in place when the path lies far to the side.
 //!
 //! Each step: the path point nearest the robot, then the point `L` further along it
-//! (`L = clamp(t_L |v|, L_min, L_max)`); in the robot's frame that point is at `(x, y)`, distance
-//! `d`, angle `a`. With `|a|` above `rotate_threshold` the robot turns in place toward it
-//! (`v = 0`). Otherwise the arc's curvature is `k = 2 y / d²`, the speed `v_max`, cut to
+//! (`L = clamp(t_L |v|, L_min, L_max)`, halved while the chord to it crosses a cell not sensed
+//! free); in the robot's frame that point is at `(x, y)`, distance `d`, angle `a`. With `|a|`
+//! above `rotate_threshold` the robot turns in place toward it (`v = 0`); close behind it, it
+//! backs up to it. Otherwise the arc's curvature is `k = 2 y / d²`, the speed `v_max`, cut to
 //! `v_max r / r_min` on arcs of radius `r < r_min`, to `v_max s / s_approach` within `s_approach`
-//! of the path's end (but not below `v_approach_min`), and by the collision check: the arc is
-//! followed ahead for `horizon` seconds on the known map and the speed halved until it stays
-//! clear, down to a stop. Every command then passes the acceleration limits.
+//! of the path's end (but not below `v_approach_min`), to what stops it half a cell short of the
+//! first cell not sensed free along the arc asked for and the arc it is on, and by the collision
+//! check: the arc is followed ahead for `horizon` seconds on the known map and the speed halved
+//! until it stays clear. Every command then passes the acceleration limits.
 
 use super::{ControlInput, Controller, Limits};
 use crate::geometry::{Point, Twist, angle_diff};
@@ -37,6 +39,24 @@ pub struct PursuitParams {
     pub min_approach_linear_velocity: f64,
     /// How far ahead the arc is checked for obstacles, s.
     pub max_allowed_time_to_collision: f64,
+    /// Within this distance of a known obstacle cell the speed falls in proportion, m (0: off,
+    /// the default: under the study's noise, which does not shrink with the speed, a slower
+    /// robot only spends longer near the obstacle; measured with `gridnav eval`, 0.3 m with a
+    /// floor of 0.5 more than doubled the time in inflated cells of every following group).
+    pub cost_scaling_dist: f64,
+    /// ... but not below this share of it.
+    pub cost_scaling_min_factor: f64,
+    /// Room kept beyond the stopping distance, in cells of the known map.
+    pub stop_margin_cells: f64,
+    /// Turn in place rather than creep where the arc has no room and the lookahead point lies
+    /// more than this far to the side, rad.
+    pub rotate_when_blocked_angle: f64,
+    /// Back up to a lookahead point behind the robot (beyond `reverse_min_angle`) and closer
+    /// than `max_reverse_dist`, at most at `max_reverse_vel`.
+    pub allow_reversing: bool,
+    pub reverse_min_angle: f64,
+    pub max_reverse_dist: f64,
+    pub max_reverse_vel: f64,
 }
 
 impl Default for PursuitParams {
@@ -50,8 +70,16 @@ impl Default for PursuitParams {
             rotate_to_heading_angular_vel: 1.8,
             regulated_linear_scaling_min_radius: 0.9,
             approach_velocity_scaling_dist: 0.6,
-            min_approach_linear_velocity: 0.05,
+            min_approach_linear_velocity: 0.1,
             max_allowed_time_to_collision: 1.0,
+            cost_scaling_dist: 0.0,
+            cost_scaling_min_factor: 0.5,
+            stop_margin_cells: 0.5,
+            rotate_when_blocked_angle: 0.2,
+            allow_reversing: true,
+            reverse_min_angle: 2.3,
+            max_reverse_dist: 0.25,
+            max_reverse_vel: 0.15,
         }
     }
 }
@@ -104,6 +132,24 @@ fn along(path: &[Point], seg: usize, from: Point, dist: f64) -> (Point, f64) {
     (found.unwrap_or(*path.last().expect("a path has a point")), remaining)
 }
 
+/// A point as the robot sees it: `(x, y)` in its frame (x ahead), the squared distance and the
+/// bearing from its heading. The arc through it has curvature `2 y / d2`.
+struct Seen {
+    x: f64,
+    y: f64,
+    d2: f64,
+    alpha: f64,
+}
+
+impl Seen {
+    fn from(pose: crate::geometry::Pose, p: Point) -> Seen {
+        let (dx, dy) = (p.x - pose.x, p.y - pose.y);
+        let (s, c) = pose.theta.sin_cos();
+        let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+        Seen { x, y, d2: (x * x + y * y).max(1e-12), alpha: angle_diff(dy.atan2(dx), pose.theta) }
+    }
+}
+
 impl PurePursuit {
     pub fn new(params: PursuitParams, limits: Limits) -> Self {
         PurePursuit { params, limits }
@@ -153,7 +199,7 @@ impl PurePursuit {
     /// How far the robot can go along the arc of curvature `k` (at most `reach` metres) through
     /// cells it has sensed and found free: beyond, it has seen nothing, and it must be able to
     /// stop before it gets there.
-    fn known_free(&self, input: &ControlInput, k: f64, reach: f64) -> f64 {
+    fn known_free(&self, input: &ControlInput, sign: f64, k: f64, reach: f64) -> f64 {
         let Some(known) = input.known else { return reach };
         let here = known.spec().world_to_cell(input.pose.position());
         if here.is_some_and(|c| known.is_obstacle(c)) {
@@ -163,7 +209,7 @@ impl PurePursuit {
         let mut pose = input.pose;
         let mut gone = 0.0;
         while gone < reach {
-            pose = super::motion_model::step(pose, Twist::new(step, step * k), 1.0);
+            pose = super::motion_model::step(pose, Twist::new(sign * step, sign * step * k), 1.0);
             gone += step;
             match known.spec().world_to_cell(pose.position()) {
                 Some(c) if Some(c) == here => {}
@@ -187,7 +233,12 @@ impl PurePursuit {
             (p.lookahead_time * input.previous.v.abs()).clamp(p.min_lookahead_dist, p.max_lookahead_dist);
         // The lookahead point must be in sight: shorten the lookahead while the straight line to
         // it crosses a known obstacle (pure pursuit would otherwise cut the corner into it).
-        let mut reach = lookahead;
+        // Pushed into an obstacle's zone, it takes the shortest way back to the path rather than
+        // the long arc to a far lookahead point.
+        let inside = input
+            .known
+            .is_some_and(|k| k.spec().world_to_cell(pose.position()).is_some_and(|c| k.is_obstacle(c)));
+        let mut reach = if inside { p.min_lookahead_dist * 0.25 } else { lookahead };
         let (mut goal_point, mut remaining) = along(full, seg, from, reach);
         while reach > 0.02 && !self.in_sight(input, goal_point) {
             reach *= 0.5;
@@ -196,13 +247,14 @@ impl PurePursuit {
         if remaining < 1e-9 && from.distance(pose.position()) < 0.02 {
             return Twist::ZERO; // at the path's end
         }
-        let (dx, dy) = (goal_point.x - pose.x, goal_point.y - pose.y);
-        let (s, c) = pose.theta.sin_cos();
-        let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
-        let d2 = (x * x + y * y).max(1e-12);
-        let alpha = angle_diff(dy.atan2(dx), pose.theta);
-        if alpha.abs() > p.rotate_to_heading_min_angle && remaining > 0.05 {
-            return Twist::new(0.0, p.rotate_to_heading_angular_vel.copysign(alpha));
+        let Seen { x, y, d2, alpha } = Seen::from(pose, goal_point);
+        // Behind and close (overshot, or pushed past it by noise): back up to it on the arc.
+        let reversing = p.allow_reversing
+            && x < 0.0
+            && alpha.abs() > p.reverse_min_angle
+            && d2.sqrt() < p.max_reverse_dist;
+        if alpha.abs() > p.rotate_to_heading_min_angle && remaining > 0.05 && !reversing {
+            return self.rotate_toward(alpha);
         }
         let curvature = 2.0 * y / d2;
         let mut v = p.desired_linear_vel.min(self.limits.v_max);
@@ -214,21 +266,96 @@ impl PurePursuit {
         if to_end < p.approach_velocity_scaling_dist {
             v = v.min((v * to_end / p.approach_velocity_scaling_dist).max(p.min_approach_linear_velocity));
         }
-        // No faster than it can stop within what it has seen ahead: v² / (2 dv_max) <= free.
-        let free = self.known_free(input, curvature, v * v / (2.0 * self.limits.dv_max) + 0.5);
-        v = v.min((2.0 * self.limits.dv_max * free).sqrt().max(p.min_approach_linear_velocity));
+        // Cost-regulated: slower close to what it knows is an obstacle, where noise has the least
+        // room.
+        if p.cost_scaling_dist > 0.0
+            && let Some(d) = self.obstacle_distance(input, p.cost_scaling_dist)
+        {
+            v *= (d / p.cost_scaling_dist).max(p.cost_scaling_min_factor);
+        }
+        if reversing {
+            v = v.min(p.max_reverse_vel);
+        }
+        // No faster than it can stop, with a margin, within what it has seen to be free along
+        // the arc: v^2 / (2 dv_max) <= free - margin. Where that leaves no room to roll, it turns
+        // in place toward the lookahead point (the chord to it is in sight) instead of creeping
+        // along an arc that bulges into the unknown or an obstacle.
+        let sign = if reversing { -1.0 } else { 1.0 };
+        let margin = p.stop_margin_cells * input.known.map_or(0.0, |k| k.spec().cell_m());
+        let stop = v * v / (2.0 * self.limits.dv_max) + margin;
+        // Both along the arc it is asked to take and along the one it is on: braking from the
+        // speed it has, it keeps to the latter for a while.
+        let now = input.previous;
+        let k_now = if now.v.abs() > 1e-6 { now.omega / now.v } else { curvature };
+        let free = self.known_free(input, sign, curvature, stop + 0.5).min(self.known_free(
+            input,
+            now.v.signum().max(sign.min(0.0)),
+            k_now,
+            stop + 0.5,
+        ));
+        let room = (free - margin).max(0.0);
+        let v_room = (2.0 * self.limits.dv_max * room).sqrt();
+        if v_room < p.min_approach_linear_velocity && alpha.abs() > p.rotate_when_blocked_angle && !reversing
+        {
+            return self.rotate_toward(alpha);
+        }
+        v = v.min(v_room.max(p.min_approach_linear_velocity));
         // Slower until the arc ahead stays clear of what the robot knows, down to a stop.
         for _ in 0..4 {
-            if self.clear(input, v, v * curvature) {
-                return Twist::new(v, v * curvature);
+            if self.clear(input, sign * v, sign * v * curvature) {
+                return Twist::new(sign * v, sign * v * curvature);
             }
             v *= 0.5;
         }
-        if self.clear(input, 0.0, 0.0) {
-            Twist::new(0.0, alpha.signum() * p.rotate_to_heading_angular_vel * 0.5)
-        } else {
-            Twist::new(0.0, 0.0)
+        // Every arc toward the lookahead point is blocked: a plan that cuts a corner of the zone
+        // passes exactly through the corner point, and a robot a few millimetres off that line
+        // finds no way on. Creep to the next waypoint as the study's controller would.
+        self.creep_to(input, input.target)
+    }
+
+    /// Toward `to` at the slowest speed, turning in place first where it lies far to the side.
+    fn creep_to(&self, input: &ControlInput, to: Point) -> Twist {
+        let p = &self.params;
+        let pose = input.pose;
+        let Seen { y, d2, alpha, .. } = Seen::from(pose, to);
+        if alpha.abs() > p.rotate_to_heading_min_angle {
+            return self.rotate_toward(alpha);
         }
+        let v = p.min_approach_linear_velocity;
+        Twist::new(v, v * 2.0 * y / d2)
+    }
+
+    fn rotate_toward(&self, alpha: f64) -> Twist {
+        Twist::new(0.0, self.params.rotate_to_heading_angular_vel.copysign(alpha))
+    }
+
+    /// The distance from the robot to the nearest known obstacle cell's boundary, if one lies
+    /// within `within` metres.
+    fn obstacle_distance(&self, input: &ControlInput, within: f64) -> Option<f64> {
+        let known = input.known?;
+        let spec = known.spec();
+        let (g, o) = (spec.to_grid_frame(input.pose.position()), spec.origin());
+        let p = Point::new(g.x - o.x, g.y - o.y);
+        let h = spec.cell_m();
+        let reach = (within / h).ceil() as i64 + 1;
+        let (ci, cj) = ((p.x / h).floor() as i64, (p.y / h).floor() as i64);
+        let mut best = f64::INFINITY;
+        for j in (cj - reach)..=(cj + reach) {
+            for i in (ci - reach)..=(ci + reach) {
+                if i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64 {
+                    continue;
+                }
+                let c = crate::grid::Cell::new(i as u32, j as u32);
+                if !known.is_obstacle(c) || (i, j) == (ci, cj) {
+                    continue;
+                }
+                // Distance from p to the cell's square.
+                let dx = (i as f64 * h - p.x).max(p.x - (i + 1) as f64 * h).max(0.0);
+                let dy = (j as f64 * h - p.y).max(p.y - (j + 1) as f64 * h).max(0.0);
+                best = best.min(dx.hypot(dy));
+            }
+        }
+        (best <= within).then_some(best)
     }
 }
 
@@ -269,6 +396,41 @@ mod tests {
         let ahead = [Point::new(1.0, 0.0), Point::new(3.0, 0.0)];
         let t = c.desired(&input(Pose::new(0.0, 0.0, 0.0), Twist::new(0.3, 0.0), &ahead));
         assert!((t.v - 0.4).abs() < 1e-12 && t.omega.abs() < 1e-9, "{t:?}");
+    }
+
+    #[test]
+    fn backs_up_to_a_point_close_behind_and_turns_for_one_far_behind() {
+        let c = PurePursuit::default();
+        let close = [Point::new(-0.15, 0.02)];
+        let t = c.desired(&input(Pose::new(0.0, 0.0, 0.0), Twist::ZERO, &close));
+        assert!(t.v < 0.0, "{t:?}");
+        let far = [Point::new(-0.15, 0.0), Point::new(-3.0, 0.0)];
+        let t = c.desired(&input(Pose::new(0.0, 0.0, 0.0), Twist::ZERO, &far));
+        assert!(t.v == 0.0 && t.omega.abs() > 1.0, "{t:?}");
+        let no_reverse =
+            PurePursuit { params: PursuitParams { allow_reversing: false, ..PursuitParams::default() }, ..c };
+        let t = no_reverse.desired(&input(Pose::new(0.0, 0.0, 0.0), Twist::ZERO, &close));
+        assert!(t.v == 0.0 && t.omega.abs() > 1.0, "{t:?}");
+    }
+
+    #[test]
+    fn slows_and_turns_before_an_obstacle_it_knows() {
+        use crate::grid::{Cell, CellState, GridSpec, OccupancyGrid};
+        // A corridor along x at 0.1 m cells, all sensed free; a wall across it at x = 0.5 m.
+        let spec = GridSpec::with_size(20, 5, 0.1).unwrap();
+        let mut known = OccupancyGrid::filled(spec, CellState::Free);
+        for r in 0..5 {
+            known.set(Cell::new(5, r), CellState::Occupied);
+        }
+        let c = PurePursuit::default();
+        let path = [Point::new(1.9, 0.25)];
+        let fast = Twist::new(0.4, 0.0);
+        let open = ControlInput { known: None, ..input(Pose::new(0.1, 0.25, 0.0), fast, &path) };
+        let walled = ControlInput { known: Some(&known), ..open };
+        let (v_open, v_walled) = (c.desired(&open).v, c.desired(&walled).v);
+        assert!(v_walled < v_open, "{v_walled} against {v_open}");
+        // Stopping from what it commands fits in the room before the wall.
+        assert!(v_walled * v_walled / (2.0 * c.limits.dv_max) <= 0.4, "{v_walled}");
     }
 
     #[test]

@@ -540,6 +540,11 @@ pub struct GroupSummary {
     pub replans: Option<stats::Spread>,
     /// Runs that failed by leaving the map.
     pub left_map: usize,
+    /// Runs that entered a cell holding a landmark (on a map, an occupied cell): a collision
+    /// whatever the inflation.
+    pub landmark_entries: usize,
+    pub landmark_entry_ci: [f64; 2],
+    pub time_in_landmark_cells_s: Option<stats::Spread>,
 }
 
 /// The summaries of every group from its runs (any order).
@@ -561,6 +566,8 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
             let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
             let (s_lo, s_hi) = stats::wilson(reached, n);
             let (c_lo, c_hi) = stats::wilson(collisions, n);
+            let landmark_entries = rs.iter().filter(|r| r.time_in_landmark_cells_s > 0.0).count();
+            let (l_lo, l_hi) = stats::wilson(landmark_entries, n);
             GroupSummary {
                 group: g.clone(),
                 n,
@@ -583,6 +590,11 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
                 ),
                 replans: stats::spread(&rs.iter().map(|r| r.replans as f64).collect::<Vec<_>>()),
                 left_map: rs.iter().filter(|r| r.failure == "left-map").count(),
+                landmark_entries,
+                landmark_entry_ci: [l_lo, l_hi],
+                time_in_landmark_cells_s: stats::spread(
+                    &rs.iter().map(|r| r.time_in_landmark_cells_s).collect::<Vec<_>>(),
+                ),
             }
         })
         .collect()
@@ -671,7 +683,7 @@ pub fn figures(
 /// The summaries as CSV, one row per group.
 pub fn summary_csv(summaries: &[GroupSummary]) -> String {
     let mut out = String::from(
-        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map\n",
+        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map,landmark_entries,landmark_lo,landmark_hi,time_in_landmark_cells_mean_s\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for s in summaries {
@@ -679,7 +691,7 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
         let t = s.time_s;
         let d = s.distance_m;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             g.index,
             g.csv_fields(),
             s.n,
@@ -707,7 +719,11 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
             opt(s.time_in_occupied_s.map(|t| t.mean)),
             opt(s.time_near_obstacles_s.map(|t| t.mean)),
             opt(s.replans.map(|t| t.mean)),
-            s.left_map
+            s.left_map,
+            s.landmark_entries,
+            s.landmark_entry_ci[0],
+            s.landmark_entry_ci[1],
+            opt(s.time_in_landmark_cells_s.map(|t| t.mean)),
         ));
     }
     out

@@ -17,7 +17,7 @@ pub const Q8_WAYPOINTS: [(f64, f64); 5] = [(0.0, 0.0), (5.0, 5.0), (10.0, 0.0), 
 /// Reach radius of the Q8 waypoints, m.
 pub const Q8_REACH_M: f64 = 0.25;
 
-fn cases(world: &World, prefix: char) -> impl Iterator<Item = &Case> {
+pub(crate) fn cases(world: &World, prefix: char) -> impl Iterator<Item = &Case> {
     world.cases.iter().filter(move |c| c.name.starts_with(prefix))
 }
 

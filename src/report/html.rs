@@ -397,6 +397,7 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
         f(r.min_turn_radius_m, 3)
     );
     h.push_str(&terrain_section(study));
+    h.push_str(&controller_section(study));
     h.push_str("<p class=\"note\">Landmark positions: UTIAS Multi-Robot Cooperative Localization and Mapping Dataset, ds1 (Leung, Halpern, Barfoot and Liu, IJRR 2011). Made by gridnav.</p></body></html>\n");
     h
 }
@@ -515,4 +516,87 @@ The coarse grid is faster and smoother but knows only which 1 m cell holds a lan
         f(mean("fine", n), 2),
         f(mean("coarse", n), 2)
     )
+}
+
+/// A rate with its 95 % Wilson interval.
+fn rate(k: usize, n: usize, ci: [f64; 2]) -> String {
+    format!("{k}/{n} [{:.0}–{:.0} %]", 100.0 * ci[0], 100.0 * ci[1])
+}
+
+/// Q12's controllers: the study's P-controller against regulated pure pursuit, same runs.
+fn controller_section(study: &Study) -> String {
+    let rows = &study.controllers;
+    let mut h = String::new();
+    let seeds = rows.first().map_or(0, |r| r.n);
+    let _ = write!(
+        h,
+        "<p><b>A controller that keeps clear.</b> gridnav's <code>--controller pursuit</code> is regulated pure pursuit (Macenski et al., Autonomous Robots 2023): it steers on the arc through a point of the path 0.3–0.9 m ahead (shortened while the straight line to it crosses a cell not sensed free), along the path thinned by line of sight, slows on tight arcs, near known obstacles and where it has not seen far enough to stop, turns in place above 45° of heading error and backs up to a point close behind. Each case on its own grid and set A on set B's grid, both modes, speed noise sd {} m/s and rad/s, {seeds} seeds per group, the same seeds for both controllers; intervals are 95 % (Wilson for rates, t for means):</p>",
+        study.settings.drive_noise.v
+    );
+    h.push_str(&table(
+        &[
+            "case",
+            "cell [m]",
+            "mode",
+            "controller",
+            "reached",
+            "runs entering inflated or occupied cells",
+            "mean time in them [s]",
+            "runs entering a landmark cell",
+            "mean time to goal [s]",
+            "clearance p5 [m]",
+        ],
+        rows.iter()
+            .map(|r| {
+                vec![
+                    esc(&r.group.case),
+                    r.group.cell_m.to_string(),
+                    r.group.mode.name().to_string(),
+                    r.group.controller.name().to_string(),
+                    rate(r.reached, r.n, r.success_ci),
+                    rate(r.collisions, r.n, r.collision_ci),
+                    opt(r.time_in_occupied_s.map(|t| t.mean), 3),
+                    rate(r.landmark_entries, r.n, r.landmark_entry_ci),
+                    r.time_s
+                        .map_or("–".into(), |t| format!("{:.1} [{:.1}, {:.1}]", t.mean, t.ci[0], t.ci[1])),
+                    f(r.clearance_p5_m, 3),
+                ]
+            })
+            .collect(),
+    ));
+    // Pair each pursuit group with the study group of the same coordinates.
+    let pairs: Vec<(&crate::eval::GroupSummary, &crate::eval::GroupSummary)> = rows
+        .iter()
+        .filter(|r| r.group.controller == crate::eval::ControllerKind::Pursuit)
+        .filter_map(|p| {
+            rows.iter()
+                .find(|s| {
+                    s.group.controller == crate::eval::ControllerKind::Study
+                        && s.group.case == p.group.case
+                        && s.group.cell_m == p.group.cell_m
+                        && s.group.mode == p.group.mode
+                })
+                .map(|s| (s, p))
+        })
+        .collect();
+    let occ = |r: &crate::eval::GroupSummary| r.time_in_occupied_s.map_or(0.0, |t| t.mean);
+    let time = |r: &crate::eval::GroupSummary| r.time_s.map_or(f64::INFINITY, |t| t.mean);
+    let count = |mode: crate::sim::DriveMode,
+                 better: &dyn Fn(f64, f64) -> bool,
+                 of: &dyn Fn(&crate::eval::GroupSummary) -> f64| {
+        let of_mode: Vec<_> = pairs.iter().filter(|(s, _)| s.group.mode == mode).collect();
+        (of_mode.iter().filter(|(s, p)| better(of(p), of(s))).count(), of_mode.len())
+    };
+    let fifth = |p: f64, s: f64| p <= s / 5.0;
+    let faster = |p: f64, s: f64| p < s;
+    let (f5, fn_) = count(crate::sim::DriveMode::Follow, &fifth, &occ);
+    let (p5, pn) = count(crate::sim::DriveMode::PlanWhileDriving, &fifth, &occ);
+    let (ff, _) = count(crate::sim::DriveMode::Follow, &faster, &time);
+    let (pf, _) = count(crate::sim::DriveMode::PlanWhileDriving, &faster, &time);
+    let _ = write!(
+        h,
+        "<p>Following a path planned first, pursuit spends at most a fifth of the study controller's time in inflated or occupied cells in {f5} of {fn_} groups and arrives sooner in {ff} of {fn_}: thinned paths and a lookahead point let it drive at 0.4 m/s instead of the P-law's near-v0 crawl between 0.1 m waypoints. Planning while driving, where the robot senses one cell around it, it does so in {p5} of {pn} groups and is faster in {pf} of {pn}: it learns of the inflation one 0.1 m cell ahead, too late to brake from the speed it drives at, and the lookahead, cut to what it has seen, shrinks to a few centimetres, where pure pursuit only chases a point just ahead. Runs that leave the map (B2 starts 5 cm from the edge) do so in the first half second for both controllers: one step of speed noise (sd 2 cm per step) outruns any command the acceleration limit allows from rest.</p>"
+    );
+    h.push_str(&figure("q12-controllers", "one seed followed by the study's controller and by pursuit"));
+    h
 }

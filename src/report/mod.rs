@@ -5,6 +5,7 @@
 //! and PNG) and the coarse-versus-fine table (`q11.csv`). The panel builders in [`panels`] are
 //! shared with `gridnav plan` and `gridnav drive`.
 
+pub mod controllers;
 mod driving;
 mod html;
 pub mod panels;
@@ -93,6 +94,8 @@ pub struct Study {
     pub comparison: Vec<ComparisonRow>,
     pub robustness: Robustness,
     pub terrain: terrain::TerrainStudy,
+    /// Q12: the study's controller against pursuit, group by group.
+    pub controllers: Vec<crate::eval::GroupSummary>,
 }
 
 /// A grid of the study and what it holds.
@@ -141,9 +144,12 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
     let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
     progress(&format!("Q12: terrain learned while driving ({} seeds each)", settings.q12_runs));
     let (terrain, terrain_figure) = terrain::terrain_study(world, &settings, settings.q12_runs)?;
+    progress(&format!("Q12: the study's controller against pursuit ({} seeds per group)", settings.runs));
+    let controllers = controllers::controller_comparison(world, &settings, settings.runs)?;
     let mut figures = planning.figures;
     figures.extend(driving.figures);
     figures.push(("q12".to_string(), terrain_figure));
+    figures.push(("q12-controllers".to_string(), controllers::controller_figure(world, &settings)?));
     Ok(Study {
         world: world.name.clone(),
         source: world.source.clone(),
@@ -157,6 +163,7 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
         comparison,
         robustness,
         terrain,
+        controllers,
     })
 }
 

@@ -80,7 +80,10 @@ impl<P: OnlinePlanner> Guide<'_, P> {
     /// The path ahead and the map known, for the controller.
     fn ahead(&self) -> (&[Point], &OccupancyGrid) {
         match self {
-            Guide::Follow { waypoints, next, known } => (&waypoints[(*next).min(waypoints.len())..], known),
+            // From the waypoint passed last: the segment the robot is on is part of the path.
+            Guide::Follow { waypoints, next, known } => {
+                (&waypoints[(*next).saturating_sub(1).min(waypoints.len())..], known)
+            }
             Guide::Plan { session, escape, next_escape, path, .. } => {
                 if *next_escape < escape.len() {
                     (&escape[*next_escape..], session.known())
@@ -143,10 +146,12 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                 failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
             }
             let thinned = waypoints_of(&run.cells, &run.known, controller.wants_thinned_path());
-            let waypoints: Vec<Point> = escape.iter().copied().chain(thinned).collect();
-            let target = waypoints.first().copied().unwrap_or(centre(problem.goal));
+            // The start first, so that the segment to the first waypoint is on the path too.
+            let waypoints: Vec<Point> =
+                std::iter::once(start).chain(escape.iter().copied()).chain(thinned).collect();
+            let target = waypoints.get(1).copied().unwrap_or(centre(problem.goal));
             let planned = escape_cells.iter().chain(&run.cells).copied().collect();
-            (Guide::Follow { waypoints, next: 0, known: run.known }, planned, target)
+            (Guide::Follow { waypoints, next: 1, known: run.known }, planned, target)
         }
         DriveMode::PlanWhileDriving => {
             let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
