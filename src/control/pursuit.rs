@@ -46,8 +46,8 @@ pub struct PursuitParams {
     pub cost_scaling_dist: f64,
     /// ... but not below this share of it.
     pub cost_scaling_min_factor: f64,
-    /// Room kept beyond the stopping distance, in cells of the known map.
-    pub stop_margin_cells: f64,
+    /// Room kept beyond the stopping distance before a cell not sensed free, m.
+    pub stop_margin: f64,
     /// Turn in place rather than creep where the arc has no room and the lookahead point lies
     /// more than this far to the side, rad.
     pub rotate_when_blocked_angle: f64,
@@ -62,7 +62,7 @@ pub struct PursuitParams {
 impl Default for PursuitParams {
     fn default() -> Self {
         PursuitParams {
-            desired_linear_vel: 0.4,
+            desired_linear_vel: 0.5,
             lookahead_time: 1.5,
             min_lookahead_dist: 0.3,
             max_lookahead_dist: 0.9,
@@ -74,7 +74,7 @@ impl Default for PursuitParams {
             max_allowed_time_to_collision: 1.0,
             cost_scaling_dist: 0.0,
             cost_scaling_min_factor: 0.5,
-            stop_margin_cells: 0.5,
+            stop_margin: 0.1,
             rotate_when_blocked_angle: 0.2,
             allow_reversing: true,
             reverse_min_angle: 2.3,
@@ -281,7 +281,7 @@ impl PurePursuit {
         // in place toward the lookahead point (the chord to it is in sight) instead of creeping
         // along an arc that bulges into the unknown or an obstacle.
         let sign = if reversing { -1.0 } else { 1.0 };
-        let margin = p.stop_margin_cells * input.known.map_or(0.0, |k| k.spec().cell_m());
+        let margin = if input.known.is_some() { p.stop_margin } else { 0.0 };
         let stop = v * v / (2.0 * self.limits.dv_max) + margin;
         // Both along the arc it is asked to take and along the one it is on: braking from the
         // speed it has, it keeps to the latter for a while.
@@ -395,7 +395,7 @@ mod tests {
         assert!(t.omega.abs() > 1.0);
         let ahead = [Point::new(1.0, 0.0), Point::new(3.0, 0.0)];
         let t = c.desired(&input(Pose::new(0.0, 0.0, 0.0), Twist::new(0.3, 0.0), &ahead));
-        assert!((t.v - 0.4).abs() < 1e-12 && t.omega.abs() < 1e-9, "{t:?}");
+        assert!((t.v - c.params.desired_linear_vel).abs() < 1e-12 && t.omega.abs() < 1e-9, "{t:?}");
     }
 
     #[test]

@@ -11,6 +11,7 @@
 //! # Ok::<(), gridnav::error::GridError>(())
 //! ```
 
+use crate::geometry::Point;
 use crate::grid::{Cell, OccupancyGrid};
 
 /// Whether the segment between two cell centres stays off obstacle cells: every cell whose
@@ -74,6 +75,91 @@ pub fn thin(grid: &OccupancyGrid, cells: &[Cell]) -> Vec<Cell> {
     kept
 }
 
+/// The path with a cell put in at every diagonal step past an obstacle's corner: the free cell
+/// beside the step. Two cells that meet only at a corner next to an obstacle cell can be passed
+/// between only through that corner point, with no room at all; through the cell beside, the way
+/// keeps its distance. Steps with both cells beside free, or both blocked, stay as they are.
+pub fn round_corners(grid: &OccupancyGrid, cells: &[Cell]) -> Vec<Cell> {
+    let mut out = Vec::with_capacity(cells.len());
+    for (k, &c) in cells.iter().enumerate() {
+        if let Some(&prev) = k.checked_sub(1).and_then(|j| cells.get(j))
+            && prev.col != c.col
+            && prev.row != c.row
+        {
+            let (a, b) = (Cell::new(c.col, prev.row), Cell::new(prev.col, c.row));
+            match (grid.is_obstacle(a), grid.is_obstacle(b)) {
+                (true, false) => out.push(b),
+                (false, true) => out.push(a),
+                _ => {}
+            }
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// The kept cells as waypoints, each but the last moved off its cell centre away from the
+/// obstacle cells around it (the sum of the unit vectors from their centres), by `margin` of a
+/// cell. A path that turns round an obstacle's corner runs exactly through the corner point
+/// between cell centres; moved so, it passes the corner at a distance, and a path along a wall
+/// of the zone runs further from it. The last point (the goal) stays; a moved point goes back to
+/// its centre where a segment to or from it would cross an obstacle.
+pub fn waypoints(grid: &OccupancyGrid, kept: &[Cell], margin: f64) -> Vec<Point> {
+    let spec = grid.spec();
+    let h = spec.cell_m();
+    let centres: Vec<Point> = kept.iter().map(|&c| spec.cell_to_world(c)).collect();
+    let (s, c) = spec.yaw().sin_cos();
+    let mut points = centres.clone();
+    let last = kept.len().saturating_sub(1);
+    for (k, &cell) in kept.iter().enumerate().take(last) {
+        let (mut ux, mut uy) = (0.0, 0.0);
+        for (dc, dr, _) in crate::plan::MOVES {
+            let (i, j) = (cell.col as i64 + dc as i64, cell.row as i64 + dr as i64);
+            if i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64 {
+                continue;
+            }
+            if grid.is_obstacle(Cell::new(i as u32, j as u32)) {
+                let n = ((dc * dc + dr * dr) as f64).sqrt();
+                ux -= dc as f64 / n;
+                uy -= dr as f64 / n;
+            }
+        }
+        let len = ux.hypot(uy);
+        if len < 1e-9 {
+            continue;
+        }
+        // In the grid's frame, then turned into the world's.
+        let (gx, gy) = (margin * h * ux / len, margin * h * uy / len);
+        points[k] = Point::new(centres[k].x + c * gx - s * gy, centres[k].y + s * gx + c * gy);
+    }
+    // A moved point whose segments would cross an obstacle cell goes back to its centre.
+    for k in 0..last {
+        if points[k] != centres[k]
+            && ((k > 0 && crosses_obstacle(grid, points[k - 1], points[k]))
+                || crosses_obstacle(grid, points[k], points[k + 1]))
+        {
+            points[k] = centres[k];
+        }
+    }
+    points
+}
+
+/// Whether the segment from `a` to `b` passes through an obstacle cell (sampled every tenth of a
+/// cell, its ends' cells aside).
+fn crosses_obstacle(grid: &OccupancyGrid, a: Point, b: Point) -> bool {
+    let spec = grid.spec();
+    let ends = (spec.world_to_cell(a), spec.world_to_cell(b));
+    let n = (a.distance(b) / (spec.cell_m() / 10.0)).ceil().max(1.0) as usize;
+    (1..n).any(|k| {
+        let t = k as f64 / n as f64;
+        let q = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+        match spec.world_to_cell(q) {
+            Some(c) => Some(c) != ends.0 && Some(c) != ends.1 && grid.is_obstacle(c),
+            None => true,
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,5 +189,40 @@ mod tests {
         g.set(Cell::new(0, 1), CellState::Occupied);
         assert!(!line_of_sight(&g, Cell::new(0, 0), Cell::new(1, 1)));
         assert!(line_of_sight(&g, Cell::new(2, 2), Cell::new(4, 4)));
+    }
+
+    #[test]
+    fn a_turn_round_a_corner_moves_off_the_corner_point() {
+        // An obstacle at (1, 1); the path (0, 0) -> (2, 1) -> (1, 2)... around its east side.
+        let spec = GridSpec::with_size(4, 4, 1.0).unwrap();
+        let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+        grid.set(Cell::new(1, 1), CellState::Occupied);
+        let kept = [Cell::new(1, 0), Cell::new(2, 1), Cell::new(1, 2)];
+        let w = waypoints(&grid, &kept, 0.3);
+        assert_eq!(w[2], spec.cell_to_world(kept[2]), "the goal stays");
+        // The middle one moved east, away from the obstacle, by 0.3 of a cell.
+        assert!((w[1].x - 2.8).abs() < 1e-12 && (w[1].y - 1.5).abs() < 1e-12, "{:?}", w[1]);
+        // Through the cell centres the path touches the obstacle's corner (2, 1); now it clears it.
+        let corner = Point::new(2.0, 1.0);
+        let dist = |a: Point, b: Point| {
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            ((corner.x - a.x) * dy - (corner.y - a.y) * dx).abs() / dx.hypot(dy)
+        };
+        assert!(dist(w[0], w[1]) > 0.15, "{}", dist(w[0], w[1]));
+        assert!(dist(spec.cell_to_world(kept[0]), spec.cell_to_world(kept[1])) < 1e-12);
+    }
+
+    #[test]
+    fn a_diagonal_step_past_a_corner_goes_by_the_free_cell_beside_it() {
+        let spec = GridSpec::with_size(3, 3, 1.0).unwrap();
+        let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+        grid.set(Cell::new(1, 0), CellState::Occupied);
+        let path = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(2, 2)];
+        assert_eq!(
+            round_corners(&grid, &path),
+            [Cell::new(0, 0), Cell::new(0, 1), Cell::new(1, 1), Cell::new(2, 2)]
+        );
+        let open = OccupancyGrid::filled(spec, CellState::Free);
+        assert_eq!(round_corners(&open, &path), path);
     }
 }

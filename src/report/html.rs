@@ -530,7 +530,7 @@ fn controller_section(study: &Study) -> String {
     let seeds = rows.first().map_or(0, |r| r.n);
     let _ = write!(
         h,
-        "<p><b>A controller that keeps clear.</b> gridnav's <code>--controller pursuit</code> is regulated pure pursuit (Macenski et al., Autonomous Robots 2023): it steers on the arc through a point of the path 0.3–0.9 m ahead (shortened while the straight line to it crosses a cell not sensed free), along the path thinned by line of sight, slows on tight arcs, near known obstacles and where it has not seen far enough to stop, turns in place above 45° of heading error and backs up to a point close behind. Each case on its own grid and set A on set B's grid, both modes, speed noise sd {} m/s and rad/s, {seeds} seeds per group, the same seeds for both controllers; intervals are 95 % (Wilson for rates, t for means):</p>",
+        "<p><b>A controller that keeps clear.</b> gridnav's <code>--controller pursuit</code> is regulated pure pursuit (Macenski et al., Autonomous Robots 2023): it steers on the arc through a point of the path 0.3–0.9 m ahead (shortened while the straight line to it crosses a cell not sensed free), along the plan thinned by line of sight with every step past an obstacle's corner taken by the cell beside it and the waypoints moved off the obstacles around them; it slows on tight arcs, near the goal and where it has not seen far enough to stop, turns in place above 45° of heading error and backs up to a point close behind. Each case on its own grid and set A on set B's grid, both modes, speed noise sd {} m/s and rad/s, {seeds} seeds per group, the same seeds for both controllers; intervals are 95 % (Wilson for rates, t for means):</p>",
         study.settings.drive_noise.v
     );
     h.push_str(&table(
@@ -593,9 +593,15 @@ fn controller_section(study: &Study) -> String {
     let (p5, pn) = count(crate::sim::DriveMode::PlanWhileDriving, &fifth, &occ);
     let (ff, _) = count(crate::sim::DriveMode::Follow, &faster, &time);
     let (pf, _) = count(crate::sim::DriveMode::PlanWhileDriving, &faster, &time);
+    let entries = |kind: crate::eval::ControllerKind| {
+        rows.iter().filter(|r| r.group.controller == kind).map(|r| r.landmark_entries).sum::<usize>()
+    };
+    let (pl, sl) =
+        (entries(crate::eval::ControllerKind::Pursuit), entries(crate::eval::ControllerKind::Study));
+    let pn_all: usize = pairs.iter().map(|(_, p)| p.n).sum();
     let _ = write!(
         h,
-        "<p>Following a path planned first, pursuit spends at most a fifth of the study controller's time in inflated or occupied cells in {f5} of {fn_} groups and arrives sooner in {ff} of {fn_}: thinned paths and a lookahead point let it drive at 0.4 m/s instead of the P-law's near-v0 crawl between 0.1 m waypoints. Planning while driving, where the robot senses one cell around it, it does so in {p5} of {pn} groups and is faster in {pf} of {pn}: it learns of the inflation one 0.1 m cell ahead, too late to brake from the speed it drives at, and the lookahead, cut to what it has seen, shrinks to a few centimetres, where pure pursuit only chases a point just ahead. Runs that leave the map (B2 starts 5 cm from the edge) do so in the first half second for both controllers: one step of speed noise (sd 2 cm per step) outruns any command the acceleration limit allows from rest.</p>"
+        "<p>Pursuit entered a cell holding a landmark in {pl} of {pn_all} runs, the study's controller in {sl}. Following a path planned first, it spends at most a fifth of the study controller's time in inflated or occupied cells in {f5} of {fn_} groups and arrives sooner in {ff} of {fn_}: its path goes round corners by the cell beside them and keeps its waypoints off the obstacles, and a lookahead point on a thinned path lets it drive at up to 0.5 m/s instead of the P-law's near-v0 crawl between 0.1 m waypoints. Planning while driving, where the robot senses one cell around it, it does so in {p5} of {pn} groups and is faster in {pf} of {pn}: it must be able to stop 0.1 m short of any cell it has not seen, which on the 0.1 m grid holds it near 0.2 m/s. Runs that leave the map (B2 starts 5 cm from the edge) do so within the first second for both controllers: speed noise of 2 cm sd per step outruns any command the acceleration limit allows from rest.</p>"
     );
     h.push_str(&figure("q12-controllers", "one seed followed by the study's controller and by pursuit"));
     h

@@ -144,8 +144,8 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
     let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
     progress(&format!("Q12: terrain learned while driving ({} seeds each)", settings.q12_runs));
     let (terrain, terrain_figure) = terrain::terrain_study(world, &settings, settings.q12_runs)?;
-    progress(&format!("Q12: the study's controller against pursuit ({} seeds per group)", settings.runs));
-    let controllers = controllers::controller_comparison(world, &settings, settings.runs)?;
+    progress(&format!("Q12: the study's controller against pursuit ({} seeds per group)", settings.q12_runs));
+    let controllers = controllers::controller_comparison(world, &settings, settings.q12_runs)?;
     let mut figures = planning.figures;
     figures.extend(driving.figures);
     figures.push(("q12".to_string(), terrain_figure));

@@ -95,12 +95,20 @@ impl<P: OnlinePlanner> Guide<'_, P> {
     }
 }
 
-/// A plan's waypoints after its first cell: every cell centre, or (for a controller that wants
-/// them) the cells that line of sight on `known` keeps.
+/// How far a thinned path's waypoints move off the obstacles beside them, in cells.
+const WAYPOINT_MARGIN: f64 = 0.45;
+
+/// A plan's waypoints, its first cell (where the robot is) included: every cell centre, or (for
+/// a controller that wants them) the cells that line of sight on `known` keeps of the path with
+/// its corners rounded, moved off the obstacles beside them.
 fn waypoints_of(cells: &[Cell], known: &OccupancyGrid, thinned: bool) -> Vec<Point> {
-    let spec = known.spec();
-    let kept = if thinned { crate::plan::smooth::thin(known, cells) } else { cells.to_vec() };
-    kept.iter().skip(1).map(|&c| spec.cell_to_world(c)).collect()
+    if thinned {
+        let rounded = crate::plan::smooth::round_corners(known, cells);
+        let kept = crate::plan::smooth::thin(known, &rounded);
+        crate::plan::smooth::waypoints(known, &kept, WAYPOINT_MARGIN)
+    } else {
+        cells.iter().map(|&c| known.spec().cell_to_world(c)).collect()
+    }
 }
 
 /// Drives `problem` from its start point (`start`, in metres) to its goal cell.
@@ -145,7 +153,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             if let Some(reason) = run.failure.clone() {
                 failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
             }
-            let thinned = waypoints_of(&run.cells, &run.known, controller.wants_thinned_path());
+            let thinned =
+                waypoints_of(&run.cells, &run.known, controller.wants_thinned_path()).into_iter().skip(1);
             // The start first, so that the segment to the first waypoint is on the path too.
             let waypoints: Vec<Point> =
                 std::iter::once(start).chain(escape.iter().copied()).chain(thinned).collect();
@@ -161,7 +170,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                     replans += 1;
                     expanded += plan.expanded;
                     let path = waypoints_of(&plan.cells, session.known(), controller.wants_thinned_path());
-                    let next = path.first().copied().unwrap_or(centre(problem.goal));
+                    let next = path.get(1).or(path.first()).copied().unwrap_or(centre(problem.goal));
                     let target = escape.first().copied().unwrap_or(next);
                     (escape_cells.iter().chain(&plan.cells).copied().collect(), target, path)
                 }
@@ -275,7 +284,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                                 replans += 1;
                                 expanded += plan.expanded;
                                 *path = waypoints_of(&plan.cells, session.known(), thins);
-                                target = path.first().copied().unwrap_or(centre(plan.cells[1]));
+                                target =
+                                    path.get(1).or(path.first()).copied().unwrap_or(centre(plan.cells[1]));
                                 if config.max_time_s.is_none() {
                                     let remaining = &mut plan.cells.iter().map(|&c| centre(c));
                                     max_time_s = max_time_s.max(limit_for(remaining));
