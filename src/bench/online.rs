@@ -38,7 +38,7 @@ pub fn lockstep(
     let mut out = Lockstep::default();
     let mut at = start;
     while at != goal && out.steps < max_steps {
-        let changed = sensing::sense(truth, &mut known, at, sense_radius);
+        let changed = sensing::sense(truth, &mut known, at, sense_radius).changed;
         let mut plans = Vec::with_capacity(2);
         for (k, p) in planners.iter_mut().enumerate() {
             let t = Instant::now();

@@ -128,13 +128,13 @@ impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
         }
     }
 
-    /// Senses around `at`, tells the planner, and returns how many obstacle cells were new.
-    pub fn sense(&mut self, at: Cell) -> usize {
-        let changed = sensing::sense(self.truth, &mut self.known, at, self.sense_radius);
-        if !changed.is_empty() {
-            self.planner.observe(&self.known, &changed);
+    /// Senses around `at`, tells the planner what changed, and returns what it saw.
+    pub fn sense(&mut self, at: Cell) -> sensing::Sensed {
+        let seen = sensing::sense(self.truth, &mut self.known, at, self.sense_radius);
+        if !seen.changed.is_empty() {
+            self.planner.observe(&self.known, &seen.changed);
         }
-        changed.len()
+        seen
     }
 
     pub fn plan_from(&mut self, from: Cell) -> Result<Plan, PlanError> {
@@ -168,6 +168,9 @@ pub struct OnlineStep {
     pub expanded: usize,
     /// Obstacle cells first seen at this step.
     pub discovered: usize,
+    /// Every cell first seen at this step, before the plan: the known map of any step is the
+    /// prior with the true costs of the cells sensed up to it.
+    pub sensed: Vec<Cell>,
 }
 
 /// The record of an online run.
@@ -260,7 +263,7 @@ pub fn run_online_with_prior<P: OnlinePlanner>(
     let mut entered_occupied = 0;
     let mut at = start;
     let failure = loop {
-        let discovered = session.sense(at);
+        let seen = session.sense(at);
         if at == goal {
             break None;
         }
@@ -271,7 +274,13 @@ pub fn run_online_with_prior<P: OnlinePlanner>(
             Ok(plan) => plan,
             Err(e) => break Some(e),
         };
-        steps.push(OnlineStep { cell: at, plan_cost: plan.cost, expanded: plan.expanded, discovered });
+        steps.push(OnlineStep {
+            cell: at,
+            plan_cost: plan.cost,
+            expanded: plan.expanded,
+            discovered: seen.changed.len(),
+            sensed: seen.new,
+        });
         at = plan.cells[1];
         if truth.is_obstacle(at) {
             entered_occupied += 1;

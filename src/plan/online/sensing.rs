@@ -2,17 +2,25 @@
 
 use crate::grid::{Cell, CellState, OccupancyGrid};
 
+/// What one look showed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sensed {
+    /// Every cell seen for the first time (what a replay draws as it becomes known).
+    pub new: Vec<Cell>,
+    /// Those whose cost is not the prior they were planned with (on a binary map: the cells that
+    /// became obstacles), the only changes a planner needs to hear about.
+    pub changed: Vec<Cell>,
+}
+
 /// Copies into `known` the true cost of every cell within Chebyshev distance `radius` of `at`
-/// (radius 1: the cell and its 8 neighbours). Returns the cells whose cost is not the prior they
-/// were planned with (on a binary map: the cells that became obstacles), the only changes a
-/// planner needs to hear about.
-pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius: u32) -> Vec<Cell> {
+/// (radius 1: the cell and its 8 neighbours) that it had not seen yet.
+pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius: u32) -> Sensed {
     let spec = *truth.spec();
     let r = radius as i64;
     // Clipped to the grid first: a huge radius costs the grid's size, not the radius squared.
     let (c0, c1) = ((at.col as i64 - r).max(0), (at.col as i64 + r).min(spec.cols() as i64 - 1));
     let (r0, r1) = ((at.row as i64 - r).max(0), (at.row as i64 + r).min(spec.rows() as i64 - 1));
-    let mut changed = Vec::new();
+    let mut seen = Sensed::default();
     for row in r0..=r1 {
         for col in c0..=c1 {
             let cell = Cell::new(col as u32, row as u32);
@@ -21,12 +29,13 @@ pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius:
             }
             let (before, now) = (known.cost(cell), truth.cost(cell));
             known.set_cost(cell, now);
+            seen.new.push(cell);
             if now != before {
-                changed.push(cell);
+                seen.changed.push(cell);
             }
         }
     }
-    changed
+    seen
 }
 
 #[cfg(test)]
@@ -41,9 +50,12 @@ mod tests {
         truth.set(Cell::new(2, 3), CellState::Occupied);
         truth.set(Cell::new(4, 4), CellState::Occupied);
         let mut known = OccupancyGrid::filled(spec, CellState::Unknown);
-        assert_eq!(sense(&truth, &mut known, Cell::new(2, 2), 1), vec![Cell::new(2, 3)]);
+        let first = sense(&truth, &mut known, Cell::new(2, 2), 1);
+        assert_eq!(first.changed, vec![Cell::new(2, 3)]);
+        assert_eq!(first.new.len(), 9);
         assert_eq!(known.count(CellState::Unknown), 25 - 9);
-        assert!(sense(&truth, &mut known, Cell::new(2, 2), 1).is_empty(), "seen before");
-        assert_eq!(sense(&truth, &mut known, Cell::new(0, 0), 4), vec![Cell::new(4, 4)]);
+        assert_eq!(sense(&truth, &mut known, Cell::new(2, 2), 1), Sensed::default(), "seen before");
+        let all = sense(&truth, &mut known, Cell::new(0, 0), 4);
+        assert_eq!((all.changed, all.new.len()), (vec![Cell::new(4, 4)], 25 - 9));
     }
 }
