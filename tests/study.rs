@@ -82,7 +82,24 @@ fn report_writes_the_page_its_data_and_figures_and_keeps_other_files() {
     std::fs::write(dir.join("notes.txt"), "mine").unwrap();
     let written = write(&dir);
     let names = ["q1", "q3", "q5", "q7", "q8", "q9", "q10", "q11", "q12", "q12-controllers"];
-    assert_eq!(written.len(), 2 * names.len() + 3);
+    // The figures as SVG and PNG, q11.csv, report.json, index.html, and a replay page per case
+    // of Q5 and Q7 (online runs), Q10 (drives) and Q11 (drives on both grids), each linked.
+    let replays: Vec<String> =
+        ["q5-A1", "q5-A2", "q5-A3", "q7-B1", "q7-B2", "q7-B3", "q10-B1", "q10-B2", "q10-B3"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(
+                ["A1", "A2", "A3"].iter().flat_map(|c| [format!("q11-{c}-fine"), format!("q11-{c}-coarse")]),
+            )
+            .collect();
+    assert_eq!(written.len(), 2 * names.len() + 3 + replays.len());
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for name in &replays {
+        let page = std::fs::read_to_string(dir.join(format!("{name}.html"))).unwrap();
+        assert!(page.contains("id=\"slider\"") && page.contains("application/json"), "{name}");
+        assert!(!page.contains("http://") && !page.contains("https://"), "{name} names a network address");
+        assert!(index.contains(&format!("href=\"{name}.html\"")), "index.html does not link {name}");
+    }
     for name in names {
         for ext in ["svg", "png"] {
             assert!(dir.join(format!("{name}.{ext}")).is_file());

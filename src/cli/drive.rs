@@ -43,6 +43,9 @@ pub struct DriveArgs {
     /// Run this many seeds (from --seed on) and print their summary instead of one run.
     #[arg(long, value_name = "N")]
     runs: Option<u64>,
+    /// Write a replay of the drive: one self-contained HTML page (open it in a browser).
+    #[arg(long, value_name = "FILE", conflicts_with = "runs")]
+    html: Option<std::path::PathBuf>,
     #[command(flatten)]
     endpoints: EndpointArgs,
     #[command(flatten)]
@@ -186,6 +189,7 @@ impl SimArgs {
             seed: self.seed,
             sense_radius,
             safety_radius_m: self.safety_radius,
+            record: false,
             terrain: match self.learn_terrain {
                 LearnArg::Known => gridnav::sim::TerrainKnowledge::Known,
                 LearnArg::Sense => gridnav::sim::TerrainKnowledge::Sensed,
@@ -218,6 +222,14 @@ pub fn run_json(run: &DriveRun) -> Value {
         "planned": run.planned.iter().map(c).collect::<Vec<_>>(),
         "cells": run.cells.iter().map(c).collect::<Vec<_>>(),
         "trajectory": run.trajectory.iter().map(|r| json!([r.t, r.pose.x, r.pose.y, r.pose.theta, r.command.v, r.command.omega])).collect::<Vec<_>>(),
+        // Recorded drives (--html): every plan, with how many cells were first seen before it.
+        "plans": (!run.log.is_empty()).then(|| run.log.iter().map(|e| json!({
+            "step": e.step,
+            "cell": c(&e.cell),
+            "sensed": e.sensed.len(),
+            "plan_cost": e.plan_cost.is_finite().then_some(e.plan_cost),
+            "expanded": e.expanded,
+        })).collect::<Vec<_>>()),
     })
 }
 
@@ -242,7 +254,8 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         // Clearance is measured to the map's occupied cells: one field for every seed.
         problem = problem.with_distance_field();
     }
-    let config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
+    let mut config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
+    config.record = a.html.is_some();
     let one = |seed: u64| {
         let planner = a.online.planner(model, heuristic, *problem.grid.spec(), problem.goal);
         drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
@@ -287,6 +300,19 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     let run = one(config.seed);
     if let Some(DriveFailure::NoPath { reason: e @ PlanError::Disagreement { .. }, .. }) = &run.failure {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
+    }
+    if let Some(path) = &a.html {
+        let title = format!(
+            "{}: {} ({} controller), noise sd {} m/s and {} rad/s, seed {}",
+            case.name,
+            mode.name(),
+            gridnav::control::Controller::name(&controller),
+            config.noise.v,
+            config.noise.omega,
+            config.seed
+        );
+        let replay = gridnav::figure::replay::Replay::of_drive(&world, &problem, &run, title);
+        super::write_file(path, replay.to_html().as_bytes())?;
     }
     if a.output.wants_figure() {
         let title = format!("{} ({} mode), seed {}", case.name, mode.name(), config.seed);

@@ -628,6 +628,6 @@ impl OutputArgs {
 }
 
 /// Context for a file the CLI writes.
-fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     gridnav::output::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }

@@ -27,6 +27,9 @@ pub struct PlanArgs {
     /// Online step limit [default: 4 x the number of cells].
     #[arg(long, value_name = "N", requires = "online")]
     max_steps: Option<usize>,
+    /// Write a replay of the online run: one self-contained HTML page (open it in a browser).
+    #[arg(long, value_name = "FILE", requires = "online")]
+    html: Option<std::path::PathBuf>,
     #[command(flatten)]
     endpoints: EndpointArgs,
     /// Offline: use A* even where Jump Point Search applies (octile, no corner cutting).
@@ -75,10 +78,22 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
         if let Some(n) = a.max_steps {
             config.max_steps = n;
         }
+        config.record_plans = a.html.is_some();
         let planner = a.online_args.planner(model, heuristic, spec, problem.goal);
         let mut run = run_online(&problem.grid, problem.start, problem.goal, planner, config);
         if let Some(e @ PlanError::Disagreement { .. }) = &run.failure {
             return Err(gridnav::error::Error::Plan(e.clone()).into());
+        }
+        if let Some(path) = &a.html {
+            let title = format!(
+                "{}: online planning ({} planner, {}), sensing radius {}",
+                case.name,
+                a.online_args.planner_name(),
+                model.name(),
+                sense_radius
+            );
+            let replay = gridnav::figure::replay::Replay::of_online(&world, &problem, &run, title);
+            super::write_file(path, replay.to_html().as_bytes())?;
         }
         // The cost is that of the plan from the escape's end; the cells include the way out.
         let cost = path_cost(&model, &problem.grid, &run.cells);
@@ -102,6 +117,7 @@ pub fn run(a: PlanArgs) -> Result<ExitCode> {
                 "plan_cost": s.plan_cost,
                 "expanded": s.expanded,
                 "discovered": s.discovered,
+                "sensed": s.sensed.len(),
             })).collect::<Vec<_>>(),
             "error": run.failure.as_ref().map(|e| e.to_string()),
         });

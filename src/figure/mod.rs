@@ -14,6 +14,7 @@
 
 pub mod chart;
 mod png;
+pub mod replay;
 mod svg;
 
 pub use png::{PNG_SCALE, render_png};

@@ -33,8 +33,15 @@ fn drive_case(
     drive(world, problem, case.start, planner, s.controller, &config)
 }
 
+/// The single drives the figures show, recorded for their replays.
 fn config(s: &StudySettings, mode: DriveMode, noise: NoiseLevels, seed: u64) -> DriveConfig {
-    DriveConfig { mode, noise, seed, sense_radius: s.sense_radius, ..s.drive }
+    DriveConfig { mode, noise, seed, sense_radius: s.sense_radius, record: true, ..s.drive }
+}
+
+/// A drive's replay page, named `{question}-{case}[-{grid}].html`.
+fn replay(world: &World, problem: &Problem, run: &DriveRun, name: String, title: String) -> super::NamedFile {
+    let page = crate::figure::replay::Replay::of_drive(world, problem, run, title).to_html();
+    (format!("{name}.html"), page.into_bytes())
 }
 
 fn noise_text(n: &NoiseLevels) -> String {
@@ -89,16 +96,20 @@ fn set_b(
     question: &'static str,
     mode: DriveMode,
     noise: NoiseLevels,
-) -> Result<(Vec<Panel>, Vec<DriveRow>)> {
+) -> Result<(Vec<Panel>, Vec<DriveRow>, Vec<super::NamedFile>)> {
     let mut panels = Vec::new();
     let mut rows = Vec::new();
+    let mut replays = Vec::new();
     for case in cases(world, 'B') {
         let problem = case.problem(world)?;
         let run = drive_case(world, case, &problem, s, config(s, mode, noise, s.seed));
         panels.push(drive_panel(world, case, &problem, &run));
         rows.push(DriveRow::of(question, case, "fine", &run));
+        let what =
+            format!("{}: {} on set B, {}, seed {}", case.name, mode.name(), noise_text(&noise), s.seed);
+        replays.push(replay(world, &problem, &run, format!("{question}-{}", case.name), what));
     }
-    Ok((panels, rows))
+    Ok((panels, rows, replays))
 }
 
 /// One drive shown in a figure, as the report's tables quote it.
@@ -145,9 +156,10 @@ fn fine(case: &Case, s: &StudySettings) -> Case {
 }
 
 /// Q11: each set-A case driven on the fine and on the coarse grid, both in one panel.
-fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>)> {
+fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>, Vec<super::NamedFile>)> {
     let mut panels = Vec::new();
     let mut rows = Vec::new();
+    let mut replays = Vec::new();
     for case in cases(world, 'A') {
         let fine_case = fine(case, s);
         let fine_problem = fine_case.problem(world)?;
@@ -180,6 +192,18 @@ fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>)> {
         panels.push(panel);
         rows.push(DriveRow::of("q11", case, "fine", &fine_run));
         rows.push(DriveRow::of("q11", case, "coarse", &coarse_run));
+        for (grid, problem, run) in
+            [("fine", &fine_problem, &fine_run), ("coarse", &coarse_problem, &coarse_run)]
+        {
+            let what = format!(
+                "{}: planning while driving on the {grid} grid ({} m cells), {}, seed {}",
+                case.name,
+                problem.grid.spec().cell_m(),
+                noise_text(&s.drive_noise),
+                s.seed
+            );
+            replays.push(replay(world, problem, run, format!("q11-{}-{grid}", case.name), what));
+        }
     }
     let figure = Figure::new(
         format!("Q11: plan while driving, set A, fine and coarse grid ({})", noise_text(&s.drive_noise)),
@@ -191,7 +215,7 @@ fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>)> {
         s.seed,
         s.online_planner.name()
     ));
-    Ok((figure, rows))
+    Ok((figure, rows, replays))
 }
 
 /// The figures Q8, Q9, Q10 and Q11.
@@ -199,6 +223,8 @@ fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>)> {
 pub struct Driving {
     pub figures: Vec<(String, Figure)>,
     pub runs: Vec<DriveRow>,
+    /// Replay pages of the Q10 and Q11 drives.
+    pub replays: Vec<super::NamedFile>,
 }
 
 /// The figures Q8, Q9, Q10 and Q11, and the drives they show.
@@ -211,7 +237,7 @@ pub fn driving(world: &World, s: StudySettings) -> Result<Driving> {
             s.seed
         )
     };
-    let (q9_panels, mut runs) = set_b(world, &s, "q9", DriveMode::Follow, s.follow_noise)?;
+    let (q9_panels, mut runs, _) = set_b(world, &s, "q9", DriveMode::Follow, s.follow_noise)?;
     let q9 = Figure::new(
         format!("Q9: following the online A* path, set B ({})", noise_text(&s.follow_noise)),
         q9_panels,
@@ -219,17 +245,20 @@ pub fn driving(world: &World, s: StudySettings) -> Result<Driving> {
     .with_caption(cite(
         "Path planned first with online A* under perfect motion, then driven; views zoomed on each run",
     ));
-    let (q10_panels, q10_runs) = set_b(world, &s, "q10", DriveMode::PlanWhileDriving, s.drive_noise)?;
+    let (q10_panels, q10_runs, mut replays) =
+        set_b(world, &s, "q10", DriveMode::PlanWhileDriving, s.drive_noise)?;
     runs.extend(q10_runs);
     let q10 = Figure::new(format!("Q10: planning while driving, set B ({})", noise_text(&s.drive_noise)), q10_panels)
         .with_caption(cite(
             "Replanned from the cell the robot is in, on entering a cell or reaching the waypoint; views zoomed on each run",
         ));
-    let (q11, q11_runs) = q11(world, &s)?;
+    let (q11, q11_runs, q11_replays) = q11(world, &s)?;
     runs.extend(q11_runs);
+    replays.extend(q11_replays);
     Ok(Driving {
         figures: vec![("q8".into(), q8(&s)?), ("q9".into(), q9), ("q10".into(), q10), ("q11".into(), q11)],
         runs,
+        replays,
     })
 }
 

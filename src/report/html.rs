@@ -185,6 +185,7 @@ zero       h(n) = 0                      (Dijkstra)</pre>\
     );
     h.push_str("<h2>Q5. Online A* on set A</h2>");
     h.push_str(&figure("q5", "online A* on set A"));
+    h.push_str(&replay_links(study, "q5"));
     h.push_str(&table(&head, rows_for('A')));
 
     // Q6, Q7
@@ -200,6 +201,7 @@ zero       h(n) = 0                      (Dijkstra)</pre>\
     ));
     h.push_str("<h2>Q7. Online A* on set B</h2>");
     h.push_str(&figure("q7", "online A* on set B"));
+    h.push_str(&replay_links(study, "q7"));
     h.push_str(&table(&head, rows_for('B')));
 
     // Q8
@@ -288,6 +290,7 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
         s.drive_noise.v, s.drive_noise.omega
     );
     h.push_str(&figure("q10", "set B planned while driving"));
+    h.push_str(&replay_links(study, "q10"));
     h.push_str(&table(&dhead, drive_rows("q10")));
     let _ = write!(
         h,
@@ -295,6 +298,7 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
         s.fine_cell_m, s.fine_inflation_m
     );
     h.push_str(&figure("q11", "set A on the fine and on the coarse grid"));
+    h.push_str(&replay_links(study, "q11"));
     h.push_str(&table(&dhead, drive_rows("q11")));
     let _ = write!(
         h,
@@ -605,4 +609,24 @@ fn controller_section(study: &Study) -> String {
     );
     h.push_str(&figure("q12-controllers", "one seed followed by the study's controller and by pursuit"));
     h
+}
+
+/// Links to a question's replay pages (`q5-A1.html`, ...), each named by what follows the prefix.
+fn replay_links(study: &Study, question: &str) -> String {
+    let prefix = format!("{question}-");
+    let links: Vec<String> = study
+        .replays
+        .iter()
+        .filter_map(|(name, _)| {
+            let label = name.strip_prefix(&prefix)?.strip_suffix(".html")?;
+            Some(format!(r#"<a href="{}">{}</a>"#, esc(name), esc(&label.replace('-', " "))))
+        })
+        .collect();
+    if links.is_empty() {
+        return String::new();
+    }
+    format!(
+        "<p class=\"replays\">Replay, step by step in the browser (slider, arrow keys, zoom, hover a cell): {}</p>",
+        links.join(" · ")
+    )
 }

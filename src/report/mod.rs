@@ -96,6 +96,9 @@ pub struct Study {
     pub terrain: terrain::TerrainStudy,
     /// Q12: the study's controller against pursuit, group by group.
     pub controllers: Vec<crate::eval::GroupSummary>,
+    /// Replay pages (Q5, Q7, Q10, Q11), by file name.
+    #[serde(skip)]
+    pub replays: Vec<NamedFile>,
 }
 
 /// A grid of the study and what it holds.
@@ -148,6 +151,7 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
     let controllers = controllers::controller_comparison(world, &settings, settings.q12_runs)?;
     let mut figures = planning.figures;
     figures.extend(driving.figures);
+    let replays = planning.replays.into_iter().chain(driving.replays).collect();
     figures.push(("q12".to_string(), terrain_figure));
     figures.push(("q12-controllers".to_string(), controllers::controller_figure(world, &settings)?));
     Ok(Study {
@@ -164,6 +168,7 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
         robustness,
         terrain,
         controllers,
+        replays,
     })
 }
 
@@ -219,6 +224,7 @@ pub fn write_study(
         serde_json::to_string_pretty(&study).map_err(|e| crate::error::Error::Figure(e.to_string()))?;
     files.push(("report.json".into(), text.into_bytes()));
     files.push(("index.html".into(), html::render(&study).into_bytes()));
+    files.extend(study.replays);
     ensure_dir(dir)?;
     write_set(dir, files)
 }

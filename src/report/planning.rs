@@ -23,8 +23,11 @@ pub fn run_case(world: &World, case: &Case, settings: StudySettings) -> Result<C
     let problem = case.problem(world)?;
     let mut astar = AStar::new(settings.model, settings.heuristic);
     let offline = astar.plan(&problem.grid, problem.start, problem.goal);
-    let config =
-        OnlineConfig { sense_radius: settings.sense_radius, ..OnlineConfig::for_grid(&problem.grid) };
+    let config = OnlineConfig {
+        sense_radius: settings.sense_radius,
+        record_plans: true,
+        ..OnlineConfig::for_grid(&problem.grid)
+    };
     let replanner = Replanner::new(AStar::new(settings.model, settings.heuristic), problem.goal);
     let online = run_online(&problem.grid, problem.start, problem.goal, replanner, config);
     Ok(CaseRun { case: case.clone(), problem, offline, online })
@@ -71,6 +74,8 @@ pub struct Planning {
     pub figures: Vec<(String, Figure)>,
     pub rows: Vec<PlanningRow>,
     pub heuristics: Vec<HeuristicRow>,
+    /// Replay pages of the Q5 and Q7 online runs.
+    pub replays: Vec<super::NamedFile>,
 }
 
 fn row(r: &CaseRun, settings: &StudySettings) -> PlanningRow {
@@ -207,5 +212,21 @@ pub fn planning(world: &World, settings: StudySettings) -> Result<Planning> {
         .with_caption(cite),
     ));
     let rows = set_a.iter().chain(&set_b).map(|r| row(r, &settings)).collect();
-    Ok(Planning { figures, rows, heuristics: heuristic_rows(world)? })
+    let replays = [("q5", &set_a), ("q7", &set_b)]
+        .into_iter()
+        .flat_map(|(q, runs)| runs.iter().map(move |r| (q, r)))
+        .map(|(q, r)| {
+            let title = format!(
+                "{}: online A* ({} cost, {} heuristic), sensing radius {radius}, {} m cells",
+                r.case.name,
+                settings.model.name(),
+                settings.heuristic.name(),
+                r.case.cell_m
+            );
+            let page =
+                crate::figure::replay::Replay::of_online(world, &r.problem, &r.online, title).to_html();
+            (format!("{q}-{}.html", r.case.name), page.into_bytes())
+        })
+        .collect();
+    Ok(Planning { figures, rows, heuristics: heuristic_rows(world)?, replays })
 }

@@ -127,6 +127,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let mut replans = 0;
     let mut expanded = 0;
     let mut recoveries = 0;
+    let mut log = Vec::new();
     let mut failure = None;
     let mut cell = problem.start_cell();
     // A start in the robot-radius zone drives its way out first: the escape's cells but its end,
@@ -146,8 +147,22 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     let learns_by_driving = terrain.is_some() && config.terrain == TerrainKnowledge::Driven;
     let (mut guide, planned, mut target) = match config.mode {
         DriveMode::Follow => {
-            let online = OnlineConfig { sense_radius: config.sense_radius, ..OnlineConfig::for_grid(truth) };
+            let online = OnlineConfig {
+                sense_radius: config.sense_radius,
+                record_plans: config.record,
+                ..OnlineConfig::for_grid(truth)
+            };
             let run = run_online_with_prior(sensed, problem.start, problem.goal, planner, online, prior);
+            if config.record {
+                log.extend(run.steps.iter().map(|s| super::PlanEvent {
+                    step: 0,
+                    cell: s.cell,
+                    sensed: s.sensed.clone(),
+                    plan: s.plan.clone(),
+                    plan_cost: s.plan_cost,
+                    expanded: s.expanded,
+                }));
+            }
             replans = run.replans();
             expanded = run.expanded();
             if let Some(reason) = run.failure.clone() {
@@ -164,8 +179,12 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         }
         DriveMode::PlanWhileDriving => {
             let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
-            session.sense(cell);
-            let (planned, target, path) = match session.plan_from(problem.start) {
+            let seen = session.sense(cell);
+            let first = session.plan_from(problem.start);
+            if config.record {
+                log.push(event(0, cell, seen.new, first.as_ref().ok()));
+            }
+            let (planned, target, path) = match first {
                 Ok(plan) => {
                     replans += 1;
                     expanded += plan.expanded;
@@ -278,8 +297,12 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                 if !escaping || escaped_now {
                     let reached = p.distance(target) < reach && !*replanned_here;
                     if (entered || reached || escaped_now) && cell != *goal {
-                        session.sense(cell);
-                        match session.plan_from(cell) {
+                        let seen = session.sense(cell);
+                        let made = session.plan_from(cell);
+                        if config.record {
+                            log.push(event(robot.trajectory.len(), cell, seen.new, made.as_ref().ok()));
+                        }
+                        match made {
                             Ok(plan) => {
                                 replans += 1;
                                 expanded += plan.expanded;
@@ -336,6 +359,19 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         time_in_landmark_cells_s: in_landmark as f64 * dt,
         time_near_landmarks_s: near as f64 * dt,
         time_on_terrain_s: on_terrain as f64 * dt,
+        log,
+    }
+}
+
+/// A plan made (or not) at `step`, for the log.
+fn event(step: usize, cell: Cell, sensed: Vec<Cell>, plan: Option<&crate::plan::Plan>) -> super::PlanEvent {
+    super::PlanEvent {
+        step,
+        cell,
+        sensed,
+        plan: plan.map_or_else(Vec::new, |p| p.cells.clone()),
+        plan_cost: plan.map_or(f64::INFINITY, |p| p.cost),
+        expanded: plan.map_or(0, |p| p.expanded),
     }
 }
 

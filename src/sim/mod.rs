@@ -111,6 +111,8 @@ pub struct DriveConfig {
     pub safety_radius_m: f64,
     /// What the robot knows of the terrain.
     pub terrain: TerrainKnowledge,
+    /// Keep what each plan saw and made (`DriveRun::log`), for a replay.
+    pub record: bool,
 }
 
 /// The shortest default time limit, s.
@@ -138,8 +140,23 @@ impl Default for DriveConfig {
             sense_radius: 1,
             safety_radius_m: 0.3,
             terrain: TerrainKnowledge::Sensed,
+            record: false,
         }
     }
+}
+
+/// One plan of a recorded drive: when, where, what the robot had just sensed, what it planned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanEvent {
+    /// Trajectory rows before it (0: before the first step).
+    pub step: usize,
+    pub cell: Cell,
+    /// Cells first seen just before this plan.
+    pub sensed: Vec<Cell>,
+    /// The plan, from `cell` to the goal; empty where there was none.
+    pub plan: Vec<Cell>,
+    pub plan_cost: f64,
+    pub expanded: usize,
 }
 
 /// One control step: the pose reached at time `t` and the command (after limits, before noise)
@@ -193,6 +210,9 @@ pub struct DriveRun {
     pub time_in_landmark_cells_s: f64,
     /// Time spent closer than the safety radius to a landmark (on maps: occupied cell centre), s.
     pub time_near_landmarks_s: f64,
+    /// Every plan with what was sensed before it, when the config asked to record (following a
+    /// planned path: the online planning run's steps, all at step 0).
+    pub log: Vec<PlanEvent>,
 }
 
 impl DriveRun {

@@ -171,6 +171,8 @@ pub struct OnlineStep {
     /// Every cell first seen at this step, before the plan: the known map of any step is the
     /// prior with the true costs of the cells sensed up to it.
     pub sensed: Vec<Cell>,
+    /// The plan made, start to goal, when the run records plans ([`OnlineConfig::record_plans`]).
+    pub plan: Vec<Cell>,
 }
 
 /// The record of an online run.
@@ -223,12 +225,19 @@ pub struct OnlineConfig {
     pub max_steps: usize,
     /// The cost unsensed cells are planned at (0: free; at most 252).
     pub prior_cost: u8,
+    /// Keep every step's plan (for a replay); off, `OnlineStep::plan` stays empty.
+    pub record_plans: bool,
 }
 
 impl OnlineConfig {
     /// Radius 1 and a step limit generous for any grid: every cell four times over.
     pub fn for_grid(grid: &OccupancyGrid) -> Self {
-        OnlineConfig { sense_radius: 1, max_steps: 4 * grid.spec().len() + 16, prior_cost: 0 }
+        OnlineConfig {
+            sense_radius: 1,
+            max_steps: 4 * grid.spec().len() + 16,
+            prior_cost: 0,
+            record_plans: false,
+        }
     }
 }
 
@@ -280,6 +289,7 @@ pub fn run_online_with_prior<P: OnlinePlanner>(
             expanded: plan.expanded,
             discovered: seen.changed.len(),
             sensed: seen.new,
+            plan: if config.record_plans { plan.cells.clone() } else { Vec::new() },
         });
         at = plan.cells[1];
         if truth.is_obstacle(at) {
