@@ -648,6 +648,9 @@ struct OnlineResult {
     truth: Grid,
     run: gridnav::plan::online::OnlineRun,
     prior: u8,
+    start: Cell,
+    goal: Cell,
+    recorded: bool,
 }
 
 #[pymethods]
@@ -739,12 +742,33 @@ impl OnlineResult {
     fn _repr_svg_(&self) -> String {
         self.to_svg()
     }
+
+    /// The run as a replay page: one self-contained HTML file (needs `record=True`).
+    fn to_html(&self) -> PyResult<String> {
+        if !self.recorded {
+            return Err(bad_value("a replay needs the run's plans: pass record=True to plan_online".into()));
+        }
+        let spec = self.truth.inner.spec();
+        let grid = (*self.truth.inner).clone();
+        let (s, g) = (spec.cell_to_world(self.start), spec.cell_to_world(self.goal));
+        let problem = gridnav::world::Problem::new(grid, s, g).map_err(to_py)?;
+        let world = gridnav::world::World {
+            name: "grid".into(),
+            source: "a grid from Python".into(),
+            bounds: spec.world_bounds(),
+            landmarks: Vec::new(),
+            terrain: Vec::new(),
+            cases: Vec::new(),
+        };
+        let title = format!("online planning from {:?} to {:?}", (s.x, s.y), (g.x, g.y));
+        Ok(gridnav::figure::replay::Replay::of_online(&world, &problem, &self.run, title).to_html())
+    }
 }
 
 /// Online planning from `start` to `goal` on `grid` (the true map), sensing `sense_radius` cells
 /// around the robot; the GIL is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (grid, start, goal, *, planner = "dstar-lite", sense_radius = 1, cost = "unit", corner_cutting = true, heuristic = "auto", obstacles = "costly", penalty = 2.0))]
+#[pyo3(signature = (grid, start, goal, *, planner = "dstar-lite", sense_radius = 1, cost = "unit", corner_cutting = true, heuristic = "auto", obstacles = "costly", penalty = 2.0, record = false))]
 #[allow(clippy::too_many_arguments)]
 fn plan_online(
     py: Python<'_>,
@@ -758,18 +782,26 @@ fn plan_online(
     heuristic: &str,
     obstacles: &str,
     penalty: f64,
+    record: bool,
 ) -> PyResult<OnlineResult> {
     let (s, g) = (grid.cell(start, "start")?, grid.cell(goal, "goal")?);
     let model = cost_model(cost, corner_cutting, obstacles, penalty)?;
     let heuristic = heuristic_named(heuristic, &model)?;
     let kind: OnlinePlannerKind = named("planner", planner, &["dstar-lite", "replan"])?;
     let truth = Arc::clone(&grid.inner);
-    let config = OnlineConfig { sense_radius, ..OnlineConfig::for_grid(&truth) };
+    let config = OnlineConfig { sense_radius, record_plans: record, ..OnlineConfig::for_grid(&truth) };
     let run = py.detach(|| {
         let p = kind.build(model, heuristic, *truth.spec(), g, false);
         run_online(&truth, s, g, p, config)
     });
-    Ok(OnlineResult { truth: grid.clone(), run, prior: config.prior_cost })
+    Ok(OnlineResult {
+        truth: grid.clone(),
+        run,
+        prior: config.prior_cost,
+        start: s,
+        goal: g,
+        recorded: record,
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -840,13 +872,23 @@ impl DriveResult {
     fn _repr_svg_(&self) -> String {
         self.to_svg()
     }
+
+    /// The drive as a replay page: one self-contained HTML file (needs `record=True`).
+    fn to_html(&self) -> PyResult<String> {
+        if self.run.log.is_empty() {
+            return Err(bad_value("a replay needs the drive's plans: pass record=True to drive".into()));
+        }
+        let title = format!("{} ({} mode)", self.case.name, self.run.mode.name());
+        Ok(gridnav::figure::replay::Replay::of_drive(&self.world.inner, &self.problem, &self.run, title)
+            .to_html())
+    }
 }
 
 /// Drives `case` of `world` (its own grid unless `cell` / `inflate` say otherwise) with a
 /// controller under speed noise `noise` (sd of v in m/s and omega in rad/s) and `seed`; the GIL
 /// is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (world, case, *, mode = "plan-while-driving", controller = "study", planner = "dstar-lite", noise = 0.0, seed = 0, cell = None, inflate = None, max_time = None))]
+#[pyo3(signature = (world, case, *, mode = "plan-while-driving", controller = "study", planner = "dstar-lite", noise = 0.0, seed = 0, cell = None, inflate = None, max_time = None, record = false))]
 #[allow(clippy::too_many_arguments)]
 fn drive(
     py: Python<'_>,
@@ -860,6 +902,7 @@ fn drive(
     cell: Option<f64>,
     inflate: Option<f64>,
     max_time: Option<f64>,
+    record: bool,
 ) -> PyResult<DriveResult> {
     let base = world.case_named(case)?;
     let case = gridnav::world::Case {
@@ -882,6 +925,7 @@ fn drive(
         noise: NoiseLevels::speeds(noise, noise),
         seed,
         max_time_s: max_time,
+        record,
         ..DriveConfig::default()
     };
     let inner = Arc::clone(&world.inner);

@@ -279,6 +279,13 @@ def test_figures_show_inline_as_svg_and_render_as_png() -> None:
         svg = thing._repr_svg_()
         assert svg.startswith("<svg") and svg.rstrip().endswith("</svg>")
         assert thing.to_png()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Replays, when the run was recorded.
+    recorded = gridnav.drive(world, "B1", record=True)
+    assert "<canvas" in recorded.to_html()
+    with pytest.raises(ValueError, match="record=True"):
+        gridnav.drive(world, "B1").to_html()
+    online = gridnav.plan_online(grid, grid.cell_of(case.start), grid.cell_of(case.goal), record=True)
+    assert '"plans"' in online.to_html()
     walled = np.zeros((3, 3), dtype=bool)
     walled[1, :] = True
     none = gridnav.plan(gridnav.Grid.from_numpy(walled), (0, 0), (0, 2), obstacles="blocked")

@@ -9,21 +9,9 @@
 use crate::geometry::{Point, Pose};
 use crate::grid::{Cell, OccupancyGrid};
 use crate::plan::online::OnlineRun;
-use crate::sim::DriveRun;
+use crate::sim::{DriveRun, PlanEvent};
 use crate::world::{Problem, World};
 use serde_json::{Value, json};
-
-/// One plan of a replay: the frame from which it holds, what was sensed just before it, and the
-/// plan (start to goal) it made.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReplayPlan {
-    pub frame: usize,
-    pub cell: Cell,
-    pub sensed: Vec<Cell>,
-    pub cells: Vec<Cell>,
-    pub cost: f64,
-    pub expanded: usize,
-}
 
 /// A run to replay: the true map, the robot's pose at every frame (with the command that got it
 /// there), and its plans.
@@ -32,9 +20,6 @@ pub struct Replay {
     pub title: String,
     pub caption: String,
     pub truth: OccupancyGrid,
-    /// The map known at frame 0 before any plan's sensing (a follow drive knows what its
-    /// planning run sensed); `None`: nothing.
-    pub known_before: Option<OccupancyGrid>,
     pub landmarks: Vec<Point>,
     pub start: Point,
     pub goal: Point,
@@ -42,7 +27,8 @@ pub struct Replay {
     pub dt: f64,
     /// The pose at each frame, from frame 0, with the (v, omega) commanded to reach it.
     pub poses: Vec<(Pose, f64, f64)>,
-    pub plans: Vec<ReplayPlan>,
+    /// Each plan from the frame (`step`) it holds from: what was sensed just before, what it made.
+    pub plans: Vec<PlanEvent>,
 }
 
 impl Replay {
@@ -52,34 +38,25 @@ impl Replay {
         let mut poses = vec![(run.start, 0.0, 0.0)];
         poses.extend(run.trajectory.iter().map(|r| (r.pose, r.command.v, r.command.omega)));
         let follow = run.mode == crate::sim::DriveMode::Follow;
-        let plans = run
-            .log
-            .iter()
-            .map(|e| ReplayPlan {
-                frame: e.step,
-                cell: e.cell,
-                sensed: e.sensed.clone(),
-                cells: e.plan.clone(),
-                cost: e.plan_cost,
-                expanded: e.expanded,
-            })
-            .collect::<Vec<_>>();
         // Following, the robot drives the path its planning run made, knowing what that sensed:
         // one plan at frame 0 with everything sensed, the path driven.
         let plans = if follow {
-            let sensed = plans.iter().flat_map(|p| p.sensed.iter().copied()).collect();
-            let expanded = plans.iter().map(|p| p.expanded).sum();
-            let cost = plans.first().map_or(f64::INFINITY, |p| p.cost);
-            let cell = plans.first().map_or(problem.start, |p| p.cell);
-            vec![ReplayPlan { frame: 0, cell, sensed, cells: run.planned.clone(), cost, expanded }]
+            let log = &run.log;
+            vec![PlanEvent {
+                step: 0,
+                cell: log.first().map_or(problem.start, |p| p.cell),
+                sensed: log.iter().flat_map(|p| p.sensed.iter().copied()).collect(),
+                plan: run.planned.clone(),
+                plan_cost: log.first().map_or(f64::INFINITY, |p| p.plan_cost),
+                expanded: log.iter().map(|p| p.expanded).sum(),
+            }]
         } else {
-            plans
+            run.log.clone()
         };
         Replay {
             title,
             caption: world.citation(),
             truth: problem.grid.clone(),
-            known_before: None,
             landmarks: world.landmark_points(),
             start: spec.cell_to_world(problem.start_cell()),
             goal: spec.cell_to_world(problem.goal),
@@ -112,12 +89,12 @@ impl Replay {
             .steps
             .iter()
             .enumerate()
-            .map(|(k, s)| ReplayPlan {
-                frame: k,
+            .map(|(k, s)| PlanEvent {
+                step: k,
                 cell: s.cell,
                 sensed: s.sensed.clone(),
-                cells: s.plan.clone(),
-                cost: s.plan_cost,
+                plan: s.plan.clone(),
+                plan_cost: s.plan_cost,
                 expanded: s.expanded,
             })
             .collect();
@@ -125,7 +102,6 @@ impl Replay {
             title,
             caption: world.citation(),
             truth: problem.grid.clone(),
-            known_before: None,
             landmarks: world.landmark_points(),
             start: centre(problem.start),
             goal: centre(problem.goal),
@@ -153,17 +129,17 @@ impl Replay {
             .plans
             .iter()
             .map(|p| {
-                let cells: Vec<u32> = p.cells.iter().map(|&c| index(c)).collect();
+                let cells: Vec<u32> = p.plan.iter().map(|&c| index(c)).collect();
                 // The longest tail the new plan shares with the previous one is kept.
                 let keep = cells.iter().rev().zip(previous.iter().rev()).take_while(|(a, b)| a == b).count();
                 let head = &cells[..cells.len() - keep];
                 let v = json!({
-                    "f": p.frame,
+                    "f": p.step,
                     "c": index(p.cell),
                     "s": p.sensed.iter().map(|&c| index(c)).collect::<Vec<_>>(),
                     "h": head,
                     "k": keep,
-                    "cost": if p.cost.is_finite() { json!(r3(p.cost)) } else { Value::Null },
+                    "cost": if p.plan_cost.is_finite() { json!(r3(p.plan_cost)) } else { Value::Null },
                     "e": p.expanded,
                 });
                 previous = cells;
