@@ -1,7 +1,8 @@
 //! The Moving AI benchmark: every scenario of a map planned by gridnav's A* and JPS (octile,
-//! no corner cutting) and checked against its published optimal length; a fixed subsample also
-//! planned by the `pathfinding` crate's `astar` in the same process, for timing. JPS runs twice:
-//! with its jump table (built once per map, timed apart) and scanning bit rows.
+//! no corner cutting), each planner in its own pass, and checked against its published optimal
+//! length; a fixed subsample also planned by the `pathfinding` crate's `astar` in the same
+//! process, for the ratios. JPS runs twice: with its jump table (built once per map, timed
+//! apart) and scanning bit rows.
 
 use crate::error::Result;
 use crate::grid::{Cell, OccupancyGrid};
@@ -30,10 +31,11 @@ pub struct MapReport {
     pub cells: usize,
     pub queries: usize,
     pub mismatches: Vec<Mismatch>,
-    /// Queries in the timed subsample.
+    /// Queries the peer plans (every `every`-th).
     pub subsample: usize,
-    /// Mean microseconds per query on the subsample; `jps_us` includes the jump table's build
-    /// shared out over every query of the map.
+    /// Mean microseconds per query (search and path) over every query of the map, each planner
+    /// in its own pass; `jps_us` includes the jump table's build shared out over them; `peer_us`
+    /// over the subsample.
     pub astar_us: f64,
     pub jps_us: f64,
     /// JPS without its table, scanning bit rows.
@@ -44,7 +46,7 @@ pub struct MapReport {
     /// Nodes expanded over all queries.
     pub astar_expanded: usize,
     pub jps_expanded: usize,
-    /// Peer time over ours, on the subsample.
+    /// Peer time over ours, both on the subsample, each in its own pass.
     pub ratio_astar: f64,
     pub ratio_jps: f64,
     pub ratio_jps_scan: f64,
@@ -81,8 +83,10 @@ fn mismatch(expected: f64, got: Option<f64>) -> bool {
     got.is_none_or(|g| (g - expected).abs() > TOLERANCE * expected.max(1.0))
 }
 
-/// Runs every query of a `.map.scen` (and its map); times queries `0, every, 2 every, ...` with
-/// all three planners.
+/// Runs every query of a `.map.scen` (and its map), each planner in its own pass over them all
+/// (so no planner's state is evicted from the cache by another's between its queries), checking
+/// every answer; then the queries `0, every, 2 every, ...` again, the peer and each of ours in its
+/// own pass, for the ratios. A query's time is its search and its path.
 pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
     let (grid, queries) = load_scen(scen)?;
     let model = CostModel::Octile { corner_cutting: false };
@@ -109,50 +113,57 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
         ratio_jps: 0.0,
         ratio_jps_scan: 0.0,
     };
-    let (mut t_astar, mut t_jps, mut t_scan, mut t_peer) =
-        (Duration::ZERO, Duration::ZERO, Duration::ZERO, Duration::ZERO);
-    for (k, q) in queries.iter().enumerate() {
-        let Query { start, goal, optimal, line, .. } = *q;
-        let timed = every > 0 && k % every == 0;
+    let sample: Vec<&Query> = if every == 0 { Vec::new() } else { queries.iter().step_by(every).collect() };
+    report.subsample = sample.len();
+    // One planner over some queries: its time, what it expanded, and every answer checked.
+    let pass = |name: &'static str, planner: &mut dyn Planner, qs: &[&Query], report: &mut MapReport| {
         let t = Instant::now();
-        let a = astar.plan(&grid, start, goal).ok();
-        let ta = t.elapsed();
-        let t = Instant::now();
-        let j = jps.plan(&grid, start, goal).ok();
-        let tj = t.elapsed();
-        let t = Instant::now();
-        let b = scan.plan(&grid, start, goal).ok();
-        let tb = t.elapsed();
-        report.astar_expanded += a.as_ref().map_or(0, |p| p.expanded);
-        report.jps_expanded += j.as_ref().map_or(0, |p| p.expanded);
-        for (planner, got) in
-            [("astar", a.map(|p| p.cost)), ("jps", j.map(|p| p.cost)), ("jps-scan", b.map(|p| p.cost))]
-        {
-            if mismatch(optimal, got) {
-                report.mismatches.push(Mismatch { line, planner, expected: optimal, got });
+        let answers: Vec<_> = qs.iter().map(|q| planner.plan(&grid, q.start, q.goal).ok()).collect();
+        let time = t.elapsed();
+        let mut expanded = 0;
+        for (q, a) in qs.iter().zip(&answers) {
+            expanded += a.as_ref().map_or(0, |p| p.expanded);
+            let got = a.as_ref().map(|p| p.cost);
+            if mismatch(q.optimal, got) {
+                report.mismatches.push(Mismatch { line: q.line, planner: name, expected: q.optimal, got });
             }
         }
-        if timed {
-            let t = Instant::now();
-            let p = peer_astar(&grid, start, goal);
-            t_peer += t.elapsed();
-            t_astar += ta;
-            t_jps += tj;
-            t_scan += tb;
-            report.subsample += 1;
-            if mismatch(optimal, p) {
-                report.mismatches.push(Mismatch { line, planner: "pathfinding", expected: optimal, got: p });
-            }
+        (time, expanded)
+    };
+    let all: Vec<&Query> = queries.iter().collect();
+    let (t_astar, e_astar) = pass("astar", &mut astar, &all, &mut report);
+    let (t_jps, e_jps) = pass("jps", &mut jps, &all, &mut report);
+    let (t_scan, _) = pass("jps-scan", &mut scan, &all, &mut report);
+    report.astar_expanded = e_astar;
+    report.jps_expanded = e_jps;
+    let t = Instant::now();
+    let peer: Vec<_> = sample.iter().map(|q| peer_astar(&grid, q.start, q.goal)).collect();
+    let t_peer = t.elapsed();
+    for (q, p) in sample.iter().zip(peer) {
+        if mismatch(q.optimal, p) {
+            report.mismatches.push(Mismatch {
+                line: q.line,
+                planner: "pathfinding",
+                expected: q.optimal,
+                got: p,
+            });
         }
     }
-    let per = |t: Duration| t.as_secs_f64() * 1e6 / report.subsample.max(1) as f64;
-    report.astar_us = per(t_astar);
-    report.jps_us = per(t_jps) + table.as_secs_f64() * 1e6 / report.queries.max(1) as f64;
-    report.jps_scan_us = per(t_scan);
-    report.peer_us = per(t_peer);
-    report.ratio_astar = report.peer_us / report.astar_us;
-    report.ratio_jps = report.peer_us / report.jps_us;
-    report.ratio_jps_scan = report.peer_us / report.jps_scan_us;
+    // Ours again on the peer's queries, each in its own pass, for like-for-like ratios (their
+    // answers were checked above).
+    let mut checked = MapReport { mismatches: Vec::new(), ..report.clone() };
+    let (s_astar, _) = pass("astar", &mut astar, &sample, &mut checked);
+    let (s_jps, _) = pass("jps", &mut jps, &sample, &mut checked);
+    let (s_scan, _) = pass("jps-scan", &mut scan, &sample, &mut checked);
+    let per = |t: Duration, n: usize| t.as_secs_f64() * 1e6 / n.max(1) as f64;
+    let table_per_query = table.as_secs_f64() * 1e6 / report.queries.max(1) as f64;
+    report.astar_us = per(t_astar, report.queries);
+    report.jps_us = per(t_jps, report.queries) + table_per_query;
+    report.jps_scan_us = per(t_scan, report.queries);
+    report.peer_us = per(t_peer, report.subsample);
+    report.ratio_astar = report.peer_us / per(s_astar, report.subsample);
+    report.ratio_jps = report.peer_us / (per(s_jps, report.subsample) + table_per_query);
+    report.ratio_jps_scan = report.peer_us / per(s_scan, report.subsample);
     Ok(report)
 }
 

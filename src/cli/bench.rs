@@ -53,7 +53,8 @@ pub struct MovingaiArgs {
     /// `.map.scen` files (the `.map` beside each).
     #[arg(required = true)]
     scen: Vec<PathBuf>,
-    /// Time every N-th query with all three planners.
+    /// The `pathfinding` crate plans every N-th query (ours plan them all, and that subsample
+    /// again for the ratios), each planner in its own pass.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     every: u64,
     /// Print JSON instead of a table.
