@@ -1,5 +1,6 @@
 //! A Moving AI map and its scenarios from ../shared: A* and JPS give every published optimal
-//! length. The full benchmark (`gridnav bench movingai`) is not part of the test suite.
+//! length; the benchmark's bookkeeping on a tiny map. The full benchmark (`gridnav bench
+//! movingai`) is not part of the test suite.
 
 use gridnav::bench::movingai::{TOLERANCE, peer_astar};
 use gridnav::plan::{AStar, CostModel, Heuristic, Jps, Planner};
@@ -33,4 +34,29 @@ fn arena_scenarios_match_their_published_lengths() {
         let p = peer_astar(&grid, q.start, q.goal).unwrap();
         assert!((p - q.optimal).abs() <= TOLERANCE * q.optimal.max(1.0));
     }
+}
+
+#[test]
+fn the_benchmark_checks_every_planner_in_its_own_pass_and_reports_a_wrong_length() {
+    let dir = std::env::temp_dir().join(format!("gridnav-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tiny.map"), "type octile\nheight 4\nwidth 5\nmap\n.....\n.@@..\n.....\n.....\n")
+        .unwrap();
+    // Three true lengths and one wrong (line 5: the true length is 4).
+    let scen = "version 1\n\
+        0\ttiny.map\t5\t4\t0\t0\t4\t0\t4\n\
+        0\ttiny.map\t5\t4\t0\t0\t0\t3\t3\n\
+        0\ttiny.map\t5\t4\t0\t2\t4\t2\t4\n\
+        0\ttiny.map\t5\t4\t0\t3\t4\t3\t7\n";
+    let path = dir.join("tiny.map.scen");
+    std::fs::write(&path, scen).unwrap();
+    let r = gridnav::bench::movingai::run_map(&path, 2).unwrap();
+    assert_eq!((r.queries, r.subsample), (4, 2));
+    // The wrong line is reported once by each of the three planners, and not by the peer, whose
+    // subsample (lines 2 and 4) does not hold it.
+    let mut wrong: Vec<_> = r.mismatches.iter().map(|m| (m.line, m.planner)).collect();
+    wrong.sort();
+    assert_eq!(wrong, [(5, "astar"), (5, "jps"), (5, "jps-scan")]);
+    assert!(r.astar_us > 0.0 && r.jps_us > 0.0 && r.peer_us > 0.0 && r.ratio_astar > 0.0);
+    std::fs::remove_dir_all(&dir).ok();
 }
