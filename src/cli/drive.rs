@@ -225,10 +225,10 @@ pub fn run_json(run: &DriveRun) -> Value {
         // Recorded drives (--html): every plan, with how many cells were first seen before it.
         "plans": (!run.log.is_empty()).then(|| run.log.iter().map(|e| json!({
             "step": e.step,
-            "cell": c(&e.cell),
-            "sensed": e.sensed.len(),
-            "plan_cost": e.plan_cost.is_finite().then_some(e.plan_cost),
-            "expanded": e.expanded,
+            "cell": c(&e.made.cell),
+            "sensed": e.made.sensed.len(),
+            "plan_cost": e.made.plan_cost.is_finite().then_some(e.made.plan_cost),
+            "expanded": e.made.expanded,
         })).collect::<Vec<_>>()),
     })
 }

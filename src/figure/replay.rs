@@ -41,15 +41,16 @@ impl Replay {
         // Following, the robot drives the path its planning run made, knowing what that sensed:
         // one plan at frame 0 with everything sensed, the path driven.
         let plans = if follow {
-            let log = &run.log;
-            vec![PlanEvent {
-                step: 0,
-                cell: log.first().map_or(problem.start, |p| p.cell),
-                sensed: log.iter().flat_map(|p| p.sensed.iter().copied()).collect(),
+            let steps: Vec<_> = run.log.iter().map(|e| &e.made).collect();
+            let made = crate::plan::online::OnlineStep {
+                cell: steps.first().map_or(problem.start, |s| s.cell),
+                plan_cost: steps.first().map_or(f64::INFINITY, |s| s.plan_cost),
+                expanded: steps.iter().map(|s| s.expanded).sum(),
+                discovered: steps.iter().map(|s| s.discovered).sum(),
+                sensed: steps.iter().flat_map(|s| s.sensed.iter().copied()).collect(),
                 plan: run.planned.clone(),
-                plan_cost: log.first().map_or(f64::INFINITY, |p| p.plan_cost),
-                expanded: log.iter().map(|p| p.expanded).sum(),
-            }]
+            };
+            vec![PlanEvent { step: 0, made }]
         } else {
             run.log.clone()
         };
@@ -85,19 +86,8 @@ impl Replay {
                 (Pose::new(at.x, at.y, theta), 0.0, 0.0)
             })
             .collect();
-        let plans = run
-            .steps
-            .iter()
-            .enumerate()
-            .map(|(k, s)| PlanEvent {
-                step: k,
-                cell: s.cell,
-                sensed: s.sensed.clone(),
-                plan: s.plan.clone(),
-                plan_cost: s.plan_cost,
-                expanded: s.expanded,
-            })
-            .collect();
+        let plans =
+            run.steps.iter().enumerate().map(|(k, s)| PlanEvent { step: k, made: s.clone() }).collect();
         Replay {
             title,
             caption: world.citation(),
@@ -129,12 +119,13 @@ impl Replay {
             .plans
             .iter()
             .map(|p| {
+                let (step, p) = (p.step, &p.made);
                 let cells: Vec<u32> = p.plan.iter().map(|&c| index(c)).collect();
                 // The longest tail the new plan shares with the previous one is kept.
                 let keep = cells.iter().rev().zip(previous.iter().rev()).take_while(|(a, b)| a == b).count();
                 let head = &cells[..cells.len() - keep];
                 let v = json!({
-                    "f": p.step,
+                    "f": step,
                     "c": index(p.cell),
                     "s": p.sensed.iter().map(|&c| index(c)).collect::<Vec<_>>(),
                     "h": head,

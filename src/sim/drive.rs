@@ -154,14 +154,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             };
             let run = run_online_with_prior(sensed, problem.start, problem.goal, planner, online, prior);
             if config.record {
-                log.extend(run.steps.iter().map(|s| super::PlanEvent {
-                    step: 0,
-                    cell: s.cell,
-                    sensed: s.sensed.clone(),
-                    plan: s.plan.clone(),
-                    plan_cost: s.plan_cost,
-                    expanded: s.expanded,
-                }));
+                log.extend(run.steps.iter().map(|s| super::PlanEvent { step: 0, made: s.clone() }));
             }
             replans = run.replans();
             expanded = run.expanded();
@@ -182,7 +175,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             let seen = session.sense(cell);
             let first = session.plan_from(problem.start);
             if config.record {
-                log.push(event(0, cell, seen.new, first.as_ref().ok()));
+                log.push(event(0, cell, seen, first.as_ref().ok()));
             }
             let (planned, target, path) = match first {
                 Ok(plan) => {
@@ -300,7 +293,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                         let seen = session.sense(cell);
                         let made = session.plan_from(cell);
                         if config.record {
-                            log.push(event(robot.trajectory.len(), cell, seen.new, made.as_ref().ok()));
+                            log.push(event(robot.trajectory.len(), cell, seen, made.as_ref().ok()));
                         }
                         match made {
                             Ok(plan) => {
@@ -364,15 +357,21 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
 }
 
 /// A plan made (or not) at `step`, for the log.
-fn event(step: usize, cell: Cell, sensed: Vec<Cell>, plan: Option<&crate::plan::Plan>) -> super::PlanEvent {
-    super::PlanEvent {
-        step,
+fn event(
+    step: usize,
+    cell: Cell,
+    seen: crate::plan::online::sensing::Sensed,
+    plan: Option<&crate::plan::Plan>,
+) -> super::PlanEvent {
+    let made = crate::plan::online::OnlineStep {
         cell,
-        sensed,
-        plan: plan.map_or_else(Vec::new, |p| p.cells.clone()),
         plan_cost: plan.map_or(f64::INFINITY, |p| p.cost),
         expanded: plan.map_or(0, |p| p.expanded),
-    }
+        discovered: seen.changed.len(),
+        sensed: seen.new,
+        plan: plan.map_or_else(Vec::new, |p| p.cells.clone()),
+    };
+    super::PlanEvent { step, made }
 }
 
 /// The way out of the robot-radius zone for a robot that noise pushed into it, on the map it

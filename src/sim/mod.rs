@@ -145,18 +145,13 @@ impl Default for DriveConfig {
     }
 }
 
-/// One plan of a recorded drive: when, where, what the robot had just sensed, what it planned.
+/// One plan of a recorded drive: the trajectory rows before it (0: before the first step) and
+/// the online step that made it (where, what had just been sensed, the plan; a plan that failed
+/// has no cells and an infinite cost).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanEvent {
-    /// Trajectory rows before it (0: before the first step).
     pub step: usize,
-    pub cell: Cell,
-    /// Cells first seen just before this plan.
-    pub sensed: Vec<Cell>,
-    /// The plan, from `cell` to the goal; empty where there was none.
-    pub plan: Vec<Cell>,
-    pub plan_cost: f64,
-    pub expanded: usize,
+    pub made: crate::plan::online::OnlineStep,
 }
 
 /// One control step: the pose reached at time `t` and the command (after limits, before noise)
