@@ -9,7 +9,7 @@ use crate::figure::Figure;
 use crate::sim::{DriveConfig, DriveMode, drive};
 use crate::world::World;
 
-/// The case of the figure and the mode it is driven in.
+/// The case of the figure (followed along the path planned first).
 pub const FIGURE_CASE: &str = "B2";
 
 /// Every case on its own grid and set A on set B's grid, both modes, both controllers, `runs`

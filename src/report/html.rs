@@ -396,7 +396,7 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
     );
     let _ = write!(
         h,
-        "<p><b>Turning in place and reversing.</b> The study's controller always drives forward (v ≥ v0 = {} m/s), so its tightest turn has a radius of v0/ω_max = {} m; a real differential-drive base can turn on the spot and reverse, which a controller that sets v = 0 for large heading errors would use.</p>",
+        "<p><b>Turning in place and reversing.</b> The study's controller always drives forward (v ≥ v0 = {} m/s), so its tightest turn has a radius of v0/ω_max = {} m; a real differential-drive base can turn on the spot and reverse, as gridnav's pursuit controller does (below).</p>",
         g.v0,
         f(r.min_turn_radius_m, 3)
     );
