@@ -142,6 +142,34 @@ impl Frame {
     }
 }
 
+/// The pixel box that what has been drawn covers, strokes included.
+struct Ink {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+impl Default for Ink {
+    fn default() -> Self {
+        Ink { x0: f64::INFINITY, y0: f64::INFINITY, x1: f64::NEG_INFINITY, y1: f64::NEG_INFINITY }
+    }
+}
+
+impl Ink {
+    /// A point drawn `r` pixels wide each way (a dot's radius, half a stroke).
+    fn add(&mut self, x: f64, y: f64, r: f64) {
+        self.x0 = self.x0.min(x - r);
+        self.y0 = self.y0.min(y - r);
+        self.x1 = self.x1.max(x + r);
+        self.y1 = self.y1.max(y + r);
+    }
+
+    fn within(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
+        self.x0 >= x0 && self.y0 >= y0 && self.x1 <= x1 && self.y1 <= y1
+    }
+}
+
 /// A tick step (1, 2 or 5 times a power of ten) at least `min_px` apart.
 fn tick_step(scale: f64, min_px: f64) -> f64 {
     let mut step = 10f64.powf((min_px / scale).log10().floor());
@@ -250,57 +278,78 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
             esc(line)
         );
     }
-    // Everything inside the plot area is clipped to it (a zoomed view shows part of the grid).
-    let _ = write!(
-        s,
-        r#"<defs><clipPath id="plot{id}"><rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}"/></clipPath></defs><g clip-path="url(#plot{id})">"#,
-        f.x0, f.y0
-    );
+    // What the plot area holds is drawn apart and clipped to the area only where some of it
+    // falls outside: a clipped group costs resvg a layer and a mask of its own, which made a
+    // figure 3-8 x slower to rasterise.
+    let mut body = String::with_capacity(16 * 1024);
+    let mut ink = Ink::default();
     // A turned map (a ROS origin's yaw) is drawn in its own frame and rotated into the world.
     let (ox, oy) = f.px(spec.origin());
     let turn = if spec.yaw() != 0.0 {
+        // Its cells are drawn whole, and the clip trims them.
+        let b = spec.world_bounds();
+        for (x, y) in [f.px(Point::new(b.xmin, b.ymin)), f.px(Point::new(b.xmax, b.ymax))] {
+            ink.add(x, y, 0.0);
+        }
         format!(r#" transform="rotate({:.6} {ox:.2} {oy:.2})""#, -spec.yaw().to_degrees())
     } else {
         String::new()
     };
-    let _ = write!(s, "<g{turn}>");
-    draw_cells(s, panel, f);
+    let _ = write!(body, "<g{turn}>");
+    draw_cells(&mut body, panel, f);
     if panel.grid_lines.unwrap_or(cell_px >= 4.0) {
-        grid_lines(s, &panel.truth, f, "#c4c4c4", 0.6, "");
+        grid_lines(&mut body, &mut ink, &panel.truth, f, "#c4c4c4", 0.6, "");
     }
-    s.push_str("</g>");
+    body.push_str("</g>");
     if let Some(overlay) = &panel.overlay {
-        overlay_cells(s, overlay, f);
+        overlay_cells(&mut body, &mut ink, overlay, f);
     }
     for p in &panel.paths {
-        draw_path(s, p, f);
+        draw_path(&mut body, &mut ink, p, f);
     }
     for t in &panel.trajectories {
-        draw_trajectory(s, t, f, cell_px);
+        draw_trajectory(&mut body, &mut ink, t, f, cell_px);
     }
+    // Markers wholly outside a zoomed view are left out rather than clipped.
+    let shown = |x: f64, y: f64, r: f64| x + r > f.x0 && x - r < f.x0 + w && y + r > f.y0 && y - r < f.y0 + h;
     for &l in &panel.landmarks {
         let (x, y) = f.px(l);
+        if !shown(x, y, 3.6) {
+            continue;
+        }
+        ink.add(x, y, 3.6);
         let _ = write!(
-            s,
+            body,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="3.2" fill="#d62728" stroke="#ffffff" stroke-width="0.8"/>"##
         );
     }
-    if let Some(p) = panel.start {
-        let (x, y) = f.px(p);
+    if let Some((x, y)) = panel.start.map(|p| f.px(p)).filter(|&(x, y)| shown(x, y, 7.25)) {
+        ink.add(x, y, 7.25);
         let _ = write!(
-            s,
+            body,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="6.5" fill="#2ca02c" stroke="#ffffff" stroke-width="1.5"/>"##
         );
     }
-    if let Some(p) = panel.goal {
-        let (x, y) = f.px(p);
+    if let Some((x, y)) = panel.goal.map(|p| f.px(p)).filter(|&(x, y)| shown(x, y, 9.1)) {
+        ink.add(x, y, 9.1);
         let _ = write!(
-            s,
+            body,
             r##"<polygon points="{}" fill="#e6007e" stroke="#ffffff" stroke-width="1.2"/>"##,
             star(x, y, 8.5)
         );
     }
-    s.push_str("</g>");
+    // Ink under the frame's own stroke (1.2 px wide) needs no clip either.
+    if ink.within(f.x0 - 0.6, f.y0 - 0.6, f.x0 + w + 0.6, f.y0 + h + 0.6) {
+        s.push_str(&body);
+    } else {
+        let _ = write!(
+            s,
+            r#"<defs><clipPath id="plot{id}"><rect x="{:.2}" y="{:.2}" width="{w:.2}" height="{h:.2}"/></clipPath></defs><g clip-path="url(#plot{id})">"#,
+            f.x0, f.y0
+        );
+        s.push_str(&body);
+        s.push_str("</g>");
+    }
     // The frame and the axes, outside the clip.
     let _ = write!(
         s,
@@ -336,6 +385,11 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
         best
     };
     let (bcols, brows) = (spec.cols().div_ceil(k), spec.rows().div_ceil(k));
+    let view_px = (spec.yaw() == 0.0).then(|| {
+        let (l, t) = f.px(Point::new(f.view.xmin, f.view.ymax));
+        let (r, b) = f.px(Point::new(f.view.xmax, f.view.ymin));
+        (l, t, r, b)
+    });
     let mut paths: Vec<(Shade, String)> = Vec::new();
     let mut row_shades = Vec::with_capacity(bcols as usize);
     for br in 0..brows {
@@ -357,6 +411,15 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
                     f.px(Point::new(full.xmin + (bc * k) as f64 * r, full.ymin + row_top as f64 * r));
                 let (x1, y1) =
                     f.px(Point::new(full.xmin + col_end as f64 * r, full.ymin + (br * k) as f64 * r));
+                // An unturned grid is cut to the view here, so that it needs no clip.
+                let (x0, y0, x1, y1) = match view_px {
+                    Some((l, t, r, b)) => (x0.max(l), y0.max(t), x1.min(r), y1.min(b)),
+                    None => (x0, y0, x1, y1),
+                };
+                if x1 <= x0 || y1 <= y0 {
+                    bc = end;
+                    continue;
+                }
                 let d = match paths.iter_mut().find(|(sh, _)| *sh == shade) {
                     Some((_, d)) => d,
                     None => {
@@ -377,7 +440,15 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
     s.push_str("</g>");
 }
 
-fn grid_lines(s: &mut String, grid: &OccupancyGrid, f: &Frame, colour: &str, width: f64, dash: &str) {
+fn grid_lines(
+    s: &mut String,
+    ink: &mut Ink,
+    grid: &OccupancyGrid,
+    f: &Frame,
+    colour: &str,
+    width: f64,
+    dash: &str,
+) {
     let spec = grid.spec();
     let b = spec.bounds();
     // A turned grid's lines are drawn whole in its own frame; the plot's clip trims them.
@@ -391,6 +462,8 @@ fn grid_lines(s: &mut String, grid: &OccupancyGrid, f: &Frame, colour: &str, wid
         }
         let (x0, y0) = f.px(Point::new(x, v.ymax));
         let (_, y1) = f.px(Point::new(x, v.ymin));
+        ink.add(x0, y0, width / 2.0);
+        ink.add(x0, y1, width / 2.0);
         let _ = write!(d, "M{x0:.2} {y0:.2}V{y1:.2}");
     }
     for row in 0..=spec.rows() {
@@ -400,21 +473,24 @@ fn grid_lines(s: &mut String, grid: &OccupancyGrid, f: &Frame, colour: &str, wid
         }
         let (x0, y0) = f.px(Point::new(v.xmin, y));
         let (x1, _) = f.px(Point::new(v.xmax, y));
+        ink.add(x0, y0, width / 2.0);
+        ink.add(x1, y0, width / 2.0);
         let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}");
     }
     let _ = write!(s, r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#);
 }
 
 /// A second grid over the first: its lines dashed and its obstacle cells outlined.
-fn overlay_cells(s: &mut String, grid: &OccupancyGrid, f: &Frame) {
+fn overlay_cells(s: &mut String, ink: &mut Ink, grid: &OccupancyGrid, f: &Frame) {
     let colour = path_colour(PathStyle::Other);
-    grid_lines(s, grid, f, colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#);
+    grid_lines(s, ink, grid, f, colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#);
     let spec = grid.spec();
     let r = spec.cell_m() * f.scale;
     for (cell, state) in grid.iter() {
         if state.is_obstacle() {
             let c = spec.cell_to_world(cell);
             let (x, y) = f.px(c);
+            ink.add(x, y, r / 2.0 + 1.0);
             let _ = write!(
                 s,
                 r##"<rect x="{:.2}" y="{:.2}" width="{r:.2}" height="{r:.2}" fill="{colour}" fill-opacity="0.12" stroke="{colour}" stroke-width="2"/>"##,
@@ -465,7 +541,7 @@ fn axes(s: &mut String, f: &Frame) {
     );
 }
 
-fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
+fn draw_path(s: &mut String, ink: &mut Ink, p: &super::PathLayer, f: &Frame) {
     if p.points.is_empty() {
         return;
     }
@@ -482,6 +558,10 @@ fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
         PathStyle::FirstPlan => (1.6, r#" stroke-dasharray="6 4""#),
         _ => (2.6, ""),
     };
+    for &q in &p.points {
+        let (x, y) = f.px(q);
+        ink.add(x, y, 2.4f64.max(width / 2.0));
+    }
     let _ = write!(
         s,
         r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{width}" stroke-linejoin="round" stroke-linecap="round"{dash}/>"#,
@@ -500,7 +580,7 @@ fn draw_path(s: &mut String, p: &super::PathLayer, f: &Frame) {
 
 /// A drive: a dot and a heading tick at every step, and a full arrow wherever the robot has
 /// moved far enough since the last one for the arrows not to overlap.
-fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
+fn draw_trajectory(s: &mut String, ink: &mut Ink, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
     let len = (cell_px * 0.8).clamp(10.0, 18.0);
     let px: Vec<(f64, f64)> = t.poses.iter().map(|&(p, _)| f.px(p)).collect();
     let line: Vec<String> = px.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
@@ -515,6 +595,8 @@ fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_p
     for (&(_, theta), &(x, y)) in t.poses.iter().zip(&px) {
         let (ux, uy) = (theta.cos(), -theta.sin());
         let _ = write!(ticks, "M{x:.2} {y:.2}l{:.2} {:.2}", ux * len * 0.55, uy * len * 0.55);
+        ink.add(x, y, 1.3);
+        ink.add(x + ux * len * 0.55, y + uy * len * 0.55, 0.3);
         let _ = write!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.3" stroke="none"/>"#);
         let far = last_arrow.is_none_or(|(ax, ay)| (x - ax).hypot(y - ay) >= 1.4 * len);
         if far {
@@ -523,6 +605,9 @@ fn draw_trajectory(s: &mut String, t: &super::TrajectoryLayer, f: &Frame, cell_p
             let head = len * 0.4;
             let (lx, ly) = (tx - head * (ux * 0.87 - uy * 0.5), ty - head * (uy * 0.87 + ux * 0.5));
             let (rx, ry) = (tx - head * (ux * 0.87 + uy * 0.5), ty - head * (uy * 0.87 - ux * 0.5));
+            ink.add(tx, ty, 0.7);
+            ink.add(lx, ly, 0.0);
+            ink.add(rx, ry, 0.0);
             let _ = write!(
                 s,
                 r#"<path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="1.4"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
@@ -700,5 +785,71 @@ fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)]
             }
         }
         let _ = write!(s, r#"<text x="{}" y="{}" font-size="12">{}</text>"#, x + 30.0, y + 12.5, esc(label));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Figure, Panel, PathStyle};
+    use crate::geometry::Point;
+    use crate::grid::{Bounds, Cell, CellState, GridSpec, OccupancyGrid};
+
+    fn grid() -> OccupancyGrid {
+        let spec = GridSpec::new(Bounds::new(0.0, 10.0, 0.0, 10.0).unwrap(), 1.0).unwrap();
+        let mut g = OccupancyGrid::filled(spec, CellState::Free);
+        for c in [Cell::new(0, 0), Cell::new(9, 9), Cell::new(5, 5)] {
+            g.set(c, CellState::Occupied);
+        }
+        g
+    }
+
+    /// The numbers of every `<path d=...>` of cells, as (x, y) pairs.
+    fn cell_corners(svg: &str) -> Vec<(f64, f64)> {
+        let body = svg.split(r#"<g shape-rendering="crispEdges">"#).nth(1).unwrap();
+        let body = body.split("</g>").next().unwrap();
+        let mut out = Vec::new();
+        for d in body.split(r#"d=""#).skip(1) {
+            let d = d.split('"').next().unwrap();
+            let nums: Vec<f64> = d
+                .split(|c: char| c.is_ascii_alphabetic() || c == ' ')
+                .filter(|t| !t.is_empty())
+                .map(|t| t.parse().unwrap())
+                .collect();
+            // M x0 y0 H x1 V y1 H x0 z
+            for q in nums.chunks(5) {
+                out.push((q[0], q[1]));
+                out.push((q[2], q[3]));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_panel_drawn_inside_its_plot_area_has_no_clip() {
+        let panel = Panel::new("whole", grid())
+            .with_endpoints(Point::new(2.5, 2.5), Point::new(7.5, 7.5))
+            .with_path("plan", vec![Point::new(2.5, 2.5), Point::new(7.5, 7.5)], PathStyle::Planned);
+        let svg = Figure::new("t", vec![panel]).to_svg();
+        assert!(!svg.contains("clip-path"), "{svg}");
+        assert_eq!(cell_corners(&svg).len(), 6, "three occupied cells, two corners each");
+    }
+
+    #[test]
+    fn a_zoomed_view_draws_only_the_cells_in_view_and_clips_only_what_crosses_its_edge() {
+        let mut panel =
+            Panel::new("zoom", grid()).with_landmarks(vec![Point::new(0.5, 0.5), Point::new(5.5, 5.5)]);
+        panel.view = Some(Bounds::new(4.0, 8.0, 4.0, 8.0).unwrap());
+        let fig = Figure::new("t", vec![panel.clone()]);
+        let svg = fig.to_svg();
+        assert!(!svg.contains("clip-path"), "{svg}");
+        let corners = cell_corners(&svg);
+        assert_eq!(corners.len(), 2, "only the cell (5, 5) is in view: {corners:?}");
+        // The landmark at (0.5, 0.5) lies outside the view and is left out; (5.5, 5.5) stays.
+        assert_eq!(svg.matches(r##"fill="#d62728" stroke="#ffffff""##).count(), 1, "{svg}");
+        // A plan that leaves the view is clipped to it.
+        let panel =
+            panel.with_path("plan", vec![Point::new(5.5, 5.5), Point::new(9.5, 5.5)], PathStyle::Planned);
+        let svg = Figure::new("t", vec![panel]).to_svg();
+        assert!(svg.contains(r#"clip-path="url(#plot0)""#), "{svg}");
     }
 }
