@@ -36,9 +36,11 @@ struct Open {
     index: u32,
 }
 
-/// A binary min-heap of cells that knows where each cell sits, so that a cell's key is changed
+/// A 4-ary min-heap of cells that knows where each cell sits, so that a cell's key is changed
 /// or removed in place: D* Lite requeues cells far more often than it expands them, and lazy
-/// deletion would fill the heap with stale entries.
+/// deletion would fill the heap with stale entries. Four children per node halve the depth
+/// (a pop is most of D* Lite's time), and a sift moves a hole down or up, writing each entry
+/// and its position once.
 #[derive(Debug, Clone)]
 struct IndexedHeap {
     heap: Vec<Open>,
@@ -46,14 +48,20 @@ struct IndexedHeap {
     pos: Vec<u32>,
 }
 
+const ARITY: usize = 4;
+
 impl IndexedHeap {
     fn new(cells: usize) -> Self {
         IndexedHeap { heap: Vec::new(), pos: vec![u32::MAX; cells] }
     }
 
+    /// `(key, index)` in lexicographic order; the key as one 128-bit number compares without
+    /// a branch, and equal keys are rare enough for the second test's branch.
     #[inline]
     fn less(a: &Open, b: &Open) -> bool {
-        (a.key, a.index) < (b.key, b.index)
+        let pack = |k: Key| (k.0 as u128) << 64 | k.1 as u128;
+        let (x, y) = (pack(a.key), pack(b.key));
+        x < y || (x == y && a.index < b.index)
     }
 
     fn top(&self) -> Option<Open> {
@@ -73,15 +81,11 @@ impl IndexedHeap {
         match self.pos[i] {
             u32::MAX => {
                 self.heap.push(entry);
-                let at = self.heap.len() - 1;
-                self.pos[i] = at as u32;
-                self.sift_up(at);
+                self.sift_up(self.heap.len() - 1, entry);
             }
             p => {
                 let at = p as usize;
-                let old = self.heap[at];
-                self.heap[at] = entry;
-                if Self::less(&entry, &old) { self.sift_up(at) } else { self.sift_down(at) }
+                if Self::less(&entry, &self.heap[at]) { self.sift_up(at, entry) } else { self.sift_down(at, entry) }
             }
         }
     }
@@ -95,47 +99,56 @@ impl IndexedHeap {
         self.pos[i] = u32::MAX;
         let last = self.heap.pop().expect("a cell with a position is in the heap");
         if at < self.heap.len() {
-            self.heap[at] = last;
-            self.pos[last.index as usize] = at as u32;
-            self.sift_down(at);
-            self.sift_up(at);
-        }
-    }
-
-    fn sift_up(&mut self, mut at: usize) {
-        while at > 0 {
-            let parent = (at - 1) / 2;
-            if !Self::less(&self.heap[at], &self.heap[parent]) {
-                break;
+            if at > 0 && Self::less(&last, &self.heap[(at - 1) / ARITY]) {
+                self.sift_up(at, last);
+            } else {
+                self.sift_down(at, last);
             }
-            self.swap(at, parent);
-            at = parent;
-        }
-    }
-
-    fn sift_down(&mut self, mut at: usize) {
-        loop {
-            let (l, r) = (2 * at + 1, 2 * at + 2);
-            let mut best = at;
-            if l < self.heap.len() && Self::less(&self.heap[l], &self.heap[best]) {
-                best = l;
-            }
-            if r < self.heap.len() && Self::less(&self.heap[r], &self.heap[best]) {
-                best = r;
-            }
-            if best == at {
-                break;
-            }
-            self.swap(at, best);
-            at = best;
         }
     }
 
     #[inline]
-    fn swap(&mut self, a: usize, b: usize) {
-        self.heap.swap(a, b);
-        self.pos[self.heap[a].index as usize] = a as u32;
-        self.pos[self.heap[b].index as usize] = b as u32;
+    fn place(&mut self, at: usize, e: Open) {
+        self.heap[at] = e;
+        self.pos[e.index as usize] = at as u32;
+    }
+
+    /// Puts `e` at the hole `at` or above it.
+    fn sift_up(&mut self, mut at: usize, e: Open) {
+        while at > 0 {
+            let parent = (at - 1) / ARITY;
+            let p = self.heap[parent];
+            if !Self::less(&e, &p) {
+                break;
+            }
+            self.place(at, p);
+            at = parent;
+        }
+        self.place(at, e);
+    }
+
+    /// Puts `e` at the hole `at` or below it.
+    fn sift_down(&mut self, mut at: usize, e: Open) {
+        let n = self.heap.len();
+        loop {
+            let first = ARITY * at + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + ARITY).min(n) {
+                if Self::less(&self.heap[c], &self.heap[best]) {
+                    best = c;
+                }
+            }
+            let b = self.heap[best];
+            if !Self::less(&b, &e) {
+                break;
+            }
+            self.place(at, b);
+            at = best;
+        }
+        self.place(at, e);
     }
 }
 
@@ -249,6 +262,7 @@ impl DStarLite {
             let u = self.spec.cell(ui);
             let new_key = self.key(ui, start);
             if top.key < new_key {
+
                 self.push(ui, new_key);
                 continue;
             }
@@ -262,11 +276,13 @@ impl DStarLite {
                         continue;
                     };
                     let i = self.spec.index(s);
-                    if s != self.goal {
-                        let via = self.cost(known, s, u, diagonal).saturating_add(self.g[ui]);
-                        self.rhs[i] = self.rhs[i].min(via);
+                    // A cell whose rhs does not change keeps its place: its key in the open
+                    // list, made with an older km, is still a lower bound (checked on pop).
+                    let via = self.cost(known, s, u, diagonal).saturating_add(self.g[ui]);
+                    if s != self.goal && via < self.rhs[i] {
+                        self.rhs[i] = via;
+                        self.update_vertex(i, start);
                     }
-                    self.update_vertex(i, start);
                 }
             } else {
                 // Underconsistent: u got dearer; so did whoever relied on it.
@@ -285,8 +301,10 @@ impl DStarLite {
                         && (s == u || self.rhs[i] == self.cost(known, s, u, diagonal).saturating_add(g_old))
                     {
                         self.rhs[i] = self.lookahead(known, s);
+                        self.update_vertex(i, start);
+                    } else if s == u {
+                        self.update_vertex(i, start);
                     }
-                    self.update_vertex(i, start);
                 }
             }
         }
@@ -331,6 +349,7 @@ impl DStarLite {
             }
             value = g_b;
             kept += 1;
+
         }
         path.truncate(kept.min(path.len()));
         if path.is_empty() {
