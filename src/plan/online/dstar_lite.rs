@@ -85,7 +85,11 @@ impl IndexedHeap {
             }
             p => {
                 let at = p as usize;
-                if Self::less(&entry, &self.heap[at]) { self.sift_up(at, entry) } else { self.sift_down(at, entry) }
+                if Self::less(&entry, &self.heap[at]) {
+                    self.sift_up(at, entry)
+                } else {
+                    self.sift_down(at, entry)
+                }
             }
         }
     }
@@ -262,7 +266,6 @@ impl DStarLite {
             let u = self.spec.cell(ui);
             let new_key = self.key(ui, start);
             if top.key < new_key {
-
                 self.push(ui, new_key);
                 continue;
             }
@@ -349,7 +352,6 @@ impl DStarLite {
             }
             value = g_b;
             kept += 1;
-
         }
         path.truncate(kept.min(path.len()));
         if path.is_empty() {
