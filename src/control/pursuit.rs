@@ -206,12 +206,26 @@ impl PurePursuit {
             return reach;
         }
         let step = known.spec().cell_m() / 4.0;
-        let mut pose = input.pose;
+        // Points of the arc in closed form, one sine and cosine each: stepping the motion model
+        // (and wrapping its heading) took four times the trigonometry.
+        let p = input.pose;
+        let turn = sign * step * k;
+        let straight = turn.abs() < super::motion_model::STRAIGHT_OMEGA;
+        let (s0, c0) = p.theta.sin_cos();
+        let r = if straight { 0.0 } else { 1.0 / k };
+        let (cx, cy) = (p.x - r * s0, p.y + r * c0);
         let mut gone = 0.0;
+        let mut n = 0.0;
         while gone < reach {
-            pose = super::motion_model::step(pose, Twist::new(sign * step, sign * step * k), 1.0);
+            n += 1.0;
             gone += step;
-            match known.spec().world_to_cell(pose.position()) {
+            let at = if straight {
+                Point::new(p.x + n * sign * step * c0, p.y + n * sign * step * s0)
+            } else {
+                let (s, c) = (p.theta + n * turn).sin_cos();
+                Point::new(cx + r * s, cy - r * c)
+            };
+            match known.spec().world_to_cell(at) {
                 Some(c) if Some(c) == here => {}
                 Some(c) if known.is_sensed(c) && !known.is_obstacle(c) => {}
                 _ => return gone - step,

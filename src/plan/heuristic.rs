@@ -75,7 +75,9 @@ impl Heuristic {
             Heuristic::Chebyshev => big * straight,
             Heuristic::Octile => (big - small) * straight + small * diagonal,
             Heuristic::Zero => 0,
-            h => (h.moves(dx, dy) * straight as f64).floor() as u64,
+            // Non-negative, so the cast's truncation is the floor (without a call to libm's
+            // `floor`, which the baseline x86-64 target has no instruction for).
+            h => (h.moves(dx, dy) * straight as f64) as u64,
         }
     }
 
