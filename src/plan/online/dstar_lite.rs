@@ -259,7 +259,9 @@ impl DStarLite {
     fn compute_shortest_path(&mut self, known: &OccupancyGrid, start: Cell) {
         let si = self.spec.index(start);
         while let Some(top) = self.top() {
-            if !(top.key < self.key(si, start) || self.rhs[si] > self.g[si]) {
+            // The start's own key, h(start, start) being 0.
+            let m = self.g[si].min(self.rhs[si]);
+            if !(top.key < (m.saturating_add(self.km), m) || self.rhs[si] > self.g[si]) {
                 break;
             }
             let ui = top.index as usize;
