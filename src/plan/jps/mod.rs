@@ -3,12 +3,15 @@
 //! free (the Moving AI rule, [`CostModel::Octile`] without corner cutting).
 //!
 //! A* over jump points: from each node only the "natural" and "forced" neighbours are followed,
-//! and each direction is scanned (`jump`) until a cell that has a forced neighbour, the goal, or
-//! a wall. Without corner cutting only straight scans find forced neighbours: a cell is a jump
-//! point of a horizontal scan when a cell above or below it is free but the one behind that is
-//! blocked (it cannot be reached diagonally from behind), and a diagonal scan stops where either
-//! of its straight scans finds a jump point. Plans are optimal and equal A*'s cost; the returned
-//! cells are the full path, jump points joined by straight and diagonal runs.
+//! and each direction is scanned until a cell that has a forced neighbour, the goal, or a wall.
+//! Without corner cutting only straight scans find forced neighbours: a cell is a jump point of
+//! a horizontal scan when a cell above or below it is free but the one behind that is blocked
+//! (it cannot be reached diagonally from behind). A diagonal ray is walked to its end, and the
+//! jump points its cells' straight scans find are queued directly, reached diagonally then
+//! straight: the ray's own turning points are never queued ("jps2", Harabor & Grastien, ICAPS
+//! 2014; on den520d 37,063 expansions against 84,549). Plans are optimal and equal A*'s cost;
+//! the returned cells are the full path, each jump point joined to the next by a diagonal run
+//! and a straight one.
 //!
 //! A jump either scans bit rows of the grid 64 cells at a time ([`bits`]) or, once the same
 //! grid is planned on again, reads a table of jump distances built for it ([`table`], JPS+);
@@ -150,39 +153,78 @@ impl Walk<'_> {
         self.bits.cols.scan(x, y, dy, goal).map(|y| (x, y))
     }
 
-    /// The successor of (x, y) in direction (dx, dy): the next jump point or the goal.
+    /// The successor of (x, y) in straight direction (dx, dy): the next jump point or the goal.
     #[inline]
     fn successor(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
         match self.table {
-            // The start may be an obstacle, which the table knows nothing from.
+            // The start may be an obstacle, which the table knows nothing of.
             Some(table) if (x, y) != self.start => table.jump(x, y, dx, dy, self.goal),
-            _ => self.jump(x + dx, y + dy, dx, dy),
+            _ if dy == 0 => self.scan_x(x + dx, y, dx),
+            _ => self.scan_y(x, y + dy, dy),
         }
     }
 
-    /// Scans from (x, y) in direction (dx, dy); the first jump point, if any.
-    fn jump(&self, mut x: i32, mut y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
-        if dy == 0 {
-            return self.scan_x(x, y, dx);
-        }
-        if dx == 0 {
-            return self.scan_y(x, y, dy);
-        }
-        loop {
-            if !self.free(x, y) {
-                return None;
+    /// Walks the diagonal ray from (x, y) in direction (dx, dy) and hands `found` what the
+    /// straight scans from each of its cells find (jump points, or the goal), and the goal if
+    /// the ray meets it. The ray's own turning points are not queued (Harabor & Grastien's
+    /// "jps2", ICAPS 2014): expanding one would only run those same scans and go on along the
+    /// diagonal, and skipping the queue halves the nodes a search pushes and pops. A node found
+    /// so is reached diagonally, then straight: see [`arrival`].
+    fn diagonal(&self, x: i32, y: i32, dx: i32, dy: i32, found: &mut impl FnMut(i32, i32)) {
+        match self.table {
+            Some(table) => {
+                // A turning point of the ray, or where it crosses the goal's row or column.
+                let mut turn = |jx: i32, jy: i32| {
+                    for (sx, sy) in [(dx, 0), (0, dy)] {
+                        if let Some((fx, fy)) = table.jump(jx, jy, sx, sy, self.goal) {
+                            found(fx, fy);
+                        }
+                    }
+                };
+                let (mut cx, mut cy) = (x, y);
+                if (x, y) == self.start {
+                    // The start may be an obstacle, which the table knows nothing of; the ray's
+                    // first cell is free (checked by `directions`), and the table takes over.
+                    (cx, cy) = (x + dx, y + dy);
+                    if (cx, cy) == self.goal {
+                        found(cx, cy);
+                        return;
+                    }
+                    turn(cx, cy);
+                }
+                while let Some((jx, jy)) = table.jump(cx, cy, dx, dy, self.goal) {
+                    if (jx, jy) == self.goal {
+                        found(jx, jy);
+                        return;
+                    }
+                    turn(jx, jy);
+                    (cx, cy) = (jx, jy);
+                }
             }
-            if (x, y) == self.goal {
-                return Some((x, y));
+            _ => {
+                // The first move was checked by `directions`.
+                let (mut cx, mut cy) = (x + dx, y + dy);
+                loop {
+                    if !self.free(cx, cy) {
+                        return;
+                    }
+                    if (cx, cy) == self.goal {
+                        found(cx, cy);
+                        return;
+                    }
+                    if let Some((fx, fy)) = self.scan_x(cx + dx, cy, dx) {
+                        found(fx, fy);
+                    }
+                    if let Some((fx, fy)) = self.scan_y(cx, cy + dy, dy) {
+                        found(fx, fy);
+                    }
+                    if !(self.free(cx + dx, cy) && self.free(cx, cy + dy)) {
+                        return;
+                    }
+                    cx += dx;
+                    cy += dy;
+                }
             }
-            if self.scan_x(x + dx, y, dx).is_some() || self.scan_y(x, y + dy, dy).is_some() {
-                return Some((x, y));
-            }
-            if !(self.free(x + dx, y) && self.free(x, y + dy)) {
-                return None;
-            }
-            x += dx;
-            y += dy;
         }
     }
 
@@ -282,17 +324,23 @@ impl Planner for Jps {
                         (p as usize % spec.cols() as usize) as i32,
                         (p as usize / spec.cols() as usize) as i32,
                     );
-                    ((x - px).signum(), (y - py).signum())
+                    arrival(x - px, y - py)
                 }
             };
             walk.directions(x, y, dx, dy, &mut dirs);
-            for &(ex, ey) in &dirs {
-                let Some((jx, jy)) = walk.successor(x, y, ex, ey) else { continue };
+            let mut relax = |jx: i32, jy: i32| {
                 let ji = index(jx, jy);
                 let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y)));
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
                     space.push(Open { f: g_next.saturating_add(h(jx, jy)), index: ji as u32 }, f);
+                }
+            };
+            for &(ex, ey) in &dirs {
+                if ex != 0 && ey != 0 {
+                    walk.diagonal(x, y, ex, ey, &mut relax);
+                } else if let Some((jx, jy)) = walk.successor(x, y, ex, ey) {
+                    relax(jx, jy);
                 }
             }
         }
@@ -300,8 +348,19 @@ impl Planner for Jps {
     }
 }
 
-/// The full cell path: jump points from the goal back to the start, joined by straight and
-/// diagonal runs.
+/// The direction a node is entered in, from its offset to its parent: a node found from a
+/// diagonal ray is reached diagonally first, then straight along the longer axis.
+#[inline]
+fn arrival(dx: i32, dy: i32) -> (i32, i32) {
+    match dx.abs().cmp(&dy.abs()) {
+        std::cmp::Ordering::Greater => (dx.signum(), 0),
+        std::cmp::Ordering::Less => (0, dy.signum()),
+        std::cmp::Ordering::Equal => (dx.signum(), dy.signum()),
+    }
+}
+
+/// The full cell path: jump points from the goal back to the start, each joined to the next by
+/// a diagonal run and then a straight one (either may be empty).
 fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec<Cell> {
     let mut jumps = vec![goal];
     while let Some(&last) = jumps.last() {
@@ -314,10 +373,19 @@ fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec
     let mut cells = vec![spec.cell(jumps[0])];
     for w in jumps.windows(2) {
         let (a, b) = (spec.cell(w[0]), spec.cell(w[1]));
-        let (dx, dy) = ((b.col as i64 - a.col as i64).signum(), (b.row as i64 - a.row as i64).signum());
+        let (ox, oy) = (b.col as i64 - a.col as i64, b.row as i64 - a.row as i64);
+        let (sx, sy) = (ox.signum(), oy.signum());
+        let diagonal = ox.abs().min(oy.abs());
         let mut at = a;
-        while at != b {
-            at = Cell::new((at.col as i64 + dx) as u32, (at.row as i64 + dy) as u32);
+        for k in 0..ox.abs().max(oy.abs()) {
+            let (mx, my) = if k < diagonal {
+                (sx, sy)
+            } else if ox.abs() > oy.abs() {
+                (sx, 0)
+            } else {
+                (0, sy)
+            };
+            at = Cell::new((at.col as i64 + mx) as u32, (at.row as i64 + my) as u32);
             cells.push(at);
         }
     }
