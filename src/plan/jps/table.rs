@@ -29,28 +29,22 @@ pub(super) struct JumpTable {
     dist: Vec<[i16; 8]>,
 }
 
-/// Free cells with a wall all around, so that the passes need no bounds checks.
+/// Free cells, row by row, with a wall all around (row `y`, column `x` at
+/// `(y + 1) * (cols + 2) + x + 1`), so that the passes need no bounds checks.
 struct Padded {
-    width: i32,
     free: Vec<bool>,
 }
 
 impl Padded {
     fn of(grid: &OccupancyGrid) -> Self {
         let spec = grid.spec();
-        let (cols, rows) = (spec.cols() as i32, spec.rows() as i32);
+        let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
         let width = cols + 2;
-        let mut free = vec![false; (width * (rows + 2)) as usize];
+        let mut free = vec![false; width * (rows + 2)];
         for i in 0..spec.len() {
-            let (x, y) = (i as i32 % cols, i as i32 / cols);
-            free[((y + 1) * width + x + 1) as usize] = !grid.is_obstacle_at(i);
+            free[(i / cols + 1) * width + i % cols + 1] = !grid.is_obstacle_at(i);
         }
-        Padded { width, free }
-    }
-
-    #[inline(always)]
-    fn free(&self, x: i32, y: i32) -> bool {
-        self.free[((y + 1) * self.width + x + 1) as usize]
+        Padded { free }
     }
 }
 
@@ -62,34 +56,131 @@ impl JumpTable {
 
     /// Two passes over the rows: from the top, where the straight jumps east, west and north and
     /// the diagonals north-east and north-west only need the row above; and from the bottom for
-    /// the rest.
+    /// the rest. A straight jump stops at a cell beside which a cell is free but the one beside
+    /// the cell before it is not (without corner cutting, that side cell cannot be reached more
+    /// cheaply diagonally); a diagonal jump stops where either of its straight components would
+    /// find a jump point. Each pass works on row slices, the neighbour's distance of a
+    /// horizontal jump carried in a register: built by one generic pass per direction, with
+    /// the index arithmetic and bounds checks of every read, the table took as long as a third
+    /// of 32room_000's queries.
     pub(super) fn build(grid: &OccupancyGrid) -> Self {
         debug_assert!(Self::fits(grid));
+        const E: usize = 0;
+        const N: usize = 1;
+        const W: usize = 2;
+        const S: usize = 3;
+        const NE: usize = 4;
+        const NW: usize = 5;
+        const SW: usize = 6;
+        const SE: usize = 7;
         let map = Padded::of(grid);
-        let (cols, rows) = (grid.spec().cols() as i32, grid.spec().rows() as i32);
-        let mut table =
-            JumpTable { version: grid.version(), reach: 0.0, cols, dist: vec![[0; 8]; grid.spec().len()] };
+        let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
+        let width = cols + 2;
+        // Padded row `y` (-1 ..= rows): cell x at index x + 1.
+        let line = |y: usize| &map.free[y * width..(y + 1) * width];
+        let mut dist = vec![[0i16; 8]; cols * rows];
+        let edge = vec![[0i16; 8]; cols];
+        let extend = Self::extend;
         for y in (0..rows).rev() {
-            table.straight_row(&map, y, (1, 0));
-            table.straight_row(&map, y, (-1, 0));
-            table.straight_row(&map, y, (0, 1));
-            table.diagonal_row(&map, y, (1, 1));
-            table.diagonal_row(&map, y, (-1, 1));
-        }
-        for y in 0..rows {
-            table.straight_row(&map, y, (0, -1));
-            table.diagonal_row(&map, y, (1, -1));
-            table.diagonal_row(&map, y, (-1, -1));
-        }
-        let (mut cells, mut sum) = (0u64, 0u64);
-        for (i, d) in table.dist.iter().enumerate() {
-            if map.free(i as i32 % cols, i as i32 / cols) {
-                cells += 1;
-                sum += d.iter().map(|v| v.unsigned_abs() as u64).sum::<u64>();
+            let (lower, upper) = dist.split_at_mut((y + 1) * cols);
+            let cur = &mut lower[y * cols..];
+            let above: &[[i16; 8]] = if y + 1 < rows { &upper[..cols] } else { &edge };
+            let (fa, fc, fb) = (line(y + 2), line(y + 1), line(y));
+            let mut next = 0;
+            for x in (0..cols).rev() {
+                let d = if !fc[x + 2] {
+                    0
+                } else if (fa[x + 2] && !fa[x + 1]) || (fb[x + 2] && !fb[x + 1]) {
+                    1
+                } else {
+                    extend(next)
+                };
+                next = if fc[x + 1] { d } else { 0 };
+                cur[x][E] = next;
+            }
+            let mut next = 0;
+            for x in 0..cols {
+                let d = if !fc[x] {
+                    0
+                } else if (fa[x] && !fa[x + 1]) || (fb[x] && !fb[x + 1]) {
+                    1
+                } else {
+                    extend(next)
+                };
+                next = if fc[x + 1] { d } else { 0 };
+                cur[x][W] = next;
+            }
+            for x in 0..cols {
+                if !fc[x + 1] {
+                    continue;
+                }
+                let n = if !fa[x + 1] {
+                    0
+                } else if (fa[x + 2] && !fc[x + 2]) || (fa[x] && !fc[x]) {
+                    1
+                } else {
+                    extend(above[x][N])
+                };
+                let ne = if !(fc[x + 2] && fa[x + 1] && fa[x + 2]) {
+                    0
+                } else {
+                    let a = &above[x + 1];
+                    if a[E] > 0 || a[N] > 0 { 1 } else { extend(a[NE]) }
+                };
+                let nw = if !(fc[x] && fa[x + 1] && fa[x]) {
+                    0
+                } else {
+                    let a = &above[x - 1];
+                    if a[W] > 0 || a[N] > 0 { 1 } else { extend(a[NW]) }
+                };
+                let c = &mut cur[x];
+                (c[N], c[NE], c[NW]) = (n, ne, nw);
             }
         }
-        table.reach = sum as f64 / (8 * cells).max(1) as f64;
-        table
+        for y in 0..rows {
+            let (lower, upper) = dist.split_at_mut(y * cols);
+            let cur = &mut upper[..cols];
+            let below: &[[i16; 8]] = if y > 0 { &lower[(y - 1) * cols..] } else { &edge };
+            let (fc, fb) = (line(y + 1), line(y));
+            for x in 0..cols {
+                if !fc[x + 1] {
+                    continue;
+                }
+                let s = if !fb[x + 1] {
+                    0
+                } else if (fb[x + 2] && !fc[x + 2]) || (fb[x] && !fc[x]) {
+                    1
+                } else {
+                    extend(below[x][S])
+                };
+                let se = if !(fc[x + 2] && fb[x + 1] && fb[x + 2]) {
+                    0
+                } else {
+                    let b = &below[x + 1];
+                    if b[E] > 0 || b[S] > 0 { 1 } else { extend(b[SE]) }
+                };
+                let sw = if !(fc[x] && fb[x + 1] && fb[x]) {
+                    0
+                } else {
+                    let b = &below[x - 1];
+                    if b[W] > 0 || b[S] > 0 { 1 } else { extend(b[SW]) }
+                };
+                let c = &mut cur[x];
+                (c[S], c[SE], c[SW]) = (s, se, sw);
+            }
+        }
+        let (mut cells, mut sum) = (0u64, 0u64);
+        for y in 0..rows {
+            let fc = line(y + 1);
+            for (x, d) in dist[y * cols..(y + 1) * cols].iter().enumerate() {
+                if fc[x + 1] {
+                    cells += 1;
+                    sum += d.iter().map(|v| v.unsigned_abs() as u64).sum::<u64>();
+                }
+            }
+        }
+        let reach = sum as f64 / (8 * cells).max(1) as f64;
+        JumpTable { version: grid.version(), reach, cols: cols as i32, dist }
     }
 
     #[inline(always)]
@@ -101,52 +192,6 @@ impl JumpTable {
     #[inline(always)]
     fn extend(next: i16) -> i16 {
         if next > 0 { next + 1 } else { next - 1 }
-    }
-
-    /// The straight distances of row `y` in direction `(dx, dy)`. A cell is a jump point of a
-    /// straight jump when a cell beside it is free but the one beside the cell before it is not:
-    /// without corner cutting, that side cell cannot be reached more cheaply diagonally.
-    fn straight_row(&mut self, map: &Padded, y: i32, (dx, dy): (i32, i32)) {
-        let k = slot(dx, dy);
-        let (px, py) = (dy, dx);
-        for i in 0..self.cols {
-            // Eastward jumps need the cell to the east done first.
-            let x = if dx > 0 { self.cols - 1 - i } else { i };
-            if !map.free(x, y) {
-                continue;
-            }
-            let (nx, ny) = (x + dx, y + dy);
-            let d = if !map.free(nx, ny) {
-                0
-            } else if [1, -1]
-                .iter()
-                .any(|&s| map.free(nx + s * px, ny + s * py) && !map.free(x + s * px, y + s * py))
-            {
-                1
-            } else {
-                Self::extend(self.at(nx, ny)[k])
-            };
-            self.dist[(y * self.cols + x) as usize][k] = d;
-        }
-    }
-
-    /// The diagonal distances of row `y` in direction `(dx, dy)`: a diagonal jump stops where
-    /// either of its straight components would find a jump point.
-    fn diagonal_row(&mut self, map: &Padded, y: i32, (dx, dy): (i32, i32)) {
-        let (k, kx, ky) = (slot(dx, dy), slot(dx, 0), slot(0, dy));
-        for x in 0..self.cols {
-            if !map.free(x, y) {
-                continue;
-            }
-            let (nx, ny) = (x + dx, y + dy);
-            let d = if !(map.free(nx, y) && map.free(x, ny) && map.free(nx, ny)) {
-                0
-            } else {
-                let next = self.at(nx, ny);
-                if next[kx] > 0 || next[ky] > 0 { 1 } else { Self::extend(next[k]) }
-            };
-            self.dist[(y * self.cols + x) as usize][k] = d;
-        }
     }
 
     /// The successor of free cell `(x, y)` in direction `(dx, dy)`: the goal when the jump
@@ -177,6 +222,72 @@ impl JumpTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The distances by walking each jump cell by cell, as the table defines them.
+    fn walked(free: &dyn Fn(i32, i32) -> bool, x: i32, y: i32, dx: i32, dy: i32) -> i16 {
+        let (mut cx, mut cy, mut k) = (x, y, 0);
+        loop {
+            let (nx, ny) = (cx + dx, cy + dy);
+            let legal = free(nx, ny) && (dx == 0 || dy == 0 || (free(nx, cy) && free(cx, ny)));
+            if !legal {
+                return -k;
+            }
+            k += 1;
+            let stops = if dx == 0 || dy == 0 {
+                let (px, py) = (dy, dx);
+                [1, -1].iter().any(|&s| free(nx + s * px, ny + s * py) && !free(cx + s * px, cy + s * py))
+            } else {
+                walked(free, nx, ny, dx, 0) > 0 || walked(free, nx, ny, 0, dy) > 0
+            };
+            if stops {
+                return k;
+            }
+            (cx, cy) = (nx, ny);
+        }
+    }
+
+    #[test]
+    fn the_table_holds_the_walked_jump_distances() {
+        use crate::grid::{Cell, CellState, GridSpec};
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let directions = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
+        for (cols, rows) in [(1, 1), (1, 9), (9, 1), (2, 2), (13, 7), (40, 33), (70, 5)] {
+            for density in [0, 10, 30, 60] {
+                let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
+                let mut grid = OccupancyGrid::filled(spec, CellState::Free);
+                for i in 0..spec.len() {
+                    if next() % 100 < density {
+                        grid.set(spec.cell(i), CellState::Occupied);
+                    }
+                }
+                let free = |x: i32, y: i32| {
+                    x >= 0
+                        && y >= 0
+                        && x < cols as i32
+                        && y < rows as i32
+                        && !grid.is_obstacle(Cell::new(x as u32, y as u32))
+                };
+                let table = JumpTable::build(&grid);
+                for y in 0..rows as i32 {
+                    for x in 0..cols as i32 {
+                        for &(dx, dy) in directions.iter().filter(|_| free(x, y)) {
+                            assert_eq!(
+                                table.at(x, y)[slot(dx, dy)],
+                                walked(&free, x, y, dx, dy),
+                                "{cols}x{rows} density {density}: ({x}, {y}) toward ({dx}, {dy})\n{grid}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn slots_are_a_permutation_of_the_directions() {
