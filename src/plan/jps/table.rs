@@ -19,6 +19,16 @@ fn slot(dx: i32, dy: i32) -> usize {
     SLOT[(dx + 1 + 3 * (dy + 1)) as usize]
 }
 
+// The slots by name.
+const E: usize = 0;
+const N: usize = 1;
+const W: usize = 2;
+const S: usize = 3;
+const NE: usize = 4;
+const NW: usize = 5;
+const SW: usize = 6;
+const SE: usize = 7;
+
 /// Jump distances of one grid version: 16 bytes per cell.
 #[derive(Debug, Clone)]
 pub(super) struct JumpTable {
@@ -48,6 +58,45 @@ impl Padded {
     }
 }
 
+/// The vertical jump and its two diagonals of row `cur` toward the neighbouring row `next`,
+/// whose distances are done: slots `(vertical, its east diagonal, its west diagonal)`; `fc` and
+/// `fnext` are the two rows' padded free cells.
+fn toward_row(
+    cur: &mut [[i16; 8]],
+    next: &[[i16; 8]],
+    fc: &[bool],
+    fnext: &[bool],
+    (v, de, dw): (usize, usize, usize),
+) {
+    let extend = JumpTable::extend;
+    for x in 0..cur.len() {
+        if !fc[x + 1] {
+            continue;
+        }
+        let straight = if !fnext[x + 1] {
+            0
+        } else if (fnext[x + 2] && !fc[x + 2]) || (fnext[x] && !fc[x]) {
+            1
+        } else {
+            extend(next[x][v])
+        };
+        let east = if !(fc[x + 2] && fnext[x + 1] && fnext[x + 2]) {
+            0
+        } else {
+            let n = &next[x + 1];
+            if n[E] > 0 || n[v] > 0 { 1 } else { extend(n[de]) }
+        };
+        let west = if !(fc[x] && fnext[x + 1] && fnext[x]) {
+            0
+        } else {
+            let n = &next[x - 1];
+            if n[W] > 0 || n[v] > 0 { 1 } else { extend(n[dw]) }
+        };
+        let c = &mut cur[x];
+        (c[v], c[de], c[dw]) = (straight, east, west);
+    }
+}
+
 impl JumpTable {
     /// Whether every distance fits the table's 16-bit entries.
     pub(super) fn fits(grid: &OccupancyGrid) -> bool {
@@ -65,14 +114,6 @@ impl JumpTable {
     /// of 32room_000's queries.
     pub(super) fn build(grid: &OccupancyGrid) -> Self {
         debug_assert!(Self::fits(grid));
-        const E: usize = 0;
-        const N: usize = 1;
-        const W: usize = 2;
-        const S: usize = 3;
-        const NE: usize = 4;
-        const NW: usize = 5;
-        const SW: usize = 6;
-        const SE: usize = 7;
         let map = Padded::of(grid);
         let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
         let width = cols + 2;
@@ -110,64 +151,14 @@ impl JumpTable {
                 next = if fc[x + 1] { d } else { 0 };
                 cur[x][W] = next;
             }
-            for x in 0..cols {
-                if !fc[x + 1] {
-                    continue;
-                }
-                let n = if !fa[x + 1] {
-                    0
-                } else if (fa[x + 2] && !fc[x + 2]) || (fa[x] && !fc[x]) {
-                    1
-                } else {
-                    extend(above[x][N])
-                };
-                let ne = if !(fc[x + 2] && fa[x + 1] && fa[x + 2]) {
-                    0
-                } else {
-                    let a = &above[x + 1];
-                    if a[E] > 0 || a[N] > 0 { 1 } else { extend(a[NE]) }
-                };
-                let nw = if !(fc[x] && fa[x + 1] && fa[x]) {
-                    0
-                } else {
-                    let a = &above[x - 1];
-                    if a[W] > 0 || a[N] > 0 { 1 } else { extend(a[NW]) }
-                };
-                let c = &mut cur[x];
-                (c[N], c[NE], c[NW]) = (n, ne, nw);
-            }
+            toward_row(cur, above, fc, fa, (N, NE, NW));
         }
         for y in 0..rows {
             let (lower, upper) = dist.split_at_mut(y * cols);
             let cur = &mut upper[..cols];
             let below: &[[i16; 8]] = if y > 0 { &lower[(y - 1) * cols..] } else { &edge };
             let (fc, fb) = (line(y + 1), line(y));
-            for x in 0..cols {
-                if !fc[x + 1] {
-                    continue;
-                }
-                let s = if !fb[x + 1] {
-                    0
-                } else if (fb[x + 2] && !fc[x + 2]) || (fb[x] && !fc[x]) {
-                    1
-                } else {
-                    extend(below[x][S])
-                };
-                let se = if !(fc[x + 2] && fb[x + 1] && fb[x + 2]) {
-                    0
-                } else {
-                    let b = &below[x + 1];
-                    if b[E] > 0 || b[S] > 0 { 1 } else { extend(b[SE]) }
-                };
-                let sw = if !(fc[x] && fb[x + 1] && fb[x]) {
-                    0
-                } else {
-                    let b = &below[x - 1];
-                    if b[W] > 0 || b[S] > 0 { 1 } else { extend(b[SW]) }
-                };
-                let c = &mut cur[x];
-                (c[S], c[SE], c[SW]) = (s, se, sw);
-            }
+            toward_row(cur, below, fc, fb, (S, SE, SW));
         }
         let (mut cells, mut sum) = (0u64, 0u64);
         for y in 0..rows {
@@ -249,20 +240,15 @@ mod tests {
     #[test]
     fn the_table_holds_the_walked_jump_distances() {
         use crate::grid::{Cell, CellState, GridSpec};
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let directions = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
         for (cols, rows) in [(1, 1), (1, 9), (9, 1), (2, 2), (13, 7), (40, 33), (70, 5)] {
             for density in [0, 10, 30, 60] {
                 let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
                 let mut grid = OccupancyGrid::filled(spec, CellState::Free);
                 for i in 0..spec.len() {
-                    if next() % 100 < density {
+                    if rng.random_range(0..100) < density {
                         grid.set(spec.cell(i), CellState::Occupied);
                     }
                 }
