@@ -444,8 +444,6 @@ struct PlanResult {
     start: Cell,
     goal: Cell,
     cells: Vec<Cell>,
-    #[pyo3(get)]
-    found: bool,
     /// The path's cost under the cost model (inf without a path).
     #[pyo3(get)]
     cost: f64,
@@ -471,6 +469,12 @@ fn points_array<'py>(py: Python<'py>, points: &[Point]) -> Bound<'py, PyArray2<f
 
 #[pymethods]
 impl PlanResult {
+    /// Whether there is a path (else `reason` says why not).
+    #[getter]
+    fn found(&self) -> bool {
+        self.reason.is_none()
+    }
+
     /// The path's cells as an (N, 2) int array of (i, j), start and goal included.
     #[getter]
     fn cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
@@ -497,19 +501,19 @@ impl PlanResult {
 
     fn to_svg(&self) -> String {
         let spec = self.grid.inner.spec();
-        let title = if self.found {
+        let title = if self.found() {
             format!("plan: cost {:.3}, {} cells, {} expanded", self.cost, self.cells.len(), self.expanded)
         } else {
             format!("no path: {}", self.reason.as_deref().unwrap_or("none"))
         };
-        let points = if self.found {
+        let points = if self.found() {
             self.cells.iter().map(|&c| spec.cell_to_world(c)).collect()
         } else {
             vec![spec.cell_to_world(self.start), spec.cell_to_world(self.goal)]
         };
-        let style = if self.found { PathStyle::Planned } else { PathStyle::FirstPlan };
+        let style = if self.found() { PathStyle::Planned } else { PathStyle::FirstPlan };
         let ends = Some((self.start, self.goal));
-        let label = if self.found { "path" } else { "no path between these cells" };
+        let label = if self.found() { "path" } else { "no path between these cells" };
         self.grid.figure("gridnav plan", title, ends, vec![(label.into(), points, style)]).to_svg()
     }
 
@@ -522,7 +526,7 @@ impl PlanResult {
     }
 
     fn __repr__(&self) -> String {
-        if self.found {
+        if self.found() {
             format!(
                 "PlanResult(found=True, cost={}, cells={}, expanded={})",
                 self.cost,
@@ -596,30 +600,11 @@ impl Planner {
             };
             (r, t.elapsed().as_secs_f64())
         });
-        Ok(match result {
-            Ok(plan) => PlanResult {
-                grid: grid.clone(),
-                start: s,
-                goal: g,
-                cells: plan.cells,
-                found: true,
-                cost: plan.cost,
-                expanded: plan.expanded,
-                reason: None,
-                search_s,
-            },
-            Err(e) => PlanResult {
-                grid: grid.clone(),
-                start: s,
-                goal: g,
-                cells: Vec::new(),
-                found: false,
-                cost: f64::INFINITY,
-                expanded: 0,
-                reason: Some(e.to_string()),
-                search_s,
-            },
-        })
+        let (cells, cost, expanded, reason) = match result {
+            Ok(plan) => (plan.cells, plan.cost, plan.expanded, None),
+            Err(e) => (Vec::new(), f64::INFINITY, 0, Some(e.to_string())),
+        };
+        Ok(PlanResult { grid: grid.clone(), start: s, goal: g, cells, cost, expanded, reason, search_s })
     }
 }
 
