@@ -213,26 +213,8 @@ impl CostModel {
         col: usize,
         row: usize,
     ) -> Neighbours<T> {
-        let cols = grid.spec().cols() as usize;
-        let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
-        let (w, s) = ((col > 0) as u32, (row > 0) as u32);
-        // Bit k: move k stays on the grid (straight moves in bits 0-3, diagonals in 4-7).
-        let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
-        let c = cols as isize;
-        let offsets = [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1];
-        let mut to = [index; 8];
-        let mut blocked = 0u32;
-        for k in 0..8 {
-            if inside >> k & 1 == 1 {
-                to[k] = index.wrapping_add_signed(offsets[k]);
-                blocked |= (grid.is_obstacle_at(to[k]) as u32) << k;
-            }
-        }
+        let (inside, mut to, blocked) = around(grid, index, col, row);
         let free = inside & !blocked;
-        // Bit k + 4: both straight moves beside diagonal k are free (NE: E N, NW: W N, SW: W S,
-        // SE: E S).
-        let (fe, fn_, fw, fs) = (free & 1, free >> 1 & 1, free >> 2 & 1, free >> 3 & 1);
-        let sides = (fe & fn_) | (fw & fn_) << 1 | (fw & fs) << 2 | (fe & fs) << 3;
         let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
         let allowed = match *self {
             CostModel::Unit { obstacles: Obstacles::Costly } => inside,
@@ -240,7 +222,7 @@ impl CostModel {
             | CostModel::Octile { corner_cutting: true }
             | CostModel::Costmap { corner_cutting: true, .. } => free,
             CostModel::Octile { corner_cutting: false }
-            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | sides << 4),
+            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | corners_clear(free) << 4),
         };
         let mut cost: [T; 8] = std::array::from_fn(|k| match (costly && blocked >> k & 1 == 1, k < 4) {
             (true, _) => steps.obstacle,
@@ -254,6 +236,50 @@ impl CostModel {
             }
         }
         // Moves not allowed point back at the cell itself, so that every entry can be read.
+        for (k, t) in to.iter_mut().enumerate() {
+            if allowed >> k & 1 == 0 {
+                *t = index;
+            }
+        }
+        Neighbours { allowed, to, cost }
+    }
+
+    /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
+    /// [`MOVES`](super::MOVES)`[k]` away, the way a search backwards from the goal (D* Lite)
+    /// relaxes. A move's cost and whether it is allowed depend on the cell entered, so the
+    /// neighbour itself may be an obstacle; only the cells beside a diagonal are read.
+    #[inline(always)]
+    pub fn predecessors<T: Step>(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<T>,
+        index: usize,
+        col: usize,
+        row: usize,
+    ) -> Neighbours<T> {
+        let (inside, mut to, blocked) = around(grid, index, col, row);
+        let here_blocked = grid.is_obstacle_at(index);
+        let allowed = match *self {
+            CostModel::Unit { obstacles: Obstacles::Costly } => inside,
+            _ if here_blocked => 0,
+            CostModel::Unit { obstacles: Obstacles::Blocked }
+            | CostModel::Octile { corner_cutting: true }
+            | CostModel::Costmap { corner_cutting: true, .. } => inside,
+            CostModel::Octile { corner_cutting: false }
+            | CostModel::Costmap { corner_cutting: false, .. } => {
+                inside & (0x0f | corners_clear(inside & !blocked) << 4)
+            }
+        };
+        let (mut straight, mut diagonal) = match self {
+            CostModel::Unit { obstacles: Obstacles::Costly } if here_blocked => (steps.obstacle, steps.obstacle),
+            _ => (steps.straight, steps.diagonal),
+        };
+        if let CostModel::Costmap { .. } = self {
+            let here = T::from(grid.cost_at(index));
+            straight = straight + here * steps.per_cost_straight;
+            diagonal = diagonal + here * steps.per_cost_diagonal;
+        }
+        let cost = std::array::from_fn(|k| if k < 4 { straight } else { diagonal });
         for (k, t) in to.iter_mut().enumerate() {
             if allowed >> k & 1 == 0 {
                 *t = index;
@@ -280,6 +306,36 @@ impl CostModel {
             CostModel::Costmap { corner_cutting: false, .. } => "costmap (no corner cutting)",
         }
     }
+}
+
+/// The cell at `index`'s neighbourhood: which [`MOVES`](super::MOVES) stay on the grid (bit `k`;
+/// straight moves in bits 0-3, diagonals in 4-7), each neighbour's index (the cell itself off
+/// the grid), and which neighbours are obstacles.
+#[inline(always)]
+fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [usize; 8], u32) {
+    let cols = grid.spec().cols() as usize;
+    let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
+    let (w, s) = ((col > 0) as u32, (row > 0) as u32);
+    let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
+    let c = cols as isize;
+    let offsets = [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1];
+    let mut to = [index; 8];
+    let mut blocked = 0u32;
+    for k in 0..8 {
+        if inside >> k & 1 == 1 {
+            to[k] = index.wrapping_add_signed(offsets[k]);
+            blocked |= (grid.is_obstacle_at(to[k]) as u32) << k;
+        }
+    }
+    (inside, to, blocked)
+}
+
+/// Bit `k - 4` for each diagonal `k` whose two straight moves beside it are in `free`
+/// (NE: E N, NW: W N, SW: W S, SE: E S): the moves a diagonal without corner cutting needs.
+#[inline(always)]
+fn corners_clear(free: u32) -> u32 {
+    let (fe, fn_, fw, fs) = (free & 1, free >> 1 & 1, free >> 2 & 1, free >> 3 & 1);
+    (fe & fn_) | (fw & fn_) << 1 | (fw & fs) << 2 | (fe & fs) << 3
 }
 
 /// The cost of a path of neighbouring cells under `model` on `grid`, or `None` if some move is
@@ -324,7 +380,7 @@ mod tests {
 
     /// Every cell of small grids of every shape, the 1-wide ones included.
     #[test]
-    fn neighbour_costs_agree_with_move_cost_everywhere() {
+    fn neighbour_and_predecessor_costs_agree_with_move_cost_everywhere() {
         let models = [
             CostModel::Unit { obstacles: Obstacles::Costly },
             CostModel::Unit { obstacles: Obstacles::Blocked },
@@ -360,6 +416,17 @@ mod tests {
                         })
                         .collect();
                     assert_eq!(got, want, "{model:?} {cols}x{rows} cell {c:?}");
+                    let predecessors = model.predecessors(&grid, steps, i, c.col as usize, c.row as usize);
+                    let got: Vec<_> = predecessors.iter().collect();
+                    let want: Vec<_> = MOVES
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, &(dc, dr, diagonal))| {
+                            let n = spec.offset(c, dc, dr)?;
+                            model.move_cost(&grid, steps, n, c, diagonal).map(|v| (k, spec.index(n), v))
+                        })
+                        .collect();
+                    assert_eq!(got, want, "into: {model:?} {cols}x{rows} cell {c:?}");
                 }
             }
         }

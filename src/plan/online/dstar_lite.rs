@@ -21,138 +21,99 @@ use super::OnlinePlanner;
 use crate::error::PlanError;
 use crate::grid::{Cell, GridSpec, OccupancyGrid};
 use crate::plan::cost::StepCosts;
+use crate::plan::open_list::Radix;
 use crate::plan::{CostModel, Heuristic, MOVES, Plan};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// No path (yet): larger than any sum of move costs, and saturating additions stay here.
 const INF: u64 = u64::MAX;
 
-/// `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`, compared lexicographically.
-type Key = (u64, u64);
+/// `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`, compared lexicographically: the first
+/// component in the high 64 bits.
+type Key = u128;
 
-/// An open-list entry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Open {
-    key: Key,
-    index: u32,
+#[inline]
+fn key_of(k1: u64, k2: u64) -> Key {
+    (k1 as u128) << 64 | k2 as u128
 }
 
-/// A 4-ary min-heap of cells that knows where each cell sits, so that a cell's key is changed
-/// or removed in place: D* Lite requeues cells far more often than it expands them, and lazy
-/// deletion would fill the heap with stale entries. Four children per node halve the depth
-/// (a pop is most of D* Lite's time), and a sift moves a hole down or up, writing each entry
-/// and its position once.
+/// No key: a cell not queued (a queued cell's `min(g, rhs)` is finite).
+const ABSENT: Key = u128::MAX;
+
+type Open = crate::plan::open_list::Open<Key>;
+
+/// The open list: the inconsistent cells by `(key, index)`, deleted lazily.
+///
+/// Within one search the keys D* Lite pops never decrease, and every key it pushes is at least
+/// the one being expanded, so a radix heap holds them. Between searches, sensing requeues
+/// cells whose new keys can lie below the last popped: those wait in a small binary heap that is
+/// emptied first. A cell's current key is kept per cell; an entry whose key is not its cell's
+/// is stale and dropped when met, so that requeueing a cell, which D* Lite does more often than
+/// it expands one, is a push.
 #[derive(Debug, Clone)]
-struct IndexedHeap {
-    heap: Vec<Open>,
-    /// Position of each cell in `heap`, `u32::MAX` when absent.
-    pos: Vec<u32>,
+struct OpenQueue {
+    radix: Radix<Key>,
+    /// Keys below the radix heap's last minimum, smallest first.
+    low: BinaryHeap<Reverse<(Key, u32)>>,
+    /// Each cell's queued key, [`ABSENT`] when it is not queued.
+    queued: Vec<Key>,
 }
 
-const ARITY: usize = 4;
-
-impl IndexedHeap {
+impl OpenQueue {
     fn new(cells: usize) -> Self {
-        IndexedHeap { heap: Vec::new(), pos: vec![u32::MAX; cells] }
+        OpenQueue { radix: Radix::default(), low: BinaryHeap::new(), queued: vec![ABSENT; cells] }
     }
 
-    /// `(key, index)` in lexicographic order; the key as one 128-bit number compares without
-    /// a branch, and equal keys are rare enough for the second test's branch.
     #[inline]
-    fn less(a: &Open, b: &Open) -> bool {
-        let pack = |k: Key| (k.0 as u128) << 64 | k.1 as u128;
-        let (x, y) = (pack(a.key), pack(b.key));
-        x < y || (x == y && a.index < b.index)
-    }
-
-    fn top(&self) -> Option<Open> {
-        self.heap.first().copied()
-    }
-
     fn key(&self, i: usize) -> Option<Key> {
-        match self.pos[i] {
-            u32::MAX => None,
-            p => Some(self.heap[p as usize].key),
-        }
+        Some(self.queued[i]).filter(|&k| k != ABSENT)
     }
 
-    /// Inserts cell `i` with `key`, or moves it to `key`.
+    /// Queues cell `i` with `key`, or moves it there.
+    #[inline]
     fn set(&mut self, i: usize, key: Key) {
-        let entry = Open { key, index: i as u32 };
-        match self.pos[i] {
-            u32::MAX => {
-                self.heap.push(entry);
-                self.sift_up(self.heap.len() - 1, entry);
-            }
-            p => {
-                let at = p as usize;
-                if Self::less(&entry, &self.heap[at]) {
-                    self.sift_up(at, entry)
-                } else {
-                    self.sift_down(at, entry)
-                }
-            }
-        }
-    }
-
-    fn remove(&mut self, i: usize) {
-        let p = self.pos[i];
-        if p == u32::MAX {
-            return;
-        }
-        let at = p as usize;
-        self.pos[i] = u32::MAX;
-        let last = self.heap.pop().expect("a cell with a position is in the heap");
-        if at < self.heap.len() {
-            if at > 0 && Self::less(&last, &self.heap[(at - 1) / ARITY]) {
-                self.sift_up(at, last);
-            } else {
-                self.sift_down(at, last);
-            }
+        self.queued[i] = key;
+        if key >= self.radix.last() {
+            self.radix.push(Open { f: key, index: i as u32 });
+        } else {
+            self.low.push(Reverse((key, i as u32)));
         }
     }
 
     #[inline]
-    fn place(&mut self, at: usize, e: Open) {
-        self.heap[at] = e;
-        self.pos[e.index as usize] = at as u32;
+    fn remove(&mut self, i: usize) {
+        self.queued[i] = ABSENT;
     }
 
-    /// Puts `e` at the hole `at` or above it.
-    fn sift_up(&mut self, mut at: usize, e: Open) {
-        while at > 0 {
-            let parent = (at - 1) / ARITY;
-            let p = self.heap[parent];
-            if !Self::less(&e, &p) {
-                break;
-            }
-            self.place(at, p);
-            at = parent;
-        }
-        self.place(at, e);
-    }
-
-    /// Puts `e` at the hole `at` or below it.
-    fn sift_down(&mut self, mut at: usize, e: Open) {
-        let n = self.heap.len();
-        loop {
-            let first = ARITY * at + 1;
-            if first >= n {
-                break;
-            }
-            let mut best = first;
-            for c in first + 1..(first + ARITY).min(n) {
-                if Self::less(&self.heap[c], &self.heap[best]) {
-                    best = c;
+    /// The smallest `(key, index)` queued; with `take`, also taken out of the queue.
+    #[inline]
+    fn first(&mut self, take: bool) -> Option<Open> {
+        let queued = &mut self.queued;
+        while let Some(&Reverse((f, index))) = self.low.peek() {
+            if queued[index as usize] == f {
+                if take {
+                    self.low.pop();
+                    queued[index as usize] = ABSENT;
                 }
+                return Some(Open { f, index });
             }
-            let b = self.heap[best];
-            if !Self::less(&b, &e) {
-                break;
-            }
-            self.place(at, b);
-            at = best;
+            self.low.pop();
         }
-        self.place(at, e);
+        loop {
+            let equal = self.radix.lowest(|e| queued[e.index as usize] == e.f)?;
+            equal.retain(|e| queued[e.index as usize] == e.f);
+            // Equal keys (a handful at most) go smallest index first.
+            let Some(at) = (0..equal.len()).min_by_key(|&k| equal[k].index) else {
+                continue;
+            };
+            let e = equal[at];
+            if take {
+                equal.swap_remove(at);
+                queued[e.index as usize] = ABSENT;
+            }
+            return Some(e);
+        }
     }
 }
 
@@ -169,7 +130,7 @@ pub struct DStarLite {
     g: Vec<u64>,
     rhs: Vec<u64>,
     /// The inconsistent cells, by key.
-    open: IndexedHeap,
+    open: OpenQueue,
     km: u64,
     last_start: Option<Cell>,
     /// Cells that became obstacles since the last plan.
@@ -197,7 +158,7 @@ impl DStarLite {
             goal,
             g: vec![INF; n],
             rhs: vec![INF; n],
-            open: IndexedHeap::new(n),
+            open: OpenQueue::new(n),
             km: 0,
             last_start: None,
             pending: Vec::new(),
@@ -206,7 +167,7 @@ impl DStarLite {
         };
         let gi = spec.index(goal);
         d.rhs[gi] = 0;
-        d.push(gi, (0, 0));
+        d.open.set(gi, key_of(0, 0));
         d
     }
 
@@ -219,17 +180,18 @@ impl DStarLite {
         )
     }
 
-    fn key(&self, i: usize, start: Cell) -> Key {
+    /// The key of cell `i` at column `col`, row `row` (passed in: dividing an index by the
+    /// width costs more than the rest of the key).
+    #[inline]
+    fn key(&self, i: usize, col: usize, row: usize, start: Cell) -> Key {
         let m = self.g[i].min(self.rhs[i]);
-        (m.saturating_add(self.h(start, self.spec.cell(i))).saturating_add(self.km), m)
-    }
-
-    fn push(&mut self, i: usize, key: Key) {
-        self.open.set(i, key);
-    }
-
-    fn top(&mut self) -> Option<Open> {
-        self.open.top()
+        let h = self.heuristic.ticks(
+            (col as u32).abs_diff(start.col),
+            (row as u32).abs_diff(start.row),
+            self.ticks.straight,
+            self.ticks.diagonal,
+        );
+        key_of(m.saturating_add(h).saturating_add(self.km), m)
     }
 
     #[inline]
@@ -237,19 +199,20 @@ impl DStarLite {
         self.model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
     }
 
-    /// `min over successors s' of c(u, s') + g(s')`.
-    fn lookahead(&self, known: &OccupancyGrid, u: Cell) -> u64 {
-        let moves =
-            self.model.neighbours(known, self.ticks, self.spec.index(u), u.col as usize, u.row as usize);
+    /// `min over successors s' of c(u, s') + g(s')` for the cell `i` at `col`, `row`.
+    #[inline]
+    fn lookahead(&self, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
+        let moves = self.model.neighbours(known, self.ticks, i, col, row);
         moves.iter().map(|(_, j, step)| step.saturating_add(self.g[j])).min().unwrap_or(INF)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
-    fn update_vertex(&mut self, i: usize, start: Cell) {
+    #[inline]
+    fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
         if self.g[i] != self.rhs[i] {
-            let key = self.key(i, start);
+            let key = self.key(i, col, row, start);
             if self.open.key(i) != Some(key) {
-                self.push(i, key);
+                self.open.set(i, key);
             }
         } else {
             self.open.remove(i);
@@ -258,59 +221,56 @@ impl DStarLite {
 
     fn compute_shortest_path(&mut self, known: &OccupancyGrid, start: Cell) {
         let si = self.spec.index(start);
-        while let Some(top) = self.top() {
+        let gi = self.spec.index(self.goal);
+        let cols = self.spec.cols() as usize;
+        while let Some(top) = self.open.first(false) {
             // The start's own key, h(start, start) being 0.
             let m = self.g[si].min(self.rhs[si]);
-            if !(top.key < (m.saturating_add(self.km), m) || self.rhs[si] > self.g[si]) {
+            if !(top.f < key_of(m.saturating_add(self.km), m) || self.rhs[si] > self.g[si]) {
                 break;
             }
+            self.open.first(true);
             let ui = top.index as usize;
-            let u = self.spec.cell(ui);
-            let new_key = self.key(ui, start);
-            if top.key < new_key {
-                self.push(ui, new_key);
+            let (col, row) = (ui % cols, ui / cols);
+            let new_key = self.key(ui, col, row, start);
+            if top.f < new_key {
+                // Queued before the robot moved (an older km): a lower bound, now made exact.
+                self.open.set(ui, new_key);
                 continue;
             }
             self.expanded += 1;
+            // Moves into u: whose lookahead u's new value can change.
+            let into = self.model.predecessors(known, self.ticks, ui, col, row);
             if self.g[ui] > self.rhs[ui] {
-                // Overconsistent: settle u, and offer it to its predecessors.
-                self.g[ui] = self.rhs[ui];
-                self.open.remove(ui);
-                for &(dc, dr, diagonal) in &MOVES {
-                    let Some(s) = self.spec.offset(u, dc, dr) else {
-                        continue;
-                    };
-                    let i = self.spec.index(s);
-                    // A cell whose rhs does not change keeps its place: its key in the open
-                    // list, made with an older km, is still a lower bound (checked on pop).
-                    let via = self.cost(known, s, u, diagonal).saturating_add(self.g[ui]);
-                    if s != self.goal && via < self.rhs[i] {
+                // Overconsistent: settle u, and offer it to its predecessors. A cell whose rhs
+                // does not change keeps its place: its key, made with an older km, is still a
+                // lower bound (checked on pop).
+                let g = self.rhs[ui];
+                self.g[ui] = g;
+                for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+                    let i = into.to[k];
+                    let via = into.cost[k].saturating_add(g);
+                    if into.allowed >> k & 1 == 1 && via < self.rhs[i] && i != gi {
                         self.rhs[i] = via;
-                        self.update_vertex(i, start);
+                        self.update_vertex(i, col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize), start);
                     }
                 }
             } else {
                 // Underconsistent: u got dearer; so did whoever relied on it.
                 let g_old = self.g[ui];
                 self.g[ui] = INF;
-                for k in 0..=MOVES.len() {
-                    let (s, diagonal) = match MOVES.get(k) {
-                        Some(&(dc, dr, diagonal)) => match self.spec.offset(u, dc, dr) {
-                            Some(s) => (s, diagonal),
-                            None => continue,
-                        },
-                        None => (u, false),
-                    };
-                    let i = self.spec.index(s);
-                    if s != self.goal
-                        && (s == u || self.rhs[i] == self.cost(known, s, u, diagonal).saturating_add(g_old))
-                    {
-                        self.rhs[i] = self.lookahead(known, s);
-                        self.update_vertex(i, start);
-                    } else if s == u {
-                        self.update_vertex(i, start);
+                for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+                    let i = into.to[k];
+                    if into.allowed >> k & 1 == 1 && i != gi && self.rhs[i] == into.cost[k].saturating_add(g_old) {
+                        let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
+                        self.rhs[i] = self.lookahead(known, i, c, r);
+                        self.update_vertex(i, c, r, start);
                     }
                 }
+                if ui != gi {
+                    self.rhs[ui] = self.lookahead(known, ui, col, row);
+                }
+                self.update_vertex(ui, col, row, start);
             }
         }
     }
@@ -402,11 +362,11 @@ impl OnlinePlanner for DStarLite {
                 around[k] = self.spec.offset(x, dc, dr);
             }
             for u in around.into_iter().flatten() {
-                let ui = self.spec.index(u);
+                let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
                 if u != self.goal {
-                    self.rhs[ui] = self.lookahead(known, u);
+                    self.rhs[ui] = self.lookahead(known, ui, col, row);
                 }
-                self.update_vertex(ui, from);
+                self.update_vertex(ui, col, row, from);
             }
         }
         self.compute_shortest_path(known, from);

@@ -13,10 +13,12 @@
 mod radix;
 mod ring;
 
-/// A queued node: its `f` in ticks and its cell index (16 bytes with padding).
+pub(crate) use radix::Radix;
+
+/// A queued node: its key (`f` in ticks for A*) and its cell index (16 bytes with padding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Open {
-    pub(crate) f: u64,
+pub(crate) struct Open<K = u64> {
+    pub(crate) f: K,
     pub(crate) index: u32,
 }
 
@@ -102,7 +104,6 @@ mod tests {
         };
         for round in 0..50 {
             let (mut open, mut reference) = (OpenList::default(), BinaryHeap::new());
-            // Spans too small for the steps too, which the far keys must absorb.
             // Spans too small for the steps too, which the far keys must absorb; the last one
             // is the radix heap's.
             open.clear([12_000_000_000, 1 << 20, 3, 1 << 50][round % 4]);
