@@ -21,7 +21,7 @@ use super::OnlinePlanner;
 use crate::error::PlanError;
 use crate::grid::{Cell, GridSpec, OccupancyGrid};
 use crate::plan::cost::StepCosts;
-use crate::plan::open_list::Radix;
+use crate::plan::open_list::{Open as ListEntry, OpenList};
 use crate::plan::{CostModel, Heuristic, MOVES, Plan};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -29,8 +29,10 @@ use std::collections::BinaryHeap;
 /// No path (yet): larger than any sum of move costs, and saturating additions stay here.
 const INF: u64 = u64::MAX;
 
-/// `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`, compared lexicographically: the first
-/// component in the high 64 bits.
+/// `[k1, k2]`, compared lexicographically, the first component in the high 64 bits:
+/// `k1 = min(g, rhs) + h(start, s) + km` as in the paper, and `k2` breaks ties of `k1`:
+/// underconsistent cells (`g < rhs`) first, smallest `g` first, then overconsistent ones, largest
+/// `rhs` first (see [`tie_break`]).
 type Key = u128;
 
 #[inline]
@@ -38,23 +40,57 @@ fn key_of(k1: u64, k2: u64) -> Key {
     (k1 as u128) << 64 | k2 as u128
 }
 
+/// The paper's `k2 = min(g, rhs)` expands every cell of a plateau of equal `k1` before the
+/// start: on open ground, the whole parallelogram between goal and start (25 k cells on
+/// Berlin_0_512 for a 320-cell path). Among equal `k1`, only an underconsistent cell can lower
+/// the start's value wrongly, and it still goes first, by `g` as in the paper; overconsistent
+/// ones go deepest first, as A*'s ties do, and the search stops at the start's `k1` once no
+/// underconsistent cell ties with it ([`OVERCONSISTENT`]). An overconsistent cell's expansion
+/// is exact whatever the order among equal `k1` (a cell that would correct it has a smaller
+/// `k1`), and the path is extracted over exact values only.
+#[inline]
+fn tie_break(g: u64, rhs: u64) -> u64 {
+    let low = OVERCONSISTENT - 1;
+    if g < rhs { g.min(low) } else { OVERCONSISTENT | (low - rhs.min(low)) }
+}
+
+/// The smallest `k2` of an overconsistent cell.
+const OVERCONSISTENT: u64 = 1 << 63;
+
 /// No key: a cell not queued (a queued cell's `min(g, rhs)` is finite).
 const ABSENT: Key = u128::MAX;
 
-type Open = crate::plan::open_list::Open<Key>;
+/// What the open list orders by: `2 k1`, plus 1 for an overconsistent cell, so that at equal
+/// `k1` the underconsistent cells come first. (A `k1` of 2^63 ticks or more, two billion moves,
+/// counts as 2^63 - 1.)
+#[inline]
+fn rank(key: Key) -> u64 {
+    let k1 = ((key >> 64) as u64).min(u64::MAX / 2 - 1);
+    2 * k1 + (key as u64 >= OVERCONSISTENT) as u64
+}
 
-/// The open list: the inconsistent cells by `(key, index)`, deleted lazily.
+/// A popped cell and its key.
+#[derive(Debug, Clone, Copy)]
+struct Top {
+    key: Key,
+    index: usize,
+}
+
+/// The open list: the inconsistent cells by [`rank`], deleted lazily.
 ///
-/// Within one search the keys D* Lite pops never decrease, and every key it pushes is at least
-/// the one being expanded, so a radix heap holds them. Between searches, sensing requeues
-/// cells whose new keys can lie below the last popped: those wait in a small binary heap that is
-/// emptied first. A cell's current key is kept per cell; an entry whose key is not its cell's
-/// is stale and dropped when met, so that requeueing a cell, which D* Lite does more often than
+/// Within one search the ranks D* Lite pops never decrease, and every cell it queues ranks at
+/// least as the one being expanded: A*'s open list holds them (ties on a stack, popped
+/// deepest first, the rest in a radix heap). Between searches, sensing requeues cells whose
+/// new keys can rank below the last popped: those wait in a small binary heap, by key, that is
+/// emptied first. A cell's current key is kept per cell; an entry that does not match it is
+/// stale and dropped when met, so that requeueing a cell, which D* Lite does about as often as
 /// it expands one, is a push.
 #[derive(Debug, Clone)]
 struct OpenQueue {
-    radix: Radix<Key>,
-    /// Keys below the radix heap's last minimum, smallest first.
+    open: OpenList,
+    /// The rank last popped from `open`: nothing in it ranks lower.
+    floor: u64,
+    /// Cells ranking below `floor`, smallest key first.
     low: BinaryHeap<Reverse<(Key, u32)>>,
     /// Each cell's queued key, [`ABSENT`] when it is not queued.
     queued: Vec<Key>,
@@ -62,7 +98,9 @@ struct OpenQueue {
 
 impl OpenQueue {
     fn new(cells: usize) -> Self {
-        OpenQueue { radix: Radix::default(), low: BinaryHeap::new(), queued: vec![ABSENT; cells] }
+        let mut open = OpenList::default();
+        open.clear(u64::MAX);
+        OpenQueue { open, floor: 0, low: BinaryHeap::new(), queued: vec![ABSENT; cells] }
     }
 
     #[inline]
@@ -74,10 +112,11 @@ impl OpenQueue {
     #[inline]
     fn set(&mut self, i: usize, key: Key) {
         self.queued[i] = key;
-        if key >= self.radix.last() {
-            self.radix.push(Open { f: key, index: i as u32 });
-        } else {
+        let f = rank(key);
+        if f < self.floor {
             self.low.push(Reverse((key, i as u32)));
+        } else {
+            self.open.push(ListEntry { f, index: i as u32 }, self.floor);
         }
     }
 
@@ -86,34 +125,26 @@ impl OpenQueue {
         self.queued[i] = ABSENT;
     }
 
-    /// The smallest `(key, index)` queued; with `take`, also taken out of the queue.
+    /// Takes out the cell of lowest rank (the lowest key, below the floor).
     #[inline]
-    fn first(&mut self, take: bool) -> Option<Open> {
-        let queued = &mut self.queued;
-        while let Some(&Reverse((f, index))) = self.low.peek() {
-            if queued[index as usize] == f {
-                if take {
-                    self.low.pop();
-                    queued[index as usize] = ABSENT;
-                }
-                return Some(Open { f, index });
+    fn pop(&mut self) -> Option<Top> {
+        while let Some(Reverse((key, index))) = self.low.pop() {
+            let i = index as usize;
+            if self.queued[i] == key {
+                self.queued[i] = ABSENT;
+                return Some(Top { key, index: i });
             }
-            self.low.pop();
         }
-        loop {
-            let equal = self.radix.lowest(|e| queued[e.index as usize] == e.f)?;
-            equal.retain(|e| queued[e.index as usize] == e.f);
-            // Equal keys (a handful at most) go smallest index first.
-            let Some(at) = (0..equal.len()).min_by_key(|&k| equal[k].index) else {
-                continue;
-            };
-            let e = equal[at];
-            if take {
-                equal.swap_remove(at);
-                queued[e.index as usize] = ABSENT;
+        while let Some(e) = self.open.pop() {
+            let i = e.index as usize;
+            let key = self.queued[i];
+            if key != ABSENT && rank(key) == e.f {
+                self.floor = e.f;
+                self.queued[i] = ABSENT;
+                return Some(Top { key, index: i });
             }
-            return Some(e);
         }
+        None
     }
 }
 
@@ -167,7 +198,7 @@ impl DStarLite {
         };
         let gi = spec.index(goal);
         d.rhs[gi] = 0;
-        d.open.set(gi, key_of(0, 0));
+        d.open.set(gi, key_of(0, tie_break(INF, 0)));
         d
     }
 
@@ -184,14 +215,15 @@ impl DStarLite {
     /// width costs more than the rest of the key).
     #[inline]
     fn key(&self, i: usize, col: usize, row: usize, start: Cell) -> Key {
-        let m = self.g[i].min(self.rhs[i]);
+        let (g, rhs) = (self.g[i], self.rhs[i]);
+        let m = g.min(rhs);
         let h = self.heuristic.ticks(
             (col as u32).abs_diff(start.col),
             (row as u32).abs_diff(start.row),
             self.ticks.straight,
             self.ticks.diagonal,
         );
-        key_of(m.saturating_add(h).saturating_add(self.km), m)
+        key_of(m.saturating_add(h).saturating_add(self.km), tie_break(g, rhs))
     }
 
     #[inline]
@@ -223,17 +255,19 @@ impl DStarLite {
         let si = self.spec.index(start);
         let gi = self.spec.index(self.goal);
         let cols = self.spec.cols() as usize;
-        while let Some(top) = self.open.first(false) {
-            // The start's own key, h(start, start) being 0.
+        while let Some(top) = self.open.pop() {
+            // Below the start's own k1 (h(start, start) being 0), or tied with it and
+            // underconsistent.
             let m = self.g[si].min(self.rhs[si]);
-            if !(top.f < key_of(m.saturating_add(self.km), m) || self.rhs[si] > self.g[si]) {
+            let start_k1 = m.saturating_add(self.km);
+            if !(top.key < key_of(start_k1, OVERCONSISTENT) || self.rhs[si] > self.g[si]) {
+                self.open.set(top.index, top.key);
                 break;
             }
-            self.open.first(true);
-            let ui = top.index as usize;
+            let ui = top.index;
             let (col, row) = (ui % cols, ui / cols);
             let new_key = self.key(ui, col, row, start);
-            if top.f < new_key {
+            if top.key < new_key {
                 // Queued before the robot moved (an older km): a lower bound, now made exact.
                 self.open.set(ui, new_key);
                 continue;

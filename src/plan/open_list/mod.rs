@@ -1,6 +1,7 @@
-//! The open list of A* and JPS: a stack for the nodes that tie with the minimum, in front of a
-//! bucket ring ([`ring`]) when the search's steps are bounded, as A*'s are, or a radix heap
-//! ([`radix`]) when they are not, as JPS's jumps are not.
+//! The open list of A*, JPS and D* Lite: a stack for the nodes that tie with the minimum, in
+//! front of a bucket ring ([`ring`]) when the search's steps are bounded, as A*'s are, or a
+//! radix heap ([`radix`]) when they are not, as JPS's jumps and D* Lite's requeued keys are not
+//! (on D* Lite's ranks the ring, with a far list, took twice the radix heap's time).
 //!
 //! With a consistent heuristic A* pops `f` in non-decreasing order. The successors whose `f`
 //! equals the node being expanded never enter the buckets: they go on the stack and are
@@ -13,12 +14,11 @@
 mod radix;
 mod ring;
 
-pub(crate) use radix::Radix;
-
-/// A queued node: its key (`f` in ticks for A*) and its cell index (16 bytes with padding).
+/// A queued node: its `f` in ticks (D* Lite: its rank) and its cell index (16 bytes with
+/// padding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Open<K = u64> {
-    pub(crate) f: K,
+pub(crate) struct Open {
+    pub(crate) f: u64,
     pub(crate) index: u32,
 }
 
