@@ -209,6 +209,9 @@ fn add(total: &mut Lockstep, r: &Lockstep) {
     }
 }
 
+/// How many times `bench online` runs the study's set B.
+const SET_B_PASSES: usize = 100;
+
 fn online(a: OnlineArgs) -> Result<ExitCode> {
     if a.radius.is_empty() || a.queries == 0 || !(0.0..=1.0).contains(&a.bucket) {
         return Err(usage("--radius needs a value, --queries at least 1, --bucket a fraction in [0, 1]"));
@@ -220,10 +223,13 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
     for &radius in &a.radius {
         let mut total = Lockstep { reached: true, ..Lockstep::default() };
         let mut n = 0;
-        for case in world.cases.iter().filter(|c| c.name.starts_with('B')) {
-            let p = case.problem(&world)?;
-            add(&mut total, &run_pair(&p.grid, p.start, p.goal, model, Heuristic::Chebyshev, radius));
-            n += 1;
+        // One pass plans for a fifth of a millisecond, within the timer's noise: many passes.
+        for _ in 0..SET_B_PASSES {
+            for case in world.cases.iter().filter(|c| c.name.starts_with('B')) {
+                let p = case.problem(&world)?;
+                add(&mut total, &run_pair(&p.grid, p.start, p.goal, model, Heuristic::Chebyshev, radius));
+                n += 1;
+            }
         }
         rows.push(Row { map: "study set B (0.1 m)".into(), radius, queries: n, result: total });
         eprintln!("gridnav: set B radius {radius} done");

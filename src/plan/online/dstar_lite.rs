@@ -311,17 +311,17 @@ impl DStarLite {
 
     /// The cheapest successor of `at` and the cost through it.
     fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<(u64, Cell)> {
-        let mut best: Option<(u64, Cell)> = None;
-        for &(dc, dr, diagonal) in &MOVES {
-            let Some(s) = self.spec.offset(at, dc, dr) else {
-                continue;
-            };
-            let total = self.cost(known, at, s, diagonal).saturating_add(self.g[self.spec.index(s)]);
+        let moves = self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
+        let mut best: Option<(u64, usize)> = None;
+        for (k, j, step) in moves.iter() {
+            let total = step.saturating_add(self.g[j]);
             if total < best.map_or(INF, |b| b.0) {
-                best = Some((total, s));
+                best = Some((total, k));
             }
         }
-        best
+        let (total, k) = best?;
+        let (dc, dr, _) = MOVES[k];
+        Some((total, Cell::new(at.col.wrapping_add_signed(dc), at.row.wrapping_add_signed(dr))))
     }
 
     /// A shortest path from `start`: the kept part of the last one while each of its moves
@@ -366,6 +366,40 @@ impl DStarLite {
     }
 }
 
+/// The cells whose moves a change of the `changed` cells can alter (each of them and its 8
+/// neighbours), once each, in row-major order: the cells sensed in one look are clustered,
+/// and their neighbourhoods overlap.
+fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
+    let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max()) else {
+        return Vec::new();
+    };
+    let (r0, r1) = changed.iter().fold((u32::MAX, 0), |(a, b), c| (a.min(c.row), b.max(c.row)));
+    let (c0, r0) = (c0.saturating_sub(1), r0.saturating_sub(1));
+    let (c1, r1) = ((c1 + 1).min(spec.cols() - 1), (r1 + 1).min(spec.rows() - 1));
+    let (w, h) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
+    if w * h <= 64 * changed.len() {
+        // A window over the changes: mark, then read in order.
+        let mut marked = vec![false; w * h];
+        for x in changed {
+            for row in x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1) {
+                for col in x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1) {
+                    marked[(row - r0) as usize * w + (col - c0) as usize] = true;
+                }
+            }
+        }
+        (0..w * h).filter(|&k| marked[k]).map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)).collect()
+    } else {
+        // Scattered changes (several looks between two plans).
+        let mut cells: Vec<Cell> = changed
+            .iter()
+            .flat_map(|&x| MOVES.iter().filter_map(move |&(dc, dr, _)| spec.offset(x, dc, dr)).chain([x]))
+            .collect();
+        cells.sort_unstable_by_key(|c| (c.row, c.col));
+        cells.dedup();
+        cells
+    }
+}
+
 impl OnlinePlanner for DStarLite {
     fn observe(&mut self, _known: &OccupancyGrid, changed: &[Cell]) {
         self.pending.extend_from_slice(changed);
@@ -389,19 +423,12 @@ impl OnlinePlanner for DStarLite {
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
         let pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
-        for x in pending {
-            let mut around = [None; 9];
-            around[8] = Some(x);
-            for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
-                around[k] = self.spec.offset(x, dc, dr);
+        for u in around_changes(&self.spec, &pending) {
+            let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
+            if u != self.goal {
+                self.rhs[ui] = self.lookahead(known, ui, col, row);
             }
-            for u in around.into_iter().flatten() {
-                let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
-                if u != self.goal {
-                    self.rhs[ui] = self.lookahead(known, ui, col, row);
-                }
-                self.update_vertex(ui, col, row, from);
-            }
+            self.update_vertex(ui, col, row, from);
         }
         self.compute_shortest_path(known, from);
         let expanded = self.expanded - before;
@@ -417,5 +444,39 @@ impl OnlinePlanner for DStarLite {
 
     fn name(&self) -> &'static str {
         "dstar-lite"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Both ways of listing the cells around changes (a window, or sorting) give every cell
+    /// within one move of a change, once, in row-major order.
+    #[test]
+    fn the_cells_around_changes_are_each_neighbourhood_once_in_order() {
+        let spec = GridSpec::with_size(40, 30, 1.0).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for round in 0..200 {
+            // Clustered changes (the window) and a few far apart (sorting), edges included.
+            let n = rng.random_range(1..12);
+            let spread = if round % 2 == 0 { 4 } else { 40 };
+            let (oc, or) = (rng.random_range(0..40), rng.random_range(0..30));
+            let changed: Vec<Cell> = (0..n)
+                .map(|_| {
+                    let col = (oc + rng.random_range(0..spread)).min(39);
+                    let row = (or + rng.random_range(0..spread)).min(29);
+                    Cell::new(col, row)
+                })
+                .collect();
+            let mut want: Vec<Cell> = (0..spec.len())
+                .map(|i| spec.cell(i))
+                .filter(|c| changed.iter().any(|x| x.col.abs_diff(c.col) <= 1 && x.row.abs_diff(c.row) <= 1))
+                .collect();
+            want.sort_by_key(|c| (c.row, c.col));
+            assert_eq!(around_changes(&spec, &changed), want, "{changed:?}");
+        }
+        assert!(around_changes(&spec, &[]).is_empty());
     }
 }
