@@ -122,3 +122,35 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(128), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// D* Lite planning from cells far apart, obstacles among them (noise can push a driven robot
+    /// into one), agrees with A* from scratch on the map known then, at every plan.
+    #[test]
+    fn dstar_lite_from_any_cell_agrees_with_astar(
+        (truth, start, goal, radius, prior) in random_world(),
+        hops in prop::collection::vec((0u32..20, 0u32..20), 1..12),
+    ) {
+        use gridnav::plan::Planner;
+        use gridnav::plan::online::OnlineSession;
+        let spec = *truth.spec();
+        for model in MODELS {
+            let h = Heuristic::tightest(&model);
+            let planner = DStarLite::new(model, h, spec, goal);
+            let mut session = OnlineSession::with_prior(&truth, planner, radius, prior);
+            let mut astar = AStar::new(model, h);
+            let cells = std::iter::once(start).chain(hops.iter().map(|&(c, r)| Cell::new(c % spec.cols(), r % spec.rows())));
+            for at in cells {
+                session.sense(at);
+                let d = session.plan_from(at).map(|p| p.cost);
+                let a = astar.plan(session.known(), at, goal).map(|p| p.cost);
+                match (&d, &a) {
+                    (Ok(x), Ok(y)) => prop_assert!(same_cost(*x, *y), "{model:?} from {at:?} (obstacle: {}): {x} vs {y}", truth.is_obstacle(at)),
+                    _ => prop_assert_eq!(d.is_ok(), a.is_ok(), "{:?} from {:?}: {:?} vs {:?}", model, at, d, a),
+                }
+            }
+        }
+    }
+}

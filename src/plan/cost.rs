@@ -54,6 +54,8 @@ pub struct Neighbours<T> {
     pub to: [usize; 8],
     /// Each move's cost (meaningless for moves not allowed).
     pub cost: [T; 8],
+    /// Bit `k` is set when neighbour `k` is an obstacle.
+    pub blocked: u32,
 }
 
 impl<T: Copy> Neighbours<T> {
@@ -241,7 +243,7 @@ impl CostModel {
                 *t = index;
             }
         }
-        Neighbours { allowed, to, cost }
+        Neighbours { allowed, to, cost, blocked }
     }
 
     /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
@@ -285,7 +287,7 @@ impl CostModel {
                 *t = index;
             }
         }
-        Neighbours { allowed, to, cost }
+        Neighbours { allowed, to, cost, blocked }
     }
 
     /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).

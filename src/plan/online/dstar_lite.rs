@@ -136,10 +136,12 @@ impl OpenQueue {
             }
         }
         while let Some(e) = self.open.pop() {
+            // Stale or not, what the list popped is its new floor: a push below it would be
+            // queued as equal to it.
+            self.floor = e.f;
             let i = e.index as usize;
             let key = self.queued[i];
             if key != ABSENT && rank(key) == e.f {
-                self.floor = e.f;
                 self.queued[i] = ABSENT;
                 return Some(Top { key, index: i });
             }
@@ -255,6 +257,7 @@ impl DStarLite {
         let si = self.spec.index(start);
         let gi = self.spec.index(self.goal);
         let cols = self.spec.cols() as usize;
+        let blocks = if self.model.blocks() { u32::MAX } else { 0 };
         while let Some(top) = self.open.pop() {
             // Below the start's own k1 (h(start, start) being 0), or tied with it and
             // underconsistent.
@@ -273,8 +276,13 @@ impl DStarLite {
                 continue;
             }
             self.expanded += 1;
-            // Moves into u: whose lookahead u's new value can change.
+            // Moves into u: whose lookahead u's new value can change. Where the model blocks
+            // obstacles, no plan leaves one but from the start, so the others are left out.
             let into = self.model.predecessors(known, self.ticks, ui, col, row);
+            let relaxed = |k: usize| {
+                let bit = 1 << k;
+                into.allowed & bit != 0 && (into.blocked & blocks & bit == 0 || into.to[k] == si)
+            };
             if self.g[ui] > self.rhs[ui] {
                 // Overconsistent: settle u, and offer it to its predecessors. A cell whose rhs
                 // does not change keeps its place: its key, made with an older km, is still a
@@ -284,7 +292,7 @@ impl DStarLite {
                 for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                     let i = into.to[k];
                     let via = into.cost[k].saturating_add(g);
-                    if into.allowed >> k & 1 == 1 && via < self.rhs[i] && i != gi {
+                    if relaxed(k) && via < self.rhs[i] && i != gi {
                         self.rhs[i] = via;
                         self.update_vertex(i, col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize), start);
                     }
@@ -295,7 +303,7 @@ impl DStarLite {
                 self.g[ui] = INF;
                 for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                     let i = into.to[k];
-                    if into.allowed >> k & 1 == 1 && i != gi && self.rhs[i] == into.cost[k].saturating_add(g_old) {
+                    if relaxed(k) && i != gi && self.rhs[i] == into.cost[k].saturating_add(g_old) {
                         let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
                         self.rhs[i] = self.lookahead(known, i, c, r);
                         self.update_vertex(i, c, r, start);
@@ -423,12 +431,26 @@ impl OnlinePlanner for DStarLite {
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
         let pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
+        let blocks = self.model.blocks();
         for u in around_changes(&self.spec, &pending) {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
+            if blocks && u != from && known.is_obstacle_at(ui) {
+                // No move enters it: nothing depends on its value, and it need not be searched.
+                (self.g[ui], self.rhs[ui]) = (INF, INF);
+                self.open.remove(ui);
+                continue;
+            }
             if u != self.goal {
                 self.rhs[ui] = self.lookahead(known, ui, col, row);
             }
             self.update_vertex(ui, col, row, from);
+        }
+        if blocks && from != self.goal && known.is_obstacle(from) {
+            // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
+            // its value was not kept while it was not the start.
+            let (fi, col, row) = (self.spec.index(from), from.col as usize, from.row as usize);
+            self.rhs[fi] = self.lookahead(known, fi, col, row);
+            self.update_vertex(fi, col, row, from);
         }
         self.compute_shortest_path(known, from);
         let expanded = self.expanded - before;
