@@ -432,8 +432,13 @@ impl OnlinePlanner for DStarLite {
         let pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
         let blocks = self.model.blocks();
+        // New obstacles only take moves away: a cell that had no way to the goal still has none.
+        let only_blocked = blocks && pending.iter().all(|&x| known.is_obstacle(x));
         for u in around_changes(&self.spec, &pending) {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
+            if only_blocked && self.rhs[ui] == INF && u != from {
+                continue;
+            }
             if blocks && u != from && known.is_obstacle_at(ui) {
                 // No move enters it: nothing depends on its value, and it need not be searched.
                 (self.g[ui], self.rhs[ui]) = (INF, INF);
