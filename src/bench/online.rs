@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PlannerTotals {
     pub expanded: usize,
-    /// Time in `observe` and `plan_from`.
+    /// Time in building the planner, `observe` and `plan_from`.
     pub time: Duration,
 }
 
@@ -24,18 +24,28 @@ pub struct Lockstep {
     pub mismatches: usize,
 }
 
-/// Runs `planners[0]` and `planners[1]` in lockstep from `start` to `goal`, walking the first
-/// one's plans, for at most `max_steps` steps.
+/// Runs the planners `build` makes in lockstep from `start` to `goal`, walking the first one's
+/// plans, for at most `max_steps` steps. Building a planner is timed with it: one that sets up
+/// per-cell state for the whole grid pays for it on every query.
 pub fn lockstep(
     truth: &OccupancyGrid,
     start: Cell,
     goal: Cell,
-    mut planners: [&mut dyn OnlinePlanner; 2],
+    build: [&dyn Fn() -> Box<dyn OnlinePlanner>; 2],
     sense_radius: u32,
     max_steps: usize,
 ) -> Lockstep {
     let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
     let mut out = Lockstep::default();
+    let mut planners = build.map(|b| {
+        let t = Instant::now();
+        let p = b();
+        (p, t.elapsed())
+    });
+    for (k, (_, t)) in planners.iter().enumerate() {
+        out.totals[k].time += *t;
+    }
+    let mut planners = planners.each_mut().map(|(p, _)| p);
     let mut at = start;
     while at != goal && out.steps < max_steps {
         let changed = sensing::sense(truth, &mut known, at, sense_radius).changed;

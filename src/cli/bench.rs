@@ -194,9 +194,12 @@ fn run_pair(
     radius: u32,
 ) -> Lockstep {
     let spec = *truth.spec();
-    let mut dstar = OnlinePlannerKind::DStarLite.build(model, h, spec, goal, false);
-    let mut replan = OnlinePlannerKind::Replan.build(model, h, spec, goal, false);
-    lockstep(truth, start, goal, [dstar.as_mut(), replan.as_mut()], radius, 16 * spec.len())
+    let build = |kind: OnlinePlannerKind| -> Box<dyn gridnav::plan::online::OnlinePlanner> {
+        kind.build(model, h, spec, goal, false)
+    };
+    let dstar = || build(OnlinePlannerKind::DStarLite);
+    let replan = || build(OnlinePlannerKind::Replan);
+    lockstep(truth, start, goal, [&dstar, &replan], radius, 16 * spec.len())
 }
 
 fn add(total: &mut Lockstep, r: &Lockstep) {

@@ -92,7 +92,7 @@ struct OpenQueue {
     floor: u64,
     /// Cells ranking below `floor`, smallest key first.
     low: BinaryHeap<Reverse<(Key, u32)>>,
-    /// Each cell's queued key, [`ABSENT`] when it is not queued.
+    /// Each cell's queued key, complemented (so that [`ABSENT`] is 0: see [`Values`]).
     queued: Vec<Key>,
 }
 
@@ -100,18 +100,18 @@ impl OpenQueue {
     fn new(cells: usize) -> Self {
         let mut open = OpenList::default();
         open.clear(u64::MAX);
-        OpenQueue { open, floor: 0, low: BinaryHeap::new(), queued: vec![ABSENT; cells] }
+        OpenQueue { open, floor: 0, low: BinaryHeap::new(), queued: vec![!ABSENT; cells] }
     }
 
     #[inline]
     fn key(&self, i: usize) -> Option<Key> {
-        Some(self.queued[i]).filter(|&k| k != ABSENT)
+        Some(!self.queued[i]).filter(|&k| k != ABSENT)
     }
 
     /// Queues cell `i` with `key`, or moves it there.
     #[inline]
     fn set(&mut self, i: usize, key: Key) {
-        self.queued[i] = key;
+        self.queued[i] = !key;
         let f = rank(key);
         if f < self.floor {
             self.low.push(Reverse((key, i as u32)));
@@ -122,7 +122,7 @@ impl OpenQueue {
 
     #[inline]
     fn remove(&mut self, i: usize) {
-        self.queued[i] = ABSENT;
+        self.queued[i] = !ABSENT;
     }
 
     /// Takes out the cell of lowest rank (the lowest key, below the floor).
@@ -130,8 +130,8 @@ impl OpenQueue {
     fn pop(&mut self) -> Option<Top> {
         while let Some(Reverse((key, index))) = self.low.pop() {
             let i = index as usize;
-            if self.queued[i] == key {
-                self.queued[i] = ABSENT;
+            if !self.queued[i] == key {
+                self.queued[i] = !ABSENT;
                 return Some(Top { key, index: i });
             }
         }
@@ -140,13 +140,37 @@ impl OpenQueue {
             // queued as equal to it.
             self.floor = e.f;
             let i = e.index as usize;
-            let key = self.queued[i];
+            let key = !self.queued[i];
             if key != ABSENT && rank(key) == e.f {
-                self.queued[i] = ABSENT;
+                self.queued[i] = !ABSENT;
                 return Some(Top { key, index: i });
             }
         }
         None
+    }
+}
+
+/// A value per cell, [`INF`] until set, stored complemented: a new planner's arrays are then
+/// all zeros, which the allocator hands out as untouched pages, so that a planner costs nothing
+/// to build and its search pays only for the cells it reaches (on a 512 x 512 grid, filling
+/// `g`, `rhs` and the queue's keys took about 2.5 ms a query, more than D* Lite's whole search
+/// on a short one).
+#[derive(Debug, Clone)]
+struct Values(Vec<u64>);
+
+impl Values {
+    fn new(cells: usize) -> Self {
+        Values(vec![!INF; cells])
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> u64 {
+        !self.0[i]
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, v: u64) {
+        self.0[i] = !v;
     }
 }
 
@@ -160,8 +184,8 @@ pub struct DStarLite {
     /// Metres (octile) or moves (unit) per tick.
     unit: f64,
     goal: Cell,
-    g: Vec<u64>,
-    rhs: Vec<u64>,
+    g: Values,
+    rhs: Values,
     /// The inconsistent cells, by key.
     open: OpenQueue,
     km: u64,
@@ -189,8 +213,8 @@ impl DStarLite {
             ticks,
             unit,
             goal,
-            g: vec![INF; n],
-            rhs: vec![INF; n],
+            g: Values::new(n),
+            rhs: Values::new(n),
             open: OpenQueue::new(n),
             km: 0,
             last_start: None,
@@ -199,7 +223,7 @@ impl DStarLite {
             path: Vec::new(),
         };
         let gi = spec.index(goal);
-        d.rhs[gi] = 0;
+        d.rhs.set(gi, 0);
         d.open.set(gi, key_of(0, tie_break(INF, 0)));
         d
     }
@@ -217,7 +241,7 @@ impl DStarLite {
     /// width costs more than the rest of the key).
     #[inline]
     fn key(&self, i: usize, col: usize, row: usize, start: Cell) -> Key {
-        let (g, rhs) = (self.g[i], self.rhs[i]);
+        let (g, rhs) = (self.g.get(i), self.rhs.get(i));
         let m = g.min(rhs);
         let h = self.heuristic.ticks(
             (col as u32).abs_diff(start.col),
@@ -237,13 +261,13 @@ impl DStarLite {
     #[inline]
     fn lookahead(&self, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
         let moves = self.model.neighbours(known, self.ticks, i, col, row);
-        moves.iter().map(|(_, j, step)| step.saturating_add(self.g[j])).min().unwrap_or(INF)
+        moves.iter().map(|(_, j, step)| step.saturating_add(self.g.get(j))).min().unwrap_or(INF)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
     #[inline]
     fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
-        if self.g[i] != self.rhs[i] {
+        if self.g.get(i) != self.rhs.get(i) {
             let key = self.key(i, col, row, start);
             if self.open.key(i) != Some(key) {
                 self.open.set(i, key);
@@ -261,9 +285,9 @@ impl DStarLite {
         while let Some(top) = self.open.pop() {
             // Below the start's own k1 (h(start, start) being 0), or tied with it and
             // underconsistent.
-            let m = self.g[si].min(self.rhs[si]);
+            let m = self.g.get(si).min(self.rhs.get(si));
             let start_k1 = m.saturating_add(self.km);
-            if !(top.key < key_of(start_k1, OVERCONSISTENT) || self.rhs[si] > self.g[si]) {
+            if !(top.key < key_of(start_k1, OVERCONSISTENT) || self.rhs.get(si) > self.g.get(si)) {
                 self.open.set(top.index, top.key);
                 break;
             }
@@ -283,34 +307,34 @@ impl DStarLite {
                 let bit = 1 << k;
                 into.allowed & bit != 0 && (into.blocked & blocks & bit == 0 || into.to[k] == si)
             };
-            if self.g[ui] > self.rhs[ui] {
+            if self.g.get(ui) > self.rhs.get(ui) {
                 // Overconsistent: settle u, and offer it to its predecessors. A cell whose rhs
                 // does not change keeps its place: its key, made with an older km, is still a
                 // lower bound (checked on pop).
-                let g = self.rhs[ui];
-                self.g[ui] = g;
+                let g = self.rhs.get(ui);
+                self.g.set(ui, g);
                 for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                     let i = into.to[k];
                     let via = into.cost[k].saturating_add(g);
-                    if relaxed(k) && via < self.rhs[i] && i != gi {
-                        self.rhs[i] = via;
+                    if relaxed(k) && via < self.rhs.get(i) && i != gi {
+                        self.rhs.set(i, via);
                         self.update_vertex(i, col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize), start);
                     }
                 }
             } else {
                 // Underconsistent: u got dearer; so did whoever relied on it.
-                let g_old = self.g[ui];
-                self.g[ui] = INF;
+                let g_old = self.g.get(ui);
+                self.g.set(ui, INF);
                 for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                     let i = into.to[k];
-                    if relaxed(k) && i != gi && self.rhs[i] == into.cost[k].saturating_add(g_old) {
+                    if relaxed(k) && i != gi && self.rhs.get(i) == into.cost[k].saturating_add(g_old) {
                         let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
-                        self.rhs[i] = self.lookahead(known, i, c, r);
+                        self.rhs.set(i, self.lookahead(known, i, c, r));
                         self.update_vertex(i, c, r, start);
                     }
                 }
                 if ui != gi {
-                    self.rhs[ui] = self.lookahead(known, ui, col, row);
+                    self.rhs.set(ui, self.lookahead(known, ui, col, row));
                 }
                 self.update_vertex(ui, col, row, start);
             }
@@ -322,7 +346,7 @@ impl DStarLite {
         let moves = self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
         let mut best: Option<(u64, usize)> = None;
         for (k, j, step) in moves.iter() {
-            let total = step.saturating_add(self.g[j]);
+            let total = step.saturating_add(self.g.get(j));
             if total < best.map_or(INF, |b| b.0) {
                 best = Some((total, k));
             }
@@ -346,11 +370,11 @@ impl DStarLite {
             None => path.clear(),
         }
         let mut kept = if unchanged && !path.is_empty() { path.len() } else { 1 };
-        let mut value = self.rhs[self.spec.index(start)];
+        let mut value = self.rhs.get(self.spec.index(start));
         while kept < path.len() {
             let (a, b) = (path[kept - 1], path[kept]);
             let diagonal = a.col != b.col && a.row != b.row;
-            let g_b = self.g[self.spec.index(b)];
+            let g_b = self.g.get(self.spec.index(b));
             if self.cost(known, a, b, diagonal).saturating_add(g_b) != value || g_b == INF {
                 break;
             }
@@ -436,17 +460,18 @@ impl OnlinePlanner for DStarLite {
         let only_blocked = blocks && pending.iter().all(|&x| known.is_obstacle(x));
         for u in around_changes(&self.spec, &pending) {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
-            if only_blocked && self.rhs[ui] == INF && u != from {
+            if only_blocked && self.rhs.get(ui) == INF && u != from {
                 continue;
             }
             if blocks && u != from && known.is_obstacle_at(ui) {
                 // No move enters it: nothing depends on its value, and it need not be searched.
-                (self.g[ui], self.rhs[ui]) = (INF, INF);
+                self.g.set(ui, INF);
+                self.rhs.set(ui, INF);
                 self.open.remove(ui);
                 continue;
             }
             if u != self.goal {
-                self.rhs[ui] = self.lookahead(known, ui, col, row);
+                self.rhs.set(ui, self.lookahead(known, ui, col, row));
             }
             self.update_vertex(ui, col, row, from);
         }
@@ -454,14 +479,14 @@ impl OnlinePlanner for DStarLite {
             // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
             // its value was not kept while it was not the start.
             let (fi, col, row) = (self.spec.index(from), from.col as usize, from.row as usize);
-            self.rhs[fi] = self.lookahead(known, fi, col, row);
+            self.rhs.set(fi, self.lookahead(known, fi, col, row));
             self.update_vertex(fi, col, row, from);
         }
         self.compute_shortest_path(known, from);
         let expanded = self.expanded - before;
         // The optimised loop may stop with the start overconsistent (g > rhs); its rhs, the best
         // successor's cost-to-goal plus the step, is then exact.
-        let ticks = self.rhs[self.spec.index(from)];
+        let ticks = self.rhs.get(self.spec.index(from));
         if ticks == INF {
             return Err(PlanError::NoPath);
         }
