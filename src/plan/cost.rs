@@ -407,28 +407,23 @@ mod tests {
                 let steps = model.step_ticks();
                 for i in 0..spec.len() {
                     let c = spec.cell(i);
-                    let neighbours = model.neighbours(&grid, steps, i, c.col as usize, c.row as usize);
-                    let got: Vec<_> = neighbours.iter().collect();
-                    let want: Vec<_> = MOVES
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, &(dc, dr, diagonal))| {
-                            let n = spec.offset(c, dc, dr)?;
-                            model.move_cost(&grid, steps, c, n, diagonal).map(|v| (k, spec.index(n), v))
-                        })
-                        .collect();
-                    assert_eq!(got, want, "{model:?} {cols}x{rows} cell {c:?}");
-                    let predecessors = model.predecessors(&grid, steps, i, c.col as usize, c.row as usize);
-                    let got: Vec<_> = predecessors.iter().collect();
-                    let want: Vec<_> = MOVES
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, &(dc, dr, diagonal))| {
-                            let n = spec.offset(c, dc, dr)?;
-                            model.move_cost(&grid, steps, n, c, diagonal).map(|v| (k, spec.index(n), v))
-                        })
-                        .collect();
-                    assert_eq!(got, want, "into: {model:?} {cols}x{rows} cell {c:?}");
+                    // Each move's cost, out of the cell or (`into`) into it, by `move_cost`.
+                    let want = |into: bool| -> Vec<_> {
+                        MOVES
+                            .iter()
+                            .enumerate()
+                            .filter_map(|(k, &(dc, dr, diagonal))| {
+                                let n = spec.offset(c, dc, dr)?;
+                                let (from, to) = if into { (n, c) } else { (c, n) };
+                                model.move_cost(&grid, steps, from, to, diagonal).map(|v| (k, spec.index(n), v))
+                            })
+                            .collect()
+                    };
+                    let (col, row) = (c.col as usize, c.row as usize);
+                    let got: Vec<_> = model.neighbours(&grid, steps, i, col, row).iter().collect();
+                    assert_eq!(got, want(false), "{model:?} {cols}x{rows} cell {c:?}");
+                    let got: Vec<_> = model.predecessors(&grid, steps, i, col, row).iter().collect();
+                    assert_eq!(got, want(true), "into: {model:?} {cols}x{rows} cell {c:?}");
                 }
             }
         }

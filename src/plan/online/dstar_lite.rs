@@ -3,8 +3,10 @@
 //! It searches backwards from the goal, keeping for each cell `g` (the cost-to-goal found so far)
 //! and `rhs` (the one-step lookahead `min over successors s' of c(s, s') + g(s')`). A cell is
 //! consistent when the two agree; the open list holds the inconsistent ones, keyed
-//! `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`. When sensing changes cells, only the cells
-//! next to them get their `rhs` recomputed, and the search repairs what those changes reach.
+//! `min(g, rhs) + h(start, s) + km` as in the paper, with ties broken otherwise (see
+//! [`tie_break`]). When sensing changes cells, only the cells next to them get their `rhs`
+//! recomputed, and the search repairs what those changes reach. Obstacles are left out of the
+//! search where the model blocks them: no plan leaves one but from the start.
 //! `km` grows by `h(last start, new start)` whenever the robot has moved, which keeps the keys
 //! already in the open list valid lower bounds without re-keying them: the robot may move any
 //! distance, on or off the plan, between two plans.
