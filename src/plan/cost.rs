@@ -59,6 +59,17 @@ pub struct Neighbours<T> {
 }
 
 impl<T: Copy> Neighbours<T> {
+    /// Moves not allowed point back at the cell `index` itself, so that every entry can be read.
+    #[inline(always)]
+    fn new(index: usize, allowed: u32, mut to: [usize; 8], cost: [T; 8], blocked: u32) -> Self {
+        for (k, t) in to.iter_mut().enumerate() {
+            if allowed >> k & 1 == 0 {
+                *t = index;
+            }
+        }
+        Neighbours { allowed, to, cost, blocked }
+    }
+
     /// The allowed moves as `(k, neighbour, cost)`.
     pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
         (0..8).filter(|k| self.allowed >> k & 1 == 1).map(|k| (k, self.to[k], self.cost[k]))
@@ -215,7 +226,7 @@ impl CostModel {
         col: usize,
         row: usize,
     ) -> Neighbours<T> {
-        let (inside, mut to, blocked) = around(grid, index, col, row);
+        let (inside, to, blocked) = around(grid, index, col, row);
         let free = inside & !blocked;
         let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
         let allowed = match *self {
@@ -237,13 +248,7 @@ impl CostModel {
                 *c = *c + T::from(grid.cost_at(to[k])) * per;
             }
         }
-        // Moves not allowed point back at the cell itself, so that every entry can be read.
-        for (k, t) in to.iter_mut().enumerate() {
-            if allowed >> k & 1 == 0 {
-                *t = index;
-            }
-        }
-        Neighbours { allowed, to, cost, blocked }
+        Neighbours::new(index, allowed, to, cost, blocked)
     }
 
     /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
@@ -259,7 +264,7 @@ impl CostModel {
         col: usize,
         row: usize,
     ) -> Neighbours<T> {
-        let (inside, mut to, blocked) = around(grid, index, col, row);
+        let (inside, to, blocked) = around(grid, index, col, row);
         let here_blocked = grid.is_obstacle_at(index);
         let allowed = match *self {
             CostModel::Unit { obstacles: Obstacles::Costly } => inside,
@@ -273,7 +278,9 @@ impl CostModel {
             }
         };
         let (mut straight, mut diagonal) = match self {
-            CostModel::Unit { obstacles: Obstacles::Costly } if here_blocked => (steps.obstacle, steps.obstacle),
+            CostModel::Unit { obstacles: Obstacles::Costly } if here_blocked => {
+                (steps.obstacle, steps.obstacle)
+            }
             _ => (steps.straight, steps.diagonal),
         };
         if let CostModel::Costmap { .. } = self {
@@ -282,12 +289,7 @@ impl CostModel {
             diagonal = diagonal + here * steps.per_cost_diagonal;
         }
         let cost = std::array::from_fn(|k| if k < 4 { straight } else { diagonal });
-        for (k, t) in to.iter_mut().enumerate() {
-            if allowed >> k & 1 == 0 {
-                *t = index;
-            }
-        }
-        Neighbours { allowed, to, cost, blocked }
+        Neighbours::new(index, allowed, to, cost, blocked)
     }
 
     /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).
@@ -415,7 +417,9 @@ mod tests {
                             .filter_map(|(k, &(dc, dr, diagonal))| {
                                 let n = spec.offset(c, dc, dr)?;
                                 let (from, to) = if into { (n, c) } else { (c, n) };
-                                model.move_cost(&grid, steps, from, to, diagonal).map(|v| (k, spec.index(n), v))
+                                model
+                                    .move_cost(&grid, steps, from, to, diagonal)
+                                    .map(|v| (k, spec.index(n), v))
                             })
                             .collect()
                     };

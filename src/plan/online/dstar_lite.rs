@@ -320,7 +320,12 @@ impl DStarLite {
                     let via = into.cost[k].saturating_add(g);
                     if relaxed(k) && via < self.rhs.get(i) && i != gi {
                         self.rhs.set(i, via);
-                        self.update_vertex(i, col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize), start);
+                        self.update_vertex(
+                            i,
+                            col.wrapping_add_signed(dc as isize),
+                            row.wrapping_add_signed(dr as isize),
+                            start,
+                        );
                     }
                 }
             } else {
@@ -330,7 +335,8 @@ impl DStarLite {
                 for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
                     let i = into.to[k];
                     if relaxed(k) && i != gi && self.rhs.get(i) == into.cost[k].saturating_add(g_old) {
-                        let (c, r) = (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
+                        let (c, r) =
+                            (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
                         self.rhs.set(i, self.lookahead(known, i, c, r));
                         self.update_vertex(i, c, r, start);
                     }
@@ -345,7 +351,8 @@ impl DStarLite {
 
     /// The cheapest successor of `at` and the cost through it.
     fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<(u64, Cell)> {
-        let moves = self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
+        let moves =
+            self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
         let mut best: Option<(u64, usize)> = None;
         for (k, j, step) in moves.iter() {
             let total = step.saturating_add(self.g.get(j));
@@ -404,7 +411,8 @@ impl DStarLite {
 /// neighbours), once each, in row-major order: the cells sensed in one look are clustered,
 /// and their neighbourhoods overlap.
 fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
-    let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max()) else {
+    let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max())
+    else {
         return Vec::new();
     };
     let (r0, r1) = changed.iter().fold((u32::MAX, 0), |(a, b), c| (a.min(c.row), b.max(c.row)));
@@ -421,7 +429,10 @@ fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
                 }
             }
         }
-        (0..w * h).filter(|&k| marked[k]).map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)).collect()
+        (0..w * h)
+            .filter(|&k| marked[k])
+            .map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32))
+            .collect()
     } else {
         // Scattered changes (several looks between two plans).
         let mut cells: Vec<Cell> = changed
