@@ -37,15 +37,12 @@ pub fn lockstep(
 ) -> Lockstep {
     let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
     let mut out = Lockstep::default();
-    let mut planners = build.map(|b| {
+    let mut planners: [Box<dyn OnlinePlanner>; 2] = std::array::from_fn(|k| {
         let t = Instant::now();
-        let p = b();
-        (p, t.elapsed())
+        let p = build[k]();
+        out.totals[k].time += t.elapsed();
+        p
     });
-    for (k, (_, t)) in planners.iter().enumerate() {
-        out.totals[k].time += *t;
-    }
-    let mut planners = planners.each_mut().map(|(p, _)| p);
     let mut at = start;
     while at != goal && out.steps < max_steps {
         let changed = sensing::sense(truth, &mut known, at, sense_radius).changed;

@@ -15,19 +15,19 @@ use crate::grid::OccupancyGrid;
 const SLOT: [usize; 9] = [6, 3, 7, 2, usize::MAX, 0, 5, 1, 4];
 
 #[inline(always)]
-fn slot(dx: i32, dy: i32) -> usize {
+const fn slot(dx: i32, dy: i32) -> usize {
     SLOT[(dx + 1 + 3 * (dy + 1)) as usize]
 }
 
 // The slots by name.
-const E: usize = 0;
-const N: usize = 1;
-const W: usize = 2;
-const S: usize = 3;
-const NE: usize = 4;
-const NW: usize = 5;
-const SW: usize = 6;
-const SE: usize = 7;
+const E: usize = slot(1, 0);
+const N: usize = slot(0, 1);
+const W: usize = slot(-1, 0);
+const S: usize = slot(0, -1);
+const NE: usize = slot(1, 1);
+const NW: usize = slot(-1, 1);
+const SW: usize = slot(-1, -1);
+const SE: usize = slot(1, -1);
 
 /// Jump distances of one grid version: 16 bytes per cell.
 #[derive(Debug, Clone)]

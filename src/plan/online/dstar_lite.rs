@@ -309,34 +309,34 @@ impl DStarLite {
                 let bit = 1 << k;
                 into.allowed & bit != 0 && (into.blocked & blocks & bit == 0 || into.to[k] == si)
             };
+            // Column and row of the neighbour `MOVES[k]` away.
+            let beside = |k: usize| {
+                let (dc, dr, _) = MOVES[k];
+                (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize))
+            };
             if self.g.get(ui) > self.rhs.get(ui) {
                 // Overconsistent: settle u, and offer it to its predecessors. A cell whose rhs
                 // does not change keeps its place: its key, made with an older km, is still a
                 // lower bound (checked on pop).
                 let g = self.rhs.get(ui);
                 self.g.set(ui, g);
-                for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+                for k in 0..MOVES.len() {
                     let i = into.to[k];
                     let via = into.cost[k].saturating_add(g);
                     if relaxed(k) && via < self.rhs.get(i) && i != gi {
                         self.rhs.set(i, via);
-                        self.update_vertex(
-                            i,
-                            col.wrapping_add_signed(dc as isize),
-                            row.wrapping_add_signed(dr as isize),
-                            start,
-                        );
+                        let (c, r) = beside(k);
+                        self.update_vertex(i, c, r, start);
                     }
                 }
             } else {
                 // Underconsistent: u got dearer; so did whoever relied on it.
                 let g_old = self.g.get(ui);
                 self.g.set(ui, INF);
-                for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+                for k in 0..MOVES.len() {
                     let i = into.to[k];
                     if relaxed(k) && i != gi && self.rhs.get(i) == into.cost[k].saturating_add(g_old) {
-                        let (c, r) =
-                            (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize));
+                        let (c, r) = beside(k);
                         self.rhs.set(i, self.lookahead(known, i, c, r));
                         self.update_vertex(i, c, r, start);
                     }
@@ -349,20 +349,17 @@ impl DStarLite {
         }
     }
 
-    /// The cheapest successor of `at` and the cost through it.
-    fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<(u64, Cell)> {
+    /// The cheapest successor of `at` (the first of equals), if any has a way to the goal.
+    fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
         let moves =
             self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
-        let mut best: Option<(u64, usize)> = None;
-        for (k, j, step) in moves.iter() {
-            let total = step.saturating_add(self.g.get(j));
-            if total < best.map_or(INF, |b| b.0) {
-                best = Some((total, k));
-            }
-        }
-        let (total, k) = best?;
+        let (k, _) = moves
+            .iter()
+            .map(|(k, j, step)| (k, step.saturating_add(self.g.get(j))))
+            .filter(|&(_, total)| total < INF)
+            .min_by_key(|&(_, total)| total)?;
         let (dc, dr, _) = MOVES[k];
-        Some((total, Cell::new(at.col.wrapping_add_signed(dc), at.row.wrapping_add_signed(dr))))
+        self.spec.offset(at, dc, dr)
     }
 
     /// A shortest path from `start`: the kept part of the last one while each of its moves
@@ -399,7 +396,7 @@ impl DStarLite {
             if path.len() > self.spec.len() {
                 return None; // cannot happen after a completed search; never loop regardless
             }
-            at = self.best_successor(known, at)?.1;
+            at = self.best_successor(known, at)?;
             path.push(at);
         }
         self.path = path.clone();
