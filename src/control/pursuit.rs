@@ -91,32 +91,45 @@ pub struct PurePursuit {
     pub limits: Limits,
 }
 
-/// The point of the polyline `path` nearest to `p`, as (segment, point), and the length from it
-/// to the end of the path.
+/// The point of the polyline `path` nearest to `p`, as (segment, point). Squared distances
+/// screen the segments: only one within rounding of the best so far is measured with `hypot`,
+/// which decides as before (the first of equal ones wins), at a fraction of the calls.
 fn nearest(path: &[Point], p: Point) -> (usize, Point) {
     let mut best = (0, path[0], f64::INFINITY);
+    let mut best_d2 = f64::INFINITY;
     for (k, w) in path.windows(2).enumerate() {
         let (a, b) = (w[0], w[1]);
         let (ux, uy) = (b.x - a.x, b.y - a.y);
         let len2 = ux * ux + uy * uy;
         let t = if len2 > 0.0 { (((p.x - a.x) * ux + (p.y - a.y) * uy) / len2).clamp(0.0, 1.0) } else { 0.0 };
         let q = Point::new(a.x + t * ux, a.y + t * uy);
+        let d2 = (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y);
+        // Both are within a few ulps of the true distance (squared): a margin of 1e-9 keeps
+        // every segment that `hypot` could rank first.
+        if d2 > best_d2 * (1.0 + 1e-9) {
+            continue;
+        }
         let d = q.distance(p);
         if d < best.2 {
             best = (k, q, d);
+            best_d2 = d2;
         }
     }
     (best.0, best.1)
 }
 
 /// The point `dist` metres along `path` from `from` (on segment `seg`), or the path's end; and
-/// the length from `from` to the end.
-fn along(path: &[Point], seg: usize, from: Point, dist: f64) -> (Point, f64) {
+/// the length from `from` to the end, summed only until it passes `enough` (the callers compare
+/// it with thresholds below that, and a sum of lengths only grows).
+fn along(path: &[Point], seg: usize, from: Point, dist: f64, enough: f64) -> (Point, f64) {
     let mut left = dist;
     let mut at = from;
     let mut found = None;
     let mut remaining = 0.0;
     for &next in &path[(seg + 1).min(path.len())..] {
+        if found.is_some() && remaining > enough {
+            break;
+        }
         let step = at.distance(next);
         if found.is_none() {
             if step >= left && step > 0.0 {
@@ -253,10 +266,12 @@ impl PurePursuit {
             .known
             .is_some_and(|k| k.spec().world_to_cell(pose.position()).is_some_and(|c| k.is_obstacle(c)));
         let mut reach = if inside { p.min_lookahead_dist * 0.25 } else { lookahead };
-        let (mut goal_point, mut remaining) = along(full, seg, from, reach);
+        // `remaining` is compared with 0.05 m and the approach distance only.
+        let enough = p.approach_velocity_scaling_dist.max(0.05);
+        let (mut goal_point, mut remaining) = along(full, seg, from, reach, enough);
         while reach > 0.02 && !self.in_sight(input, goal_point) {
             reach *= 0.5;
-            (goal_point, remaining) = along(full, seg, from, reach);
+            (goal_point, remaining) = along(full, seg, from, reach, enough);
         }
         if remaining < 1e-9 && from.distance(pose.position()) < 0.02 {
             return Twist::ZERO; // at the path's end
