@@ -136,8 +136,16 @@ impl World {
     }
 
     /// The distance from `p` to the nearest landmark point (infinite when there is none).
+    /// Squared distances find the nearest; `hypot` measures only the landmarks within rounding
+    /// of it, which gives the value measuring every one gives, at a step of every drive.
     pub fn clearance(&self, p: Point) -> f64 {
-        self.landmarks.iter().map(|l| l.position.distance(p)).fold(f64::INFINITY, f64::min)
+        let d2 = |l: &&Landmark| (l.position.x - p.x).powi(2) + (l.position.y - p.y).powi(2);
+        let nearest = self.landmarks.iter().map(|l| d2(&l)).fold(f64::INFINITY, f64::min);
+        self.landmarks
+            .iter()
+            .filter(|l| d2(l) <= nearest * (1.0 + 1e-9))
+            .map(|l| l.position.distance(p))
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
