@@ -415,6 +415,69 @@ mod tests {
         ControlInput { pose, previous, target: path[0], path, known: None, dt: 0.1 }
     }
 
+    /// The screened search and the shortened sum give what measuring every segment with `hypot`
+    /// and summing the whole path give, on random polylines (repeated and collinear points
+    /// among them) and points on, near and far from them.
+    #[test]
+    fn nearest_and_along_agree_with_measuring_the_whole_path() {
+        fn nearest_all(path: &[Point], p: Point) -> (usize, Point) {
+            let mut best = (0, path[0], f64::INFINITY);
+            for (k, w) in path.windows(2).enumerate() {
+                let (a, b) = (w[0], w[1]);
+                let (ux, uy) = (b.x - a.x, b.y - a.y);
+                let len2 = ux * ux + uy * uy;
+                let t = if len2 > 0.0 {
+                    (((p.x - a.x) * ux + (p.y - a.y) * uy) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = Point::new(a.x + t * ux, a.y + t * uy);
+                if q.distance(p) < best.2 {
+                    best = (k, q, q.distance(p));
+                }
+            }
+            (best.0, best.1)
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for round in 0..20_000 {
+            let n = 2 + round % 9;
+            let mut path: Vec<Point> = Vec::new();
+            for k in 0..n {
+                let p = match (k > 0, (next() * 4.0) as u32) {
+                    (true, 0) => path[k - 1],
+                    // On the cell lattice of a 0.1 m grid, as plans are.
+                    (_, 1) => Point::new((next() * 20.0).round() * 0.1, (next() * 20.0).round() * 0.1),
+                    _ => Point::new(next() * 2.0, next() * 2.0),
+                };
+                path.push(p);
+            }
+            let v = path[round % n];
+            let p = match round % 3 {
+                // At a vertex, or just off it, where two segments are nearly as close.
+                0 => v,
+                1 => Point::new(v.x + (next() - 0.5) * 1e-9, v.y + (next() - 0.5) * 1e-9),
+                _ => Point::new(next() * 2.5 - 0.25, next() * 2.5 - 0.25),
+            };
+            let (seg, from) = nearest(&path, p);
+            assert_eq!((seg, from), nearest_all(&path, p), "round {round}");
+            let dist = next();
+            let (point, _) = along(&path, seg, from, dist, f64::INFINITY);
+            for enough in [0.0, 0.05, 0.6] {
+                let (at, remaining) = along(&path, seg, from, dist, enough);
+                let (_, whole) = along(&path, seg, from, dist, f64::INFINITY);
+                assert_eq!(at, point);
+                // The same answer to every comparison with a threshold up to `enough`.
+                assert!(remaining == whole || (remaining > enough && whole > enough), "round {round}");
+            }
+        }
+    }
+
     #[test]
     fn turns_in_place_toward_a_path_behind_and_drives_a_straight_one() {
         let c = PurePursuit::default();

@@ -391,6 +391,27 @@ pub const BUILTIN_TOML: &str = include_str!("../../scenarios/ds1.toml");
 mod tests {
     use super::*;
 
+    /// The nearest landmark found on squared distances, measured with `hypot`: the value
+    /// measuring every landmark gives, near and far from them and exactly on them.
+    #[test]
+    fn clearance_is_the_smallest_distance_to_a_landmark() {
+        let w = builtin();
+        let mut seed = 12_345u64;
+        for k in 0..20_000 {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            let (a, b) =
+                ((seed >> 11) as f64 / (1u64 << 53) as f64, (seed >> 40) as f64 / (1u64 << 24) as f64);
+            let p = match k % 4 {
+                0 => w.landmarks[k % w.landmarks.len()].position,
+                _ => Point::new(-3.0 + 10.0 * a, -7.0 + 14.0 * b),
+            };
+            let want = w.landmarks.iter().map(|l| l.position.distance(p)).fold(f64::INFINITY, f64::min);
+            assert_eq!(w.clearance(p), want, "{p:?}");
+        }
+        let empty = World { landmarks: Vec::new(), ..w };
+        assert_eq!(empty.clearance(Point::new(0.0, 0.0)), f64::INFINITY);
+    }
+
     #[test]
     fn builtin_world_is_the_study() {
         let w = builtin();
