@@ -148,13 +148,18 @@ impl Planner for AStar {
             }
             let g = space.g(i);
             if i == goal_i {
-                let mut cells = vec![goal];
-                let mut at = i;
-                while space.parent(at) != u32::MAX {
-                    at = space.parent(at) as usize;
-                    cells.push(spec.cell(at));
+                // Counted first, then written from the end: one allocation of the path's length.
+                let space = &*space;
+                let chain = |from: usize| {
+                    std::iter::successors(Some(from), |&at| {
+                        let p = space.parent(at);
+                        (p != u32::MAX).then_some(p as usize)
+                    })
+                };
+                let mut cells = vec![goal; chain(i).count()];
+                for (slot, at) in cells.iter_mut().rev().zip(chain(i)) {
+                    *slot = spec.cell(at);
                 }
-                cells.reverse();
                 return Ok(Plan { cells, cost: g as f64 * self.model.tick_value(&spec), expanded });
             }
             expanded += 1;

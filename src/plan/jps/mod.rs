@@ -229,8 +229,8 @@ impl Walk<'_> {
     }
 
     /// The directions to scan from (x, y), reached moving (dx, dy) (zero at the start).
-    fn directions(&self, x: i32, y: i32, dx: i32, dy: i32, out: &mut Vec<(i32, i32)>) {
-        out.clear();
+    fn directions(&self, x: i32, y: i32, dx: i32, dy: i32, out: &mut Directions) {
+        out.len = 0;
         if dx == 0 && dy == 0 {
             for (ex, ey) in [(1, 0), (0, 1), (-1, 0), (0, -1)] {
                 if self.free(x + ex, y + ey) {
@@ -274,6 +274,26 @@ impl Walk<'_> {
     }
 }
 
+/// The directions to scan from a node, at most eight: on the stack, since a query on a small
+/// map expands a node or two and its allocations were a third of its time (arena).
+#[derive(Debug, Default)]
+struct Directions {
+    dirs: [(i32, i32); 8],
+    len: usize,
+}
+
+impl Directions {
+    #[inline]
+    fn push(&mut self, d: (i32, i32)) {
+        self.dirs[self.len] = d;
+        self.len += 1;
+    }
+
+    fn as_slice(&self) -> &[(i32, i32)] {
+        &self.dirs[..self.len]
+    }
+}
+
 impl Planner for Jps {
     /// Plans under [`CostModel::Octile`](super::CostModel::Octile) without corner cutting,
     /// costs in metres (`r` per straight move).
@@ -303,7 +323,7 @@ impl Planner for Jps {
         space.set(si, 0, u32::MAX);
         space.push_start(Open { f: h(start.col as i32, start.row as i32), index: si as u32 });
         let mut expanded = 0;
-        let mut dirs = Vec::with_capacity(8);
+        let mut dirs = Directions::default();
         let goal_i = spec.index(goal);
         while let Some(Open { f, index: ui }) = space.pop() {
             let ui = ui as usize;
@@ -336,7 +356,7 @@ impl Planner for Jps {
                     space.push(Open { f: g_next.saturating_add(h(jx, jy)), index: ji as u32 }, f);
                 }
             };
-            for &(ex, ey) in &dirs {
+            for &(ex, ey) in dirs.as_slice() {
                 if ex != 0 && ey != 0 {
                     walk.diagonal(x, y, ex, ey, &mut relax);
                 } else if let Some((jx, jy)) = walk.successor(x, y, ex, ey) {
@@ -360,34 +380,42 @@ fn arrival(dx: i32, dy: i32) -> (i32, i32) {
 }
 
 /// The full cell path: jump points from the goal back to the start, each joined to the next by
-/// a diagonal run and then a straight one (either may be empty).
+/// a diagonal run and then a straight one (either may be empty). Written from the end into one
+/// allocation of the path's length, counted first.
 fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec<Cell> {
-    let mut jumps = vec![goal];
-    while let Some(&last) = jumps.last() {
-        match space.parent(last) {
-            u32::MAX => break,
-            p => jumps.push(p as usize),
+    // The jump from a node's parent to it: the parent, and the offset.
+    let jump = |at: usize| match space.parent(at) {
+        u32::MAX => None,
+        p => {
+            let (a, b) = (spec.cell(p as usize), spec.cell(at));
+            Some((p as usize, a, b.col as i64 - a.col as i64, b.row as i64 - a.row as i64))
         }
+    };
+    let mut len = 1;
+    let mut at = goal;
+    while let Some((p, _, ox, oy)) = jump(at) {
+        len += ox.abs().max(oy.abs()) as usize;
+        at = p;
     }
-    jumps.reverse();
-    let mut cells = vec![spec.cell(jumps[0])];
-    for w in jumps.windows(2) {
-        let (a, b) = (spec.cell(w[0]), spec.cell(w[1]));
-        let (ox, oy) = (b.col as i64 - a.col as i64, b.row as i64 - a.row as i64);
+    let mut cells = vec![spec.cell(at); len];
+    let (mut end, mut at) = (len - 1, goal);
+    while let Some((p, a, ox, oy)) = jump(at) {
         let (sx, sy) = (ox.signum(), oy.signum());
         let diagonal = ox.abs().min(oy.abs());
-        let mut at = a;
-        for k in 0..ox.abs().max(oy.abs()) {
-            let (mx, my) = if k < diagonal {
-                (sx, sy)
-            } else if ox.abs() > oy.abs() {
-                (sx, 0)
+        let steps = ox.abs().max(oy.abs());
+        for k in 1..=steps {
+            // k moves from a: the diagonal ones first, then straight along the longer axis.
+            let d = k.min(diagonal);
+            let (mut c, mut r) = (a.col as i64 + sx * d, a.row as i64 + sy * d);
+            if ox.abs() > oy.abs() {
+                c += sx * (k - d);
             } else {
-                (0, sy)
-            };
-            at = Cell::new((at.col as i64 + mx) as u32, (at.row as i64 + my) as u32);
-            cells.push(at);
+                r += sy * (k - d);
+            }
+            cells[end + k as usize - steps as usize] = Cell::new(c as u32, r as u32);
         }
+        end -= steps as usize;
+        at = p;
     }
     cells
 }
