@@ -119,71 +119,95 @@ impl AStar {
 
 impl Planner for AStar {
     fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
-        let spec = *grid.spec();
-        let ticks = self.model.step_ticks();
         if self.model.blocks() && goal != start && grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
-        let heuristic = self.heuristic;
-        let h = |c: Cell| {
-            heuristic.ticks(
-                c.col.abs_diff(goal.col),
-                c.row.abs_diff(goal.row),
-                ticks.straight,
-                ticks.diagonal,
-            )
-        };
-        let space = &mut self.space;
-        space.begin(spec.len(), self.model.dearest_step_ticks());
-        let start_i = spec.index(start);
-        let goal_i = spec.index(goal);
-        space.set(start_i, 0, u32::MAX);
-        space.push_start(Open { f: h(start), index: start_i as u32 });
-        let mut expanded = 0;
-        let cols = spec.cols();
-        while let Some(Open { f, index }) = space.pop() {
-            let i = index as usize;
-            if !space.expand(i) {
-                continue;
+        // One copy of the search per move rule, the rule a constant in each, so that the
+        // compiler drops the other rules' branches from the loop over neighbours.
+        use super::Obstacles::{Blocked, Costly};
+        let (space, heuristic) = (&mut self.space, self.heuristic);
+        match self.model {
+            CostModel::Unit { obstacles: Costly } => {
+                search(CostModel::Unit { obstacles: Costly }, heuristic, space, grid, start, goal)
             }
-            let g = space.g(i);
-            if i == goal_i {
-                // Counted first, then written from the end: one allocation of the path's length.
-                let space = &*space;
-                let chain = |from: usize| {
-                    std::iter::successors(Some(from), |&at| {
-                        let p = space.parent(at);
-                        (p != u32::MAX).then_some(p as usize)
-                    })
-                };
-                let mut cells = vec![goal; chain(i).count()];
-                for (slot, at) in cells.iter_mut().rev().zip(chain(i)) {
-                    *slot = spec.cell(at);
-                }
-                return Ok(Plan { cells, cost: g as f64 * self.model.tick_value(&spec), expanded });
+            CostModel::Unit { obstacles: Blocked } => {
+                search(CostModel::Unit { obstacles: Blocked }, heuristic, space, grid, start, goal)
             }
-            expanded += 1;
-            let (col, row) = (index % cols, index / cols);
-            let moves = self.model.neighbours(grid, ticks, i, col as usize, row as usize);
-            for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
-                let j = moves.to[k];
-                // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
-                let g_next = g.saturating_add(moves.cost[k]);
-                // One branch per move (`to` is the cell itself where a move is not allowed): which
-                // neighbours improve is a coin toss to the branch predictor.
-                if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
-                    space.set(j, g_next, index);
-                    let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                    let h = heuristic.ticks(
-                        c.abs_diff(goal.col),
-                        r.abs_diff(goal.row),
-                        ticks.straight,
-                        ticks.diagonal,
-                    );
-                    space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
-                }
+            CostModel::Octile { corner_cutting: true } => {
+                search(CostModel::Octile { corner_cutting: true }, heuristic, space, grid, start, goal)
+            }
+            CostModel::Octile { corner_cutting: false } => {
+                search(CostModel::Octile { corner_cutting: false }, heuristic, space, grid, start, goal)
+            }
+            model @ CostModel::Costmap { .. } => search(model, heuristic, space, grid, start, goal),
+        }
+    }
+}
+
+/// A* from `start` to `goal` under `model`: inlined into each of [`AStar::plan`]'s arms.
+#[inline(always)]
+fn search(
+    model: CostModel,
+    heuristic: Heuristic,
+    space: &mut SearchSpace,
+    grid: &OccupancyGrid,
+    start: Cell,
+    goal: Cell,
+) -> Result<Plan, PlanError> {
+    let spec = *grid.spec();
+    let ticks = model.step_ticks();
+    let h = |c: Cell| {
+        heuristic.ticks(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), ticks.straight, ticks.diagonal)
+    };
+    space.begin(spec.len(), model.dearest_step_ticks());
+    let start_i = spec.index(start);
+    let goal_i = spec.index(goal);
+    space.set(start_i, 0, u32::MAX);
+    space.push_start(Open { f: h(start), index: start_i as u32 });
+    let mut expanded = 0;
+    let cols = spec.cols();
+    while let Some(Open { f, index }) = space.pop() {
+        let i = index as usize;
+        if !space.expand(i) {
+            continue;
+        }
+        let g = space.g(i);
+        if i == goal_i {
+            // Counted first, then written from the end: one allocation of the path's length.
+            let space = &*space;
+            let chain = |from: usize| {
+                std::iter::successors(Some(from), |&at| {
+                    let p = space.parent(at);
+                    (p != u32::MAX).then_some(p as usize)
+                })
+            };
+            let mut cells = vec![goal; chain(i).count()];
+            for (slot, at) in cells.iter_mut().rev().zip(chain(i)) {
+                *slot = spec.cell(at);
+            }
+            return Ok(Plan { cells, cost: g as f64 * model.tick_value(&spec), expanded });
+        }
+        expanded += 1;
+        let (col, row) = (index % cols, index / cols);
+        let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
+        for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+            let j = moves.to[k];
+            // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
+            let g_next = g.saturating_add(moves.cost[k]);
+            // One branch per move (`to` is the cell itself where a move is not allowed): which
+            // neighbours improve is a coin toss to the branch predictor.
+            if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
+                space.set(j, g_next, index);
+                let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
+                let h = heuristic.ticks(
+                    c.abs_diff(goal.col),
+                    r.abs_diff(goal.row),
+                    ticks.straight,
+                    ticks.diagonal,
+                );
+                space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
             }
         }
-        Err(PlanError::NoPath)
     }
+    Err(PlanError::NoPath)
 }
