@@ -136,7 +136,7 @@ pub struct OnlineArgs {
     queries: usize,
     /// Which bucket to take queries from, as a fraction of the largest (longer paths higher).
     /// At 0.1 the default maps take long: replanning from scratch on maze512-1-0 at radius 1
-    /// was still running after 11 minutes (a robot in a 1-wide maze explores its dead ends).
+    /// was still running after 11 minutes.
     #[arg(long, default_value_t = 0.5)]
     bucket: f64,
     /// Print JSON instead of a table.
