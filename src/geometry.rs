@@ -18,6 +18,20 @@ impl Point {
     pub fn distance(self, other: Point) -> f64 {
         (self.x - other.x).hypot(self.y - other.y)
     }
+
+    pub fn distance_squared(self, other: Point) -> f64 {
+        (self.x - other.x) * (self.x - other.x) + (self.y - other.y) * (self.y - other.y)
+    }
+}
+
+/// Whether a candidate at squared distance `d2` could be nearer than the best so far, at
+/// `best_d2`, when [`Point::distance`] decides: both are within a few ulps of the true value, so
+/// a margin of 1e-9 keeps every candidate that `hypot` could rank first. Searches for the
+/// nearest of many screen on this and call `hypot` for the few that pass, getting the answer
+/// measuring every candidate gets.
+#[inline]
+pub fn could_be_nearer(d2: f64, best_d2: f64) -> bool {
+    d2 <= best_d2 * (1.0 + 1e-9)
 }
 
 /// A robot's position and heading: metres and radians, theta wrapped to (-pi, pi].

@@ -15,7 +15,7 @@
 //! until it stays clear. Every command then passes the acceleration limits.
 
 use super::{ControlInput, Controller, Limits};
-use crate::geometry::{Point, Twist, angle_diff};
+use crate::geometry::{Point, Twist, angle_diff, could_be_nearer};
 use serde::{Deserialize, Serialize};
 
 /// Parameters, with Nav2's names where they have them.
@@ -91,22 +91,23 @@ pub struct PurePursuit {
     pub limits: Limits,
 }
 
-/// The point of the polyline `path` nearest to `p`, as (segment, point). Squared distances
-/// screen the segments: only one within rounding of the best so far is measured with `hypot`,
-/// which decides as before (the first of equal ones wins), at a fraction of the calls.
+/// The point of the segment from `a` to `b` nearest to `p`.
+fn closest_on_segment(a: Point, b: Point, p: Point) -> Point {
+    let (ux, uy) = (b.x - a.x, b.y - a.y);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 > 0.0 { (((p.x - a.x) * ux + (p.y - a.y) * uy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    Point::new(a.x + t * ux, a.y + t * uy)
+}
+
+/// The point of the polyline `path` nearest to `p`, as (segment, point): the first of equally
+/// near ones by `hypot`, screened on squared distances ([`could_be_nearer`]).
 fn nearest(path: &[Point], p: Point) -> (usize, Point) {
     let mut best = (0, path[0], f64::INFINITY);
     let mut best_d2 = f64::INFINITY;
     for (k, w) in path.windows(2).enumerate() {
-        let (a, b) = (w[0], w[1]);
-        let (ux, uy) = (b.x - a.x, b.y - a.y);
-        let len2 = ux * ux + uy * uy;
-        let t = if len2 > 0.0 { (((p.x - a.x) * ux + (p.y - a.y) * uy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let q = Point::new(a.x + t * ux, a.y + t * uy);
-        let d2 = (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y);
-        // Both are within a few ulps of the true distance (squared): a margin of 1e-9 keeps
-        // every segment that `hypot` could rank first.
-        if d2 > best_d2 * (1.0 + 1e-9) {
+        let q = closest_on_segment(w[0], w[1], p);
+        let d2 = q.distance_squared(p);
+        if !could_be_nearer(d2, best_d2) {
             continue;
         }
         let d = q.distance(p);
@@ -423,15 +424,7 @@ mod tests {
         fn nearest_all(path: &[Point], p: Point) -> (usize, Point) {
             let mut best = (0, path[0], f64::INFINITY);
             for (k, w) in path.windows(2).enumerate() {
-                let (a, b) = (w[0], w[1]);
-                let (ux, uy) = (b.x - a.x, b.y - a.y);
-                let len2 = ux * ux + uy * uy;
-                let t = if len2 > 0.0 {
-                    (((p.x - a.x) * ux + (p.y - a.y) * uy) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let q = Point::new(a.x + t * ux, a.y + t * uy);
+                let q = closest_on_segment(w[0], w[1], p);
                 if q.distance(p) < best.2 {
                     best = (k, q, q.distance(p));
                 }
@@ -467,10 +460,9 @@ mod tests {
             let (seg, from) = nearest(&path, p);
             assert_eq!((seg, from), nearest_all(&path, p), "round {round}");
             let dist = next();
-            let (point, _) = along(&path, seg, from, dist, f64::INFINITY);
+            let (point, whole) = along(&path, seg, from, dist, f64::INFINITY);
             for enough in [0.0, 0.05, 0.6] {
                 let (at, remaining) = along(&path, seg, from, dist, enough);
-                let (_, whole) = along(&path, seg, from, dist, f64::INFINITY);
                 assert_eq!(at, point);
                 // The same answer to every comparison with a threshold up to `enough`.
                 assert!(remaining == whole || (remaining > enough && whole > enough), "round {round}");

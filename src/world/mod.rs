@@ -15,7 +15,7 @@ pub mod scenario;
 pub mod utias;
 
 use crate::error::{EndpointError, Error, GridError, ParseError, Result};
-use crate::geometry::Point;
+use crate::geometry::{Point, could_be_nearer};
 use crate::grid::{
     Bounds, Cell, CellState, DistanceField, GridSpec, Inflation, InflationShape, OccupancyGrid,
 };
@@ -135,15 +135,15 @@ impl World {
             .collect()
     }
 
-    /// The distance from `p` to the nearest landmark point (infinite when there is none).
-    /// Squared distances find the nearest; `hypot` measures only the landmarks within rounding
-    /// of it, which gives the value measuring every one gives, at a step of every drive.
+    /// The distance from `p` to the nearest landmark point (infinite when there is none),
+    /// screened on squared distances ([`could_be_nearer`]): it is measured at every step of
+    /// every drive.
     pub fn clearance(&self, p: Point) -> f64 {
-        let d2 = |l: &&Landmark| (l.position.x - p.x).powi(2) + (l.position.y - p.y).powi(2);
-        let nearest = self.landmarks.iter().map(|l| d2(&l)).fold(f64::INFINITY, f64::min);
+        let nearest =
+            self.landmarks.iter().map(|l| l.position.distance_squared(p)).fold(f64::INFINITY, f64::min);
         self.landmarks
             .iter()
-            .filter(|l| d2(l) <= nearest * (1.0 + 1e-9))
+            .filter(|l| could_be_nearer(l.position.distance_squared(p), nearest))
             .map(|l| l.position.distance(p))
             .fold(f64::INFINITY, f64::min)
     }
