@@ -154,3 +154,46 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(128), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// A planner given goal after goal on one map plans every run exactly as a new one would:
+    /// the same cells, costs and expansions at every step.
+    #[test]
+    fn a_retargeted_planner_plans_as_a_new_one(
+        (truth, start, goal, radius, prior) in random_world(),
+        queries in prop::collection::vec((0u32..20, 0u32..20, 0u32..20, 0u32..20), 1..4),
+    ) {
+        let spec = *truth.spec();
+        let on_grid = |c: u32, r: u32| Cell::new(c % spec.cols(), r % spec.rows());
+        let queries: Vec<(Cell, Cell)> = std::iter::once((start, goal))
+            .chain(queries.iter().map(|&(sc, sr, gc, gr)| (on_grid(sc, sr), on_grid(gc, gr))))
+            .collect();
+        for model in MODELS {
+            let h = Heuristic::tightest(&model);
+            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, ..OnlineConfig::for_grid(&truth) };
+            let mut kept: [Box<dyn OnlinePlanner>; 2] = [
+                Box::new(Replanner::new(AStar::new(model, h), goal)),
+                Box::new(DStarLite::new(model, h, spec, goal)),
+            ];
+            for &(s, g) in &queries {
+                for planner in kept.iter_mut() {
+                    planner.retarget(g);
+                    let fresh: Box<dyn OnlinePlanner> = match planner.name() {
+                        "replan" => Box::new(Replanner::new(AStar::new(model, h), g)),
+                        _ => Box::new(DStarLite::new(model, h, spec, g)),
+                    };
+                    let want = run_online(&truth, s, g, fresh, config);
+                    let got = run_online(&truth, s, g, &mut *planner, config);
+                    let trace = |r: &gridnav::plan::online::OnlineRun| {
+                        r.steps.iter().map(|s| (s.cell, s.plan_cost, s.expanded)).collect::<Vec<_>>()
+                    };
+                    prop_assert_eq!(&got.cells, &want.cells, "{} {:?} from {:?} to {:?}", planner.name(), model, s, g);
+                    prop_assert_eq!(trace(&got), trace(&want));
+                    prop_assert_eq!(&got.failure, &want.failure);
+                }
+            }
+        }
+    }
+}

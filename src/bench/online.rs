@@ -2,7 +2,7 @@
 //! same known map, the robot takes the first planner's next cell. Expansions and planning time
 //! are summed per planner, and every step's two costs are compared.
 
-use crate::grid::{Cell, CellState, OccupancyGrid};
+use crate::grid::{Cell, OccupancyGrid};
 use crate::plan::online::{OnlinePlanner, sensing};
 use std::time::{Duration, Instant};
 
@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PlannerTotals {
     pub expanded: usize,
-    /// Time in building the planner, `observe` and `plan_from`.
+    /// Time in `retarget`, `observe` and `plan_from`.
     pub time: Duration,
 }
 
@@ -24,25 +24,25 @@ pub struct Lockstep {
     pub mismatches: usize,
 }
 
-/// Runs the planners `build` makes in lockstep from `start` to `goal`, walking the first one's
-/// plans, for at most `max_steps` steps. Building a planner is timed with it: one that sets up
-/// per-cell state for the whole grid pays for it on every query.
+/// Runs two planners in lockstep from `start` to `goal` on `known` (sensed from `truth` as the
+/// robot goes), walking the first one's plans, for at most `max_steps` steps. Each is first
+/// retargeted to `goal`, timed, so that a caller may keep them over a map's queries, as a robot
+/// given goal after goal keeps its planner (building them is the caller's to time).
 pub fn lockstep(
     truth: &OccupancyGrid,
+    mut known: OccupancyGrid,
     start: Cell,
     goal: Cell,
-    build: [&dyn Fn() -> Box<dyn OnlinePlanner>; 2],
+    mut planners: [&mut dyn OnlinePlanner; 2],
     sense_radius: u32,
     max_steps: usize,
 ) -> Lockstep {
-    let mut known = OccupancyGrid::filled(*truth.spec(), CellState::Unknown);
     let mut out = Lockstep::default();
-    let mut planners: [Box<dyn OnlinePlanner>; 2] = std::array::from_fn(|k| {
+    for (k, p) in planners.iter_mut().enumerate() {
         let t = Instant::now();
-        let p = build[k]();
+        p.retarget(goal);
         out.totals[k].time += t.elapsed();
-        p
-    });
+    }
     let mut at = start;
     while at != goal && out.steps < max_steps {
         let changed = sensing::sense(truth, &mut known, at, sense_radius).changed;

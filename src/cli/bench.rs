@@ -139,6 +139,10 @@ pub struct OnlineArgs {
     /// was still running after 11 minutes.
     #[arg(long, default_value_t = 0.5)]
     bucket: f64,
+    /// Keep both planners over a map's queries, retargeted to each goal, instead of building
+    /// them for every query: their searches without the cost of setting up per-cell state.
+    #[arg(long)]
+    keep: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -187,21 +191,40 @@ struct Row {
     result: Lockstep,
 }
 
-fn run_pair(
-    truth: &OccupancyGrid,
-    start: Cell,
-    goal: Cell,
+/// D* Lite and replanning from scratch on one map, built for each query or kept over them.
+struct Pair {
+    spec: gridnav::grid::GridSpec,
     model: CostModel,
-    h: Heuristic,
-    radius: u32,
-) -> Lockstep {
-    let spec = *truth.spec();
-    let build = |kind: OnlinePlannerKind| -> Box<dyn gridnav::plan::online::OnlinePlanner> {
-        kind.build(model, h, spec, goal, false)
-    };
-    let dstar = || build(OnlinePlannerKind::DStarLite);
-    let replan = || build(OnlinePlannerKind::Replan);
-    lockstep(truth, start, goal, [&dstar, &replan], radius, 16 * spec.len())
+    heuristic: Heuristic,
+    keep: bool,
+    planners: Option<[Box<dyn gridnav::plan::online::OnlinePlanner + Send>; 2]>,
+}
+
+impl Pair {
+    fn new(spec: gridnav::grid::GridSpec, model: CostModel, heuristic: Heuristic, keep: bool) -> Pair {
+        Pair { spec, model, heuristic, keep, planners: None }
+    }
+
+    /// One query in lockstep, added to `total` with the time of building the planners.
+    fn run(&mut self, truth: &OccupancyGrid, start: Cell, goal: Cell, radius: u32, total: &mut Lockstep) {
+        if !self.keep {
+            self.planners = None;
+        }
+        let known = OccupancyGrid::filled(self.spec, gridnav::grid::CellState::Unknown);
+        let (model, h, spec) = (self.model, self.heuristic, self.spec);
+        let mut k = 0;
+        let [d, r] = self.planners.get_or_insert_with(|| {
+            [OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan].map(|kind| {
+                let t = std::time::Instant::now();
+                let p = kind.build(model, h, spec, goal, false);
+                total.totals[k].time += t.elapsed();
+                k += 1;
+                p
+            })
+        });
+        let run = lockstep(truth, known, start, goal, [d, r], radius, 16 * spec.len());
+        add(total, &run);
+    }
 }
 
 fn add(total: &mut Lockstep, r: &Lockstep) {
@@ -228,11 +251,16 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
     for &radius in &a.radius {
         let mut total = Lockstep { reached: true, ..Lockstep::default() };
         let mut n = 0;
+        let mut pair: Option<Pair> = None;
         // One pass plans for a fifth of a millisecond, within the timer's noise: many passes.
         for _ in 0..SET_B_PASSES {
             for case in world.cases.iter().filter(|c| c.name.starts_with('B')) {
                 let p = case.problem(&world)?;
-                add(&mut total, &run_pair(&p.grid, p.start, p.goal, model, Heuristic::Chebyshev, radius));
+                let spec = *p.grid.spec();
+                if pair.as_ref().is_none_or(|pair| pair.spec != spec) {
+                    pair = Some(Pair::new(spec, model, Heuristic::Chebyshev, a.keep));
+                }
+                pair.as_mut().expect("made above").run(&p.grid, p.start, p.goal, radius, &mut total);
                 n += 1;
             }
         }
@@ -249,8 +277,9 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
         let name = path.file_name().map(|n| n.to_string_lossy().replace(".map.scen", "")).unwrap_or_default();
         for &radius in &a.radius {
             let mut total = Lockstep { reached: true, ..Lockstep::default() };
+            let mut pair = Pair::new(*grid.spec(), octile, Heuristic::Octile, a.keep);
             for q in &chosen {
-                add(&mut total, &run_pair(&grid, q.start, q.goal, octile, Heuristic::Octile, radius));
+                pair.run(&grid, q.start, q.goal, radius, &mut total);
             }
             eprintln!("gridnav: {name} radius {radius} done");
             rows.push(Row {

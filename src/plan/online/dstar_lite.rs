@@ -127,6 +127,13 @@ impl OpenQueue {
         self.queued[i] = !ABSENT;
     }
 
+    /// Empties the list; the cells' keys are the caller's to clear.
+    fn clear(&mut self) {
+        self.open.clear(u64::MAX);
+        self.floor = 0;
+        self.low.clear();
+    }
+
     /// Takes out the cell of lowest rank (the lowest key, below the floor).
     #[inline]
     fn pop(&mut self) -> Option<Top> {
@@ -190,6 +197,11 @@ pub struct DStarLite {
     rhs: Values,
     /// The inconsistent cells, by key.
     open: OpenQueue,
+    /// Cells whose `rhs` went from [`INF`] to finite (some twice): every cell holding any value,
+    /// which is all that [`OnlinePlanner::retarget`] resets. `None` until a planner is first
+    /// retargeted after planning (a planner built per goal never is), and once the list would
+    /// outgrow the grid: the reset then clears everything.
+    touched: Option<Vec<u32>>,
     km: u64,
     last_start: Option<Cell>,
     /// Cells that became obstacles since the last plan.
@@ -218,16 +230,38 @@ impl DStarLite {
             g: Values::new(n),
             rhs: Values::new(n),
             open: OpenQueue::new(n),
+            touched: None,
             km: 0,
             last_start: None,
             pending: Vec::new(),
             expanded: 0,
             path: Vec::new(),
         };
-        let gi = spec.index(goal);
-        d.rhs.set(gi, 0);
-        d.open.set(gi, key_of(0, tie_break(INF, 0)));
+        d.seed_goal();
         d
+    }
+
+    /// The search's start: the goal, consistent at 0, queued.
+    fn seed_goal(&mut self) {
+        let gi = self.spec.index(self.goal);
+        self.set_rhs(gi, 0);
+        self.open.set(gi, key_of(0, tie_break(INF, 0)));
+    }
+
+    /// Sets a cell's `rhs`, noting a cell that starts to hold a value.
+    #[inline(always)]
+    fn set_rhs(&mut self, i: usize, v: u64) {
+        if let Some(touched) = &mut self.touched
+            && v != INF
+            && self.rhs.get(i) == INF
+        {
+            if touched.len() < self.g.0.len() {
+                touched.push(i as u32);
+            } else {
+                self.touched = None;
+            }
+        }
+        self.rhs.set(i, v);
     }
 
     fn h(&self, a: Cell, b: Cell) -> u64 {
@@ -324,7 +358,7 @@ impl DStarLite {
                     let i = into.to[k];
                     let via = into.cost[k].saturating_add(g);
                     if relaxed(k) && via < self.rhs.get(i) && i != gi {
-                        self.rhs.set(i, via);
+                        self.set_rhs(i, via);
                         let (c, r) = beside(k);
                         self.update_vertex(i, c, r, start);
                     }
@@ -337,12 +371,12 @@ impl DStarLite {
                     let i = into.to[k];
                     if relaxed(k) && i != gi && self.rhs.get(i) == into.cost[k].saturating_add(g_old) {
                         let (c, r) = beside(k);
-                        self.rhs.set(i, self.lookahead(known, i, c, r));
+                        self.set_rhs(i, self.lookahead(known, i, c, r));
                         self.update_vertex(i, c, r, start);
                     }
                 }
                 if ui != gi {
-                    self.rhs.set(ui, self.lookahead(known, ui, col, row));
+                    self.set_rhs(ui, self.lookahead(known, ui, col, row));
                 }
                 self.update_vertex(ui, col, row, start);
             }
@@ -443,6 +477,44 @@ fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
 }
 
 impl OnlinePlanner for DStarLite {
+    fn retarget(&mut self, goal: Cell) {
+        if self.last_start.is_none() {
+            // Nothing planned since the last reset: only the goal holds a value.
+            let gi = self.spec.index(self.goal);
+            self.rhs.set(gi, INF);
+            self.open.remove(gi);
+            if let Some(cells) = &mut self.touched {
+                cells.clear();
+            }
+        } else {
+            match self.touched.take() {
+                Some(mut cells) => {
+                    for &i in &cells {
+                        let i = i as usize;
+                        self.g.set(i, INF);
+                        self.rhs.set(i, INF);
+                        self.open.remove(i);
+                    }
+                    cells.clear();
+                    self.touched = Some(cells);
+                }
+                None => {
+                    self.g.0.fill(!INF);
+                    self.rhs.0.fill(!INF);
+                    self.open.queued.fill(!ABSENT);
+                    self.touched = Some(Vec::new());
+                }
+            }
+        }
+        self.open.clear();
+        self.km = 0;
+        self.last_start = None;
+        self.pending.clear();
+        self.path.clear();
+        self.goal = goal;
+        self.seed_goal();
+    }
+
     fn observe(&mut self, _known: &OccupancyGrid, changed: &[Cell]) {
         self.pending.extend_from_slice(changed);
     }
@@ -476,12 +548,12 @@ impl OnlinePlanner for DStarLite {
             if blocks && u != from && known.is_obstacle_at(ui) {
                 // No move enters it: nothing depends on its value, and it need not be searched.
                 self.g.set(ui, INF);
-                self.rhs.set(ui, INF);
+                self.set_rhs(ui, INF);
                 self.open.remove(ui);
                 continue;
             }
             if u != self.goal {
-                self.rhs.set(ui, self.lookahead(known, ui, col, row));
+                self.set_rhs(ui, self.lookahead(known, ui, col, row));
             }
             self.update_vertex(ui, col, row, from);
         }
@@ -489,7 +561,7 @@ impl OnlinePlanner for DStarLite {
             // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
             // its value was not kept while it was not the start.
             let (fi, col, row) = (self.spec.index(from), from.col as usize, from.row as usize);
-            self.rhs.set(fi, self.lookahead(known, fi, col, row));
+            self.set_rhs(fi, self.lookahead(known, fi, col, row));
             self.update_vertex(fi, col, row, from);
         }
         self.compute_shortest_path(known, from);
@@ -540,5 +612,50 @@ mod tests {
             assert_eq!(around_changes(&spec, &changed), want, "{changed:?}");
         }
         assert!(around_changes(&spec, &[]).is_empty());
+    }
+
+    /// Retargeting resets the listed cells, or every cell where nothing was listed (a planner
+    /// built for one goal) or the list outgrew the grid: the next goal's plans are a new
+    /// planner's either way.
+    #[test]
+    fn retargeting_resets_the_listed_cells_or_all_of_them() {
+        let spec = GridSpec::with_size(9, 7, 1.0).unwrap();
+        let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
+        for row in 1..6 {
+            truth.set(Cell::new(4, row), crate::grid::CellState::Occupied);
+        }
+        let model = CostModel::Octile { corner_cutting: false };
+        let run = |p: &mut DStarLite, goal: Cell| {
+            let mut known = OccupancyGrid::filled(spec, crate::grid::CellState::Unknown);
+            let mut at = Cell::new(0, 3);
+            let mut plans = Vec::new();
+            while at != goal && plans.len() < 100 {
+                let changed = super::super::sensing::sense(&truth, &mut known, at, 1).changed;
+                p.observe(&known, &changed);
+                let plan = p.plan_from(&known, at).unwrap();
+                at = plan.cells[1];
+                plans.push(plan);
+            }
+            plans
+        };
+        let mut kept = DStarLite::new(model, Heuristic::Octile, spec, Cell::new(8, 3));
+        run(&mut kept, Cell::new(8, 3));
+        assert!(kept.touched.is_none(), "a planner built for one goal lists nothing");
+        // Unlisted, then listed, then past the grid's size and unlisted again, then listed.
+        for (k, goal) in
+            [Cell::new(8, 0), Cell::new(8, 6), Cell::new(7, 1), Cell::new(8, 5)].into_iter().enumerate()
+        {
+            if k == 2 {
+                for i in 0..2 * spec.len() {
+                    kept.set_rhs(i % spec.len(), 1);
+                    kept.set_rhs(i % spec.len(), INF);
+                }
+                assert!(kept.touched.is_none(), "the list gave up past the grid's size");
+            }
+            kept.retarget(goal);
+            assert_eq!(kept.touched.as_ref().map(Vec::len), Some(1), "only the goal holds a value");
+            let mut fresh = DStarLite::new(model, Heuristic::Octile, spec, goal);
+            assert_eq!(run(&mut kept, goal), run(&mut fresh, goal));
+        }
     }
 }

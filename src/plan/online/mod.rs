@@ -19,8 +19,12 @@ use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 use crate::plan::Plan;
 
-/// A planner for a map that grows: one goal, many starts.
+/// A planner for a map that grows: one goal at a time, many starts.
 pub trait OnlinePlanner {
+    /// Plans toward `goal` from now on, on a known map that starts afresh, as a new planner
+    /// would; what it keeps is its storage, so that a robot given goal after goal on one map
+    /// pays once for per-cell state.
+    fn retarget(&mut self, goal: Cell);
     /// Cells of `known` that just became obstacles.
     fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]);
     /// A plan from `from` to the goal on `known`.
@@ -29,6 +33,29 @@ pub trait OnlinePlanner {
 }
 
 impl<P: OnlinePlanner + ?Sized> OnlinePlanner for Box<P> {
+    fn retarget(&mut self, goal: Cell) {
+        (**self).retarget(goal)
+    }
+
+    fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
+        (**self).observe(known, changed)
+    }
+
+    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
+        (**self).plan_from(known, from)
+    }
+
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+}
+
+/// A planner lent to a run (or a session) and kept for the next goal.
+impl<P: OnlinePlanner + ?Sized> OnlinePlanner for &mut P {
+    fn retarget(&mut self, goal: Cell) {
+        (**self).retarget(goal)
+    }
+
     fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
         (**self).observe(known, changed)
     }

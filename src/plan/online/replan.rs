@@ -19,6 +19,10 @@ impl Replanner {
 }
 
 impl OnlinePlanner for Replanner {
+    fn retarget(&mut self, goal: Cell) {
+        self.goal = goal;
+    }
+
     fn observe(&mut self, _known: &OccupancyGrid, _changed: &[Cell]) {}
 
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {

@@ -22,6 +22,11 @@ impl<P: OnlinePlanner> Verified<P> {
 }
 
 impl<P: OnlinePlanner> OnlinePlanner for Verified<P> {
+    fn retarget(&mut self, goal: Cell) {
+        self.inner.retarget(goal);
+        self.goal = goal;
+    }
+
     fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
         self.inner.observe(known, changed);
     }
