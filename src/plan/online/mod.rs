@@ -32,42 +32,31 @@ pub trait OnlinePlanner {
     fn name(&self) -> &'static str;
 }
 
-impl<P: OnlinePlanner + ?Sized> OnlinePlanner for Box<P> {
-    fn retarget(&mut self, goal: Cell) {
-        (**self).retarget(goal)
-    }
+/// A boxed planner, and one lent to a run (or a session) and kept for the next goal, plan as the
+/// planner they hold.
+macro_rules! forward_online_planner {
+    ($($holder:ty),*) => {$(
+        impl<P: OnlinePlanner + ?Sized> OnlinePlanner for $holder {
+            fn retarget(&mut self, goal: Cell) {
+                (**self).retarget(goal)
+            }
 
-    fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
-        (**self).observe(known, changed)
-    }
+            fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
+                (**self).observe(known, changed)
+            }
 
-    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
-        (**self).plan_from(known, from)
-    }
+            fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
+                (**self).plan_from(known, from)
+            }
 
-    fn name(&self) -> &'static str {
-        (**self).name()
-    }
+            fn name(&self) -> &'static str {
+                (**self).name()
+            }
+        }
+    )*};
 }
 
-/// A planner lent to a run (or a session) and kept for the next goal.
-impl<P: OnlinePlanner + ?Sized> OnlinePlanner for &mut P {
-    fn retarget(&mut self, goal: Cell) {
-        (**self).retarget(goal)
-    }
-
-    fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]) {
-        (**self).observe(known, changed)
-    }
-
-    fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
-        (**self).plan_from(known, from)
-    }
-
-    fn name(&self) -> &'static str {
-        (**self).name()
-    }
-}
+forward_online_planner!(Box<P>, &mut P);
 
 /// The online planners gridnav offers, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
