@@ -1,6 +1,6 @@
 //! A Moving AI map and its scenarios from ../shared: A* and JPS give every published optimal
-//! length; the benchmark's bookkeeping on a tiny map. The full benchmark (`gridnav bench
-//! movingai`) is not part of the test suite.
+//! length; the benchmarks' bookkeeping on tiny maps. The full benchmarks (`gridnav bench
+//! movingai`, `gridnav bench online` on the default maps) are not part of the test suite.
 
 use gridnav::bench::movingai::{TOLERANCE, peer_astar};
 use gridnav::plan::{AStar, CostModel, Heuristic, Jps, Planner};
@@ -58,5 +58,65 @@ fn the_benchmark_checks_every_planner_in_its_own_pass_and_reports_a_wrong_length
     wrong.sort();
     assert_eq!(wrong, [(5, "astar"), (5, "jps"), (5, "jps-scan")]);
     assert!(r.astar_us > 0.0 && r.jps_us > 0.0 && r.peer_us > 0.0 && r.ratio_astar > 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `bench online` with the planners kept over a map's queries walks the same steps, with the
+/// same expansions, as with planners built for every query, and both agree at every step.
+#[test]
+fn bench_online_plans_the_same_with_planners_kept() {
+    let dir = std::env::temp_dir().join(format!("gridnav-bench-online-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let map = "type octile\nheight 8\nwidth 12\nmap\n\
+        ............\n\
+        ..@@@@@@....\n\
+        .......@....\n\
+        .@@@@..@.@@.\n\
+        ....@..@..@.\n\
+        ..@.@.....@.\n\
+        ..@...@@@.@.\n\
+        ............\n";
+    std::fs::write(dir.join("walls.map"), map).unwrap();
+    let scen = "version 1\n\
+        0\twalls.map\t12\t8\t0\t0\t11\t7\t0\n\
+        0\twalls.map\t12\t8\t11\t0\t0\t7\t0\n\
+        0\twalls.map\t12\t8\t5\t4\t11\t0\t0\n";
+    let path = dir.join("walls.map.scen");
+    std::fs::write(&path, scen).unwrap();
+    let run = |keep: bool| {
+        let mut args =
+            vec!["bench", "online", "--json", "--bucket", "0", "--queries", "3", "--radius", "1,3"];
+        if keep {
+            args.push("--keep");
+        }
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_gridnav"))
+            .args(&args)
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["planners_kept"], keep);
+        let rows: Vec<_> = v["maps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| {
+                assert_eq!(m["mismatches"], 0, "{m}");
+                assert_eq!(m["reached"], true, "{m}");
+                (
+                    m["map"].clone(),
+                    m["sense_radius"].clone(),
+                    m["steps"].clone(),
+                    m["dstar_expanded"].clone(),
+                    m["replan_expanded"].clone(),
+                )
+            })
+            .collect();
+        rows
+    };
+    let (built, kept) = (run(false), run(true));
+    assert_eq!(built.len(), 4, "set B and the map, at two radii: {built:?}");
+    assert_eq!(kept, built);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -306,8 +306,10 @@ fn online(a: OnlineArgs) -> Result<ExitCode> {
                 })
             })
             .collect();
-        println!("{}", serde_json::to_string(&json!({ "maps": maps }))?);
+        println!("{}", serde_json::to_string(&json!({ "planners_kept": a.keep, "maps": maps }))?);
     } else {
+        let built = if a.keep { "kept over each map's queries" } else { "built for every query" };
+        println!("planners {built}");
         println!(
             "{:<32} {:>3} {:>3} {:>7} {:>12} {:>10} {:>7} {:>10} {:>9} {:>7} {:>5}",
             "map", "r", "q", "steps", "replan exp", "D* exp", "ratio", "replan ms", "D* ms", "ratio", "diff"
