@@ -207,18 +207,20 @@ impl Pair {
 
     /// One query in lockstep, added to `total` with the time of building the planners.
     fn run(&mut self, truth: &OccupancyGrid, start: Cell, goal: Cell, radius: u32, total: &mut Lockstep) {
+        // The last query's planners go before this one's known map is made: which of D* Lite's
+        // zeroed arrays come back as fresh pages depends on that order (set B at radius 5 read
+        // 1.0 or 0.5 with the same planners; see the README).
         if !self.keep {
             self.planners = None;
         }
         let known = OccupancyGrid::filled(self.spec, gridnav::grid::CellState::Unknown);
         let (model, h, spec) = (self.model, self.heuristic, self.spec);
-        let mut k = 0;
         let [d, r] = self.planners.get_or_insert_with(|| {
-            [OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan].map(|kind| {
+            let kinds = [OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan];
+            std::array::from_fn(|k| {
                 let t = std::time::Instant::now();
-                let p = kind.build(model, h, spec, goal, false);
+                let p = kinds[k].build(model, h, spec, goal, false);
                 total.totals[k].time += t.elapsed();
-                k += 1;
                 p
             })
         });
