@@ -98,7 +98,14 @@ pub fn snap_ratio(t: f64) -> f64 {
 }
 
 pub(crate) fn snap(t: f64) -> f64 {
-    let r = t.round();
+    // Beyond 2^52 every f64 is whole (and NaN and the infinities stay as they are).
+    if !(t.abs() < 4_503_599_627_370_496.0) {
+        return t;
+    }
+    // `t.round()` by truncation: on x86-64's baseline `round` is a call into libm, and every
+    // point located on a grid (the controllers' arc checks, many times a step) comes here. Where
+    // `t + 0.5` rounds across a whole number, `t` lies half a cell from any, and is kept below.
+    let r = ((t + 0.5f64.copysign(t)) as i64 as f64).copysign(t);
     if (t - r).abs() < SNAP * t.abs().max(1.0) { r } else { t }
 }
 
@@ -243,8 +250,10 @@ impl GridSpec {
         if !self.bounds.contains(p) {
             return None;
         }
-        let col = (self.col_coord(p.x).floor() as u32).min(self.cols - 1);
-        let row = (self.row_coord(p.y).floor() as u32).min(self.rows - 1);
+        // Inside the bounds both coordinates are at least 0, where a cast truncates as `floor`
+        // would (which is a libm call on x86-64's baseline).
+        let col = (self.col_coord(p.x) as u32).min(self.cols - 1);
+        let row = (self.row_coord(p.y) as u32).min(self.rows - 1);
         Some(Cell { col, row })
     }
 
@@ -601,6 +610,53 @@ mod tests {
     fn bounds_that_are_not_whole_cells_are_an_error() {
         let b = Bounds::new(0.0, 1.05, 0.0, 1.0).unwrap();
         assert!(matches!(GridSpec::new(b, 0.1), Err(GridError::NotWholeCells { axis: 'x', .. })));
+    }
+
+    /// `snap` as written first, on `f64::round`.
+    fn snap_by_round(t: f64) -> f64 {
+        let r = t.round();
+        if (t - r).abs() < SNAP * t.abs().max(1.0) { r } else { t }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn snap_by_truncation_is_snap_by_round(
+            bits in proptest::num::u64::ANY,
+            n in -5_000_000i64..5_000_000,
+            off in -2e-9f64..2e-9,
+        ) {
+            // Any f64 at all, whole numbers and half-integers and their neighbours.
+            let near = [n as f64, n as f64 + 0.5, n as f64 + off, n as f64 + 0.5 + off, n as f64 * 1e-9];
+            for t in std::iter::once(f64::from_bits(bits)).chain(near) {
+                for t in [t, f64::from_bits(t.to_bits() + 1), f64::from_bits(t.to_bits().wrapping_sub(1))] {
+                    let (got, want) = (snap(t), snap_by_round(t));
+                    proptest::prop_assert!(got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()), "{t:e}: {got:e} against {want:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn snap_keeps_the_sign_and_the_edges() {
+        for t in [
+            -0.0,
+            0.0,
+            -1e-12,
+            1e-12,
+            0.49999999999999994,
+            -0.49999999999999994,
+            2.5,
+            -2.5,
+            4503599627370495.5,
+            4503599627370497.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ] {
+            assert_eq!(snap(t).to_bits(), snap_by_round(t).to_bits(), "{t:e}");
+        }
+        assert!(snap(f64::NAN).is_nan());
     }
 
     #[test]
