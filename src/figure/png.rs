@@ -29,27 +29,28 @@ pub fn render_png(svg: &str) -> Result<Vec<u8>> {
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
         Error::Figure(format!("cannot allocate a {}x{} image", size.width(), size.height()))
     })?;
+    // On white: a figure's own background is white, and where its size times the scale is not
+    // whole, the last row or column of pixels is only partly covered by it.
+    pixmap.fill(tiny_skia::Color::WHITE);
     resvg::render(&tree, tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE), &mut pixmap.as_mut());
     encode(&pixmap)
 }
 
-/// The pixels as a PNG. A figure is opaque (its background is white), so it is written as RGB
-/// (premultiplied and straight colours are then the same), with fast compression and adaptive
-/// filters: against tiny-skia's RGBA encoder, the report's ten figures took 11 % less time to
-/// render and came out at half the bytes (6.9 against 12.9 MB).
+/// The pixels as a PNG. They are opaque (drawn on white), so it is written as RGB (premultiplied
+/// and straight colours are then the same), with fast compression and adaptive filters: against
+/// tiny-skia's RGBA encoder, the report's ten figures took 11 % less time to render and came out
+/// at half the bytes (6.9 against 12.9 MB).
 fn encode(pixmap: &tiny_skia::Pixmap) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    let fail = |e: &dyn std::fmt::Display| Error::Figure(format!("PNG encoding failed: {e}"));
-    let data = pixmap.data();
-    if data.chunks_exact(4).any(|p| p[3] != 255) {
-        return pixmap.encode_png().map_err(|e| fail(&e));
+    let mut rgb = vec![0; pixmap.width() as usize * pixmap.height() as usize * 3];
+    for (to, from) in rgb.chunks_exact_mut(3).zip(pixmap.data().chunks_exact(4)) {
+        to.copy_from_slice(&from[..3]);
     }
-    let rgb: Vec<u8> = data.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     let mut out = Vec::new();
     PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive)
         .write_image(&rgb, pixmap.width(), pixmap.height(), image::ExtendedColorType::Rgb8)
-        .map_err(|e| fail(&e))?;
+        .map_err(|e| Error::Figure(format!("PNG encoding failed: {e}")))?;
     Ok(out)
 }
 
@@ -74,10 +75,21 @@ mod tests {
     }
 
     #[test]
-    fn a_figure_with_transparent_pixels_keeps_its_alpha() {
-        let svg = r##"<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><rect width="5" height="10" fill="#000"/></svg>"##;
+    fn a_figure_is_drawn_on_white_to_its_last_pixel() {
+        // 11 x 9 at 1.5 is 16.5 x 13.5: the last row and column are half covered by the SVG.
+        let svg = r##"<svg xmlns="http://www.w3.org/2000/svg" width="11" height="9"><rect width="5" height="9" fill="#000"/></svg>"##;
         let decoded = image::load_from_memory(&render_png(svg).unwrap()).unwrap();
-        assert_eq!(decoded.color(), image::ColorType::Rgba8);
-        assert_eq!(decoded.to_rgba8().get_pixel(14, 7).0[3], 0);
+        assert_eq!(decoded.color(), image::ColorType::Rgb8);
+        let img = decoded.to_rgb8();
+        assert_eq!((img.width(), img.height()), (17, 14));
+        assert_eq!(img.get_pixel(3, 12).0, [0, 0, 0]);
+        // The last row is half black rect, half the white beneath.
+        assert!(
+            img.get_pixel(3, 13).0.iter().all(|&v| (120..=136).contains(&v)),
+            "{:?}",
+            img.get_pixel(3, 13)
+        );
+        assert_eq!(img.get_pixel(14, 7).0, [255, 255, 255], "no SVG drawn: white");
+        assert_eq!(img.get_pixel(16, 13).0, [255, 255, 255], "half covered by nothing: white");
     }
 }
