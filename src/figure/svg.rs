@@ -310,30 +310,29 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     for t in &panel.trajectories {
         draw_trajectory(&mut body, &mut ink, t, f, cell_px);
     }
-    // Markers wholly outside a zoomed view are left out rather than clipped.
+    // Markers wholly outside a zoomed view are left out; the others are drawn whole, outside
+    // the clip (a start at the plot's edge showed half a dot).
     let shown = |x: f64, y: f64, r: f64| x + r > f.x0 && x - r < f.x0 + w && y + r > f.y0 && y - r < f.y0 + h;
+    let mut markers = String::new();
     for &l in &panel.landmarks {
         let (x, y) = f.px(l);
         if !shown(x, y, 3.6) {
             continue;
         }
-        ink.add(x, y, 3.6);
         let _ = write!(
-            body,
+            markers,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="3.2" fill="#d62728" stroke="#ffffff" stroke-width="0.8"/>"##
         );
     }
     if let Some((x, y)) = panel.start.map(|p| f.px(p)).filter(|&(x, y)| shown(x, y, 7.25)) {
-        ink.add(x, y, 7.25);
         let _ = write!(
-            body,
+            markers,
             r##"<circle cx="{x:.2}" cy="{y:.2}" r="6.5" fill="#2ca02c" stroke="#ffffff" stroke-width="1.5"/>"##
         );
     }
     if let Some((x, y)) = panel.goal.map(|p| f.px(p)).filter(|&(x, y)| shown(x, y, 9.1)) {
-        ink.add(x, y, 9.1);
         let _ = write!(
-            body,
+            markers,
             r##"<polygon points="{}" fill="#e6007e" stroke="#ffffff" stroke-width="1.2"/>"##,
             star(x, y, 8.5)
         );
@@ -350,6 +349,7 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
         s.push_str(&body);
         s.push_str("</g>");
     }
+    s.push_str(&markers);
     // The frame and the axes, outside the clip.
     let _ = write!(
         s,
@@ -480,24 +480,50 @@ fn grid_lines(
     let _ = write!(s, r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#);
 }
 
-/// A second grid over the first: its lines dashed and its obstacle cells outlined.
+/// A second grid over the first: its lines dashed and its obstacle cells outlined. The outlines
+/// are drawn as filled rings cut to the plot area, which then needs no clip for them.
 fn overlay_cells(s: &mut String, ink: &mut Ink, grid: &OccupancyGrid, f: &Frame) {
     let colour = path_colour(PathStyle::Other);
     grid_lines(s, ink, grid, f, colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#);
     let spec = grid.spec();
-    let r = spec.cell_m() * f.scale;
+    let half = spec.cell_m() * f.scale / 2.0;
+    // The outline's half width, in and out of the cell.
+    const EDGE: f64 = 1.0;
+    let (plot_x0, plot_y0) = f.px(Point::new(f.view.xmin, f.view.ymax));
+    let (plot_x1, plot_y1) = f.px(Point::new(f.view.xmax, f.view.ymin));
+    let cut = |x0: f64, y0: f64, x1: f64, y1: f64| {
+        let (x0, y0, x1, y1) = (x0.max(plot_x0), y0.max(plot_y0), x1.min(plot_x1), y1.min(plot_y1));
+        (x1 > x0 && y1 > y0).then_some((x0, y0, x1, y1))
+    };
+    let (mut fill, mut ring) = (String::new(), String::new());
     for (cell, state) in grid.iter() {
-        if state.is_obstacle() {
-            let c = spec.cell_to_world(cell);
-            let (x, y) = f.px(c);
-            ink.add(x, y, r / 2.0 + 1.0);
-            let _ = write!(
-                s,
-                r##"<rect x="{:.2}" y="{:.2}" width="{r:.2}" height="{r:.2}" fill="{colour}" fill-opacity="0.12" stroke="{colour}" stroke-width="2"/>"##,
-                x - r / 2.0,
-                y - r / 2.0
-            );
+        if !state.is_obstacle() {
+            continue;
         }
+        let (x, y) = f.px(spec.cell_to_world(cell));
+        let Some(outer) = cut(x - half - EDGE, y - half - EDGE, x + half + EDGE, y + half + EDGE) else {
+            continue;
+        };
+        ink.add(outer.0, outer.1, 0.0);
+        ink.add(outer.2, outer.3, 0.0);
+        // Clockwise outside, counter-clockwise inside: rings of neighbouring cells overlap
+        // where they meet, and under the nonzero rule what two rings cover stays filled.
+        let _ = write!(ring, "M{:.2} {:.2}H{:.2}V{:.2}H{:.2}z", outer.0, outer.1, outer.2, outer.3, outer.0);
+        if let Some((x0, y0, x1, y1)) = cut(x - half, y - half, x + half, y + half) {
+            let _ = write!(fill, "M{x0:.2} {y0:.2}H{x1:.2}V{y1:.2}H{x0:.2}z");
+        }
+        if half > EDGE
+            && let Some((x0, y0, x1, y1)) =
+                cut(x - half + EDGE, y - half + EDGE, x + half - EDGE, y + half - EDGE)
+        {
+            let _ = write!(ring, "M{x0:.2} {y0:.2}V{y1:.2}H{x1:.2}V{y0:.2}z");
+        }
+    }
+    if !ring.is_empty() {
+        let _ = write!(
+            s,
+            r#"<path d="{fill}" fill="{colour}" fill-opacity="0.12"/><path d="{ring}" fill="{colour}"/>"#
+        );
     }
 }
 
