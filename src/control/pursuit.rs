@@ -173,15 +173,13 @@ impl PurePursuit {
     fn clear(&self, input: &ControlInput, v: f64, omega: f64) -> bool {
         let Some(known) = input.known else { return true };
         let steps = (self.params.max_allowed_time_to_collision / input.dt).ceil() as usize;
-        let mut pose = input.pose;
-        let here = known.spec().world_to_cell(pose.position());
+        let here = known.spec().world_to_cell(input.pose.position());
         // Inside an obstacle's zone already (noise put it there), every way out crosses the zone:
         // the planner's path is the way out, and the check would only hold the robot in place.
         if here.is_some_and(|c| known.is_obstacle(c)) {
             return true;
         }
-        for _ in 0..steps {
-            pose = super::motion_model::step(pose, Twist::new(v, omega), input.dt);
+        for pose in super::motion_model::steps(input.pose, Twist::new(v, omega), input.dt).take(steps) {
             match known.spec().world_to_cell(pose.position()) {
                 // Leaving the cell it stands in (if that is an obstacle already) is allowed.
                 Some(c) if Some(c) != here && known.is_obstacle(c) => return false,
