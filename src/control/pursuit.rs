@@ -218,14 +218,18 @@ impl PurePursuit {
             return reach;
         }
         let step = known.spec().cell_m() / 4.0;
-        // Points of the arc in closed form, one sine and cosine each: stepping the motion model
-        // (and wrapping its heading) took four times the trigonometry.
+        // Points of the arc about its centre, each the one before turned by the step's angle:
+        // one sine and cosine for the whole arc (a sine and cosine per point was 7 % of the Q12
+        // controller drives). The rotation's rounding adds about 1e-16 m a point, some 1e-15 m
+        // over a check's 30-odd points.
         let p = input.pose;
         let turn = sign * step * k;
         let straight = turn.abs() < super::motion_model::STRAIGHT_OMEGA;
         let (s0, c0) = p.theta.sin_cos();
         let r = if straight { 0.0 } else { 1.0 / k };
         let (cx, cy) = (p.x - r * s0, p.y + r * c0);
+        let (st, ct) = turn.sin_cos();
+        let (mut s, mut c) = (s0, c0);
         let mut gone = 0.0;
         let mut n = 0.0;
         while gone < reach {
@@ -234,7 +238,7 @@ impl PurePursuit {
             let at = if straight {
                 Point::new(p.x + n * sign * step * c0, p.y + n * sign * step * s0)
             } else {
-                let (s, c) = (p.theta + n * turn).sin_cos();
+                (s, c) = (s * ct + c * st, c * ct - s * st);
                 Point::new(cx + r * s, cy - r * c)
             };
             match known.spec().world_to_cell(at) {
