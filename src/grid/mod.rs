@@ -115,6 +115,8 @@ pub struct GridSpec {
     /// In the grid's own frame: the world frame turned by `yaw` about `(xmin, ymin)`.
     bounds: Bounds,
     cell_m: f64,
+    /// `1 / cell_m`, for locating points without a division (see [`GridSpec::axis_cell`]).
+    cells_per_m: f64,
     cols: u32,
     rows: u32,
     /// Radians; 0 for every world but a ROS map whose origin says otherwise.
@@ -146,7 +148,14 @@ impl GridSpec {
                 limit: MAX_CELLS * SEARCH_BYTES_PER_CELL,
             });
         }
-        Ok(GridSpec { bounds, cell_m, cols: cols as u32, rows: rows as u32, yaw: 0.0 })
+        Ok(GridSpec {
+            bounds,
+            cell_m,
+            cells_per_m: 1.0 / cell_m,
+            cols: cols as u32,
+            rows: rows as u32,
+            yaw: 0.0,
+        })
     }
 
     /// The same grid turned by `yaw` radians (counter-clockwise) about its lower-left corner.
@@ -250,11 +259,30 @@ impl GridSpec {
         if !self.bounds.contains(p) {
             return None;
         }
-        // Inside the bounds both coordinates are at least 0, where a cast truncates as `floor`
-        // would (which is a libm call on x86-64's baseline).
-        let col = (self.col_coord(p.x) as u32).min(self.cols - 1);
-        let row = (self.row_coord(p.y) as u32).min(self.rows - 1);
+        let col = self.axis_cell(p.x - self.bounds.xmin, self.cols);
+        let row = self.axis_cell(p.y - self.bounds.ymin, self.rows);
         Some(Cell { col, row })
+    }
+
+    /// The cell `d >= 0` metres along an axis of `n` cells: `floor(snap(d / cell_m))`, at most
+    /// `n - 1`. Most points lie well inside a cell, and for them `d` times the reciprocal has
+    /// the same whole part and is far from a whole number: the product differs from the
+    /// quotient by 3 units in the last place at most (3.4e-16 of it), and the margin is
+    /// 2e-9 of it, twice what [`snap`] moves. Only points near a cell's edge are divided, as
+    /// the control loop's many arc checks would otherwise do twice per point.
+    #[inline]
+    fn axis_cell(&self, d: f64, n: u32) -> u32 {
+        let q = d * self.cells_per_m;
+        if q < n as f64 {
+            let whole = q as u32;
+            let frac = q - whole as f64;
+            let margin = 2e-9 * q.max(1.0);
+            if frac > margin && frac < 1.0 - margin {
+                return whole;
+            }
+        }
+        // At least 0, where a cast truncates as `floor` would (a libm call on x86-64's baseline).
+        (snap(d / self.cell_m) as u32).min(n - 1)
     }
 
     /// [`world_to_cell`](Self::world_to_cell) for a point a user gave, naming it in the error.
@@ -632,6 +660,33 @@ mod tests {
                     let (got, want) = (snap(t), snap_by_round(t));
                     proptest::prop_assert!(got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()), "{t:e}: {got:e} against {want:e}");
                 }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn points_are_located_as_by_division(
+            cell in proptest::sample::select(vec![0.1, 0.05, 0.025, 0.3, 1.0, 0.07, 0.2 / 3.0, 0.15, 0.5]),
+            xmin in -50.0f64..50.0,
+            (cols, rows) in (1u32..3000, 1u32..3000),
+            (u, v) in (0.0f64..1.0, 0.0f64..1.0),
+            (i, j) in (0u32..3000, 0u32..3000),
+            wiggle in -3i64..=3,
+        ) {
+            let b = Bounds::new(xmin, xmin + cols as f64 * cell, -xmin, -xmin + rows as f64 * cell).unwrap();
+            let Ok(spec) = GridSpec::new(b, cell) else { return Ok(()) };
+            let by_division = |p: Point| {
+                spec.bounds.contains(p).then(|| Cell {
+                    col: (spec.col_coord(p.x).floor() as u32).min(spec.cols - 1),
+                    row: (spec.row_coord(p.y).floor() as u32).min(spec.rows - 1),
+                })
+            };
+            let nudge = |t: f64| f64::from_bits((t.to_bits() as i64 + wiggle) as u64);
+            // Anywhere, and on cell edges give or take a few units in the last place.
+            let edge = Point::new(nudge(b.xmin + (i % (cols + 1)) as f64 * cell), nudge(b.ymin + (j % (rows + 1)) as f64 * cell));
+            for p in [Point::new(b.xmin + u * b.width(), b.ymin + v * b.height()), edge] {
+                proptest::prop_assert_eq!(spec.world_to_cell(p), by_division(p), "{:?} on {:?}", p, spec);
             }
         }
     }
