@@ -133,28 +133,54 @@ fn grid_rows(world: &World, s: &StudySettings) -> Result<Vec<GridRow>> {
 }
 
 /// Runs every question of the study on `world`.
-pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)) -> Result<Study> {
+pub fn run_study(world: &World, settings: StudySettings, progress: &Progress) -> Result<Study> {
+    Ok(run_study_alongside(world, settings, progress, |_| ())?.0)
+}
+
+/// A sink for progress messages, callable from any thread.
+pub type Progress = dyn Fn(&str) + Sync;
+
+/// [`run_study`], calling `early` on the figures of Q1-Q11 while the Q11 table and the Q12
+/// batches run: writing the report renders them there, filling the cores those batches leave
+/// idle at their ends.
+fn run_study_alongside<T: Send>(
+    world: &World,
+    settings: StudySettings,
+    progress: &Progress,
+    early: impl FnOnce(&[(String, Figure)]) -> T + Send,
+) -> Result<(Study, T)> {
     progress("Q1-Q7: grids, A*, heuristics, online A*");
     let planning = planning(world, settings)?;
     progress("Q8-Q11: the controller and the drives");
     let driving = driving(world, settings)?;
-    progress(&format!("Q11: coarse versus fine over {} seeds", settings.runs));
-    let comparison = grid_comparison(world, settings)?;
-    progress(&format!(
-        "Q12: noise, localisation error, sensing range ({} seeds per setting)",
-        settings.q12_runs
-    ));
-    let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
-    progress(&format!("Q12: terrain learned while driving ({} seeds each)", settings.q12_runs));
-    let (terrain, terrain_figure) = terrain::terrain_study(world, &settings, settings.q12_runs)?;
-    progress(&format!("Q12: the study's controller against pursuit ({} seeds per group)", settings.q12_runs));
-    let controllers = controllers::controller_comparison(world, &settings, settings.q12_runs)?;
     let mut figures = planning.figures;
     figures.extend(driving.figures);
-    let replays = planning.replays.into_iter().chain(driving.replays).collect();
+    let (done, rest) = rayon::join(
+        || early(&figures),
+        || -> Result<_> {
+            progress(&format!("Q11: coarse versus fine over {} seeds", settings.runs));
+            let comparison = grid_comparison(world, settings)?;
+            progress(&format!(
+                "Q12: noise, localisation error, sensing range ({} seeds per setting)",
+                settings.q12_runs
+            ));
+            let robustness = robustness::robustness(world, settings, settings.q12_runs)?;
+            progress(&format!("Q12: terrain learned while driving ({} seeds each)", settings.q12_runs));
+            let (terrain, terrain_figure) = terrain::terrain_study(world, &settings, settings.q12_runs)?;
+            progress(&format!(
+                "Q12: the study's controller against pursuit ({} seeds per group)",
+                settings.q12_runs
+            ));
+            let controllers = controllers::controller_comparison(world, &settings, settings.q12_runs)?;
+            let controller_figure = controllers::controller_figure(world, &settings)?;
+            Ok((comparison, robustness, terrain, terrain_figure, controllers, controller_figure))
+        },
+    );
+    let (comparison, robustness, terrain, terrain_figure, controllers, controller_figure) = rest?;
     figures.push(("q12".to_string(), terrain_figure));
-    figures.push(("q12-controllers".to_string(), controllers::controller_figure(world, &settings)?));
-    Ok(Study {
+    figures.push(("q12-controllers".to_string(), controller_figure));
+    let replays = planning.replays.into_iter().chain(driving.replays).collect();
+    let study = Study {
         world: world.name.clone(),
         source: world.source.clone(),
         landmarks: world.landmarks.len(),
@@ -169,7 +195,8 @@ pub fn run_study(world: &World, settings: StudySettings, progress: &dyn Fn(&str)
         terrain,
         controllers,
         replays,
-    })
+    };
+    Ok((study, done))
 }
 
 /// A file to write: its name and its bytes.
@@ -214,11 +241,13 @@ pub fn write_study(
     world: &World,
     settings: StudySettings,
     dir: &Path,
-    progress: &dyn Fn(&str),
+    progress: &Progress,
 ) -> Result<Vec<PathBuf>> {
-    let study = run_study(world, settings, progress)?;
+    let (study, early) = run_study_alongside(world, settings, progress, render_figures)?;
+    let mut files = early?;
+    let rendered = files.len() / 2;
     progress("writing figures");
-    let mut files = render_figures(&study.figures)?;
+    files.extend(render_figures(&study.figures[rendered..])?);
     files.push(("q11.csv".into(), comparison_csv(&study.comparison).into_bytes()));
     let text =
         serde_json::to_string_pretty(&study).map_err(|e| crate::error::Error::Figure(e.to_string()))?;
