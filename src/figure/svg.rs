@@ -298,7 +298,7 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     let _ = write!(body, "<g{turn}>");
     draw_cells(&mut body, panel, f);
     if panel.grid_lines.unwrap_or(cell_px >= 4.0) {
-        grid_lines(&mut body, &mut ink, &panel.truth, f, "#c4c4c4", 0.6, "");
+        grid_lines(&mut body, &mut ink, &panel.truth, f, Lines::Grid);
     }
     body.push_str("</g>");
     if let Some(overlay) = &panel.overlay {
@@ -440,51 +440,69 @@ fn draw_cells(s: &mut String, panel: &Panel, f: &Frame) {
     s.push_str("</g>");
 }
 
-fn grid_lines(
-    s: &mut String,
-    ink: &mut Ink,
-    grid: &OccupancyGrid,
-    f: &Frame,
-    colour: &str,
-    width: f64,
-    dash: &str,
-) {
+/// Which lines [`grid_lines`] draws.
+enum Lines<'a> {
+    /// A map's own: light grey, one PNG pixel wide on PNG pixel centres without anti-aliasing
+    /// (a turned map's: 0.6 px, anti-aliased). A fine grid's lines are most of what a figure's
+    /// PNG costs to rasterise, and anti-aliased lines thinner than a pixel take tiny-skia's
+    /// slowest path, two pixels a row each (the Q7 figure: 552 M instructions, 373 M crisp).
+    Grid,
+    /// A second grid's over the first: dashed, in this colour.
+    Overlay(&'a str),
+}
+
+fn grid_lines(s: &mut String, ink: &mut Ink, grid: &OccupancyGrid, f: &Frame, lines: Lines) {
     let spec = grid.spec();
     let b = spec.bounds();
     // A turned grid's lines are drawn whole in its own frame; the plot's clip trims them.
     let v = if spec.yaw() == 0.0 { f.view } else { b };
+    let scale = super::PNG_SCALE as f64;
+    let crisp = matches!(lines, Lines::Grid) && spec.yaw() == 0.0;
+    let (colour, width, extra) = match lines {
+        // Lighter than the anti-aliased lines: centred on a pixel, those cover 0.9 of it. The
+        // width is 1.00005 PNG pixels, and only the pixel centre on the line lies within it.
+        Lines::Grid if crisp => ("#cacaca", 0.6667, r#" shape-rendering="crispEdges""#),
+        Lines::Grid => ("#c4c4c4", 0.6, ""),
+        Lines::Overlay(colour) => (colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#),
+    };
+    let on_pixel = |t: f64| if crisp { ((t * scale).floor() + 0.5) / scale } else { t };
     let eps = spec.cell_m() * 1e-6;
+    // Lines on the view's edge lie under the frame; moved onto a pixel centre, they could stick
+    // out beyond it and cost the plot a clip.
+    let under_frame = |t: f64, lo: f64, hi: f64| (t - lo).abs() <= eps || (t - hi).abs() <= eps;
     let mut d = String::new();
     for col in 0..=spec.cols() {
         let x = b.xmin + col as f64 * spec.cell_m();
-        if x < v.xmin - eps || x > v.xmax + eps {
+        if x < v.xmin - eps || x > v.xmax + eps || crisp && under_frame(x, v.xmin, v.xmax) {
             continue;
         }
         let (x0, y0) = f.px(Point::new(x, v.ymax));
         let (_, y1) = f.px(Point::new(x, v.ymin));
+        let x0 = on_pixel(x0);
         ink.add(x0, y0, width / 2.0);
         ink.add(x0, y1, width / 2.0);
         let _ = write!(d, "M{x0:.2} {y0:.2}V{y1:.2}");
     }
     for row in 0..=spec.rows() {
         let y = b.ymin + row as f64 * spec.cell_m();
-        if y < v.ymin - eps || y > v.ymax + eps {
+        if y < v.ymin - eps || y > v.ymax + eps || crisp && under_frame(y, v.ymin, v.ymax) {
             continue;
         }
         let (x0, y0) = f.px(Point::new(v.xmin, y));
         let (x1, _) = f.px(Point::new(v.xmax, y));
+        let y0 = on_pixel(y0);
         ink.add(x0, y0, width / 2.0);
         ink.add(x1, y0, width / 2.0);
         let _ = write!(d, "M{x0:.2} {y0:.2}H{x1:.2}");
     }
-    let _ = write!(s, r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{dash}/>"#);
+    let _ = write!(s, r#"<path d="{d}" stroke="{colour}" stroke-width="{width}" fill="none"{extra}/>"#);
 }
 
 /// A second grid over the first: its lines dashed and its obstacle cells outlined. The outlines
 /// are drawn as filled rings cut to the plot area, which then needs no clip for them.
 fn overlay_cells(s: &mut String, ink: &mut Ink, grid: &OccupancyGrid, f: &Frame) {
     let colour = path_colour(PathStyle::Other);
-    grid_lines(s, ink, grid, f, colour, 0.8, r#" stroke-dasharray="3 3" stroke-opacity="0.6""#);
+    grid_lines(s, ink, grid, f, Lines::Overlay(colour));
     let spec = grid.spec();
     let half = spec.cell_m() * f.scale / 2.0;
     // The outline's half width, in and out of the cell.
@@ -877,5 +895,34 @@ mod tests {
             panel.with_path("plan", vec![Point::new(5.5, 5.5), Point::new(9.5, 5.5)], PathStyle::Planned);
         let svg = Figure::new("t", vec![panel]).to_svg();
         assert!(svg.contains(r#"clip-path="url(#plot0)""#), "{svg}");
+    }
+
+    #[test]
+    fn grid_lines_are_one_png_pixel_on_pixel_centres_and_none_under_the_frame() {
+        let scale = crate::figure::PNG_SCALE as f64;
+        let mut panel = Panel::new("lines", grid());
+        panel.grid_lines = Some(true);
+        let svg = Figure::new("t", vec![panel]).to_svg();
+        let d = svg.split(r##"stroke="#cacaca""##).next().unwrap().rsplit(r#"d=""#).next().unwrap();
+        let d = d.split('"').next().unwrap();
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        for seg in d.split('M').skip(1) {
+            let (at, rest) = seg.split_once(' ').unwrap();
+            let vertical = rest.contains('V');
+            let t: f64 =
+                if vertical { at.parse().unwrap() } else { rest.split('H').next().unwrap().parse().unwrap() };
+            // Within the 0.005 of the SVG's two decimals of a PNG pixel's centre.
+            let png = t * scale;
+            assert!((png - png.floor() - 0.5).abs() < 0.01, "{t} is {png} PNG px");
+            if vertical { xs.push(t) } else { ys.push(t) }
+        }
+        // A 10 x 10 grid has 11 lines each way; the two on the frame are left out.
+        assert_eq!((xs.len(), ys.len()), (9, 9), "{d}");
+        assert!(svg.contains(r#"stroke-width="0.6667" fill="none" shape-rendering="crispEdges""#), "{svg}");
+        // In the PNG each line is one pixel of its grey, between white ones.
+        let png = image::load_from_memory(&crate::figure::render_png(&svg).unwrap()).unwrap().to_rgb8();
+        let (x, y) = ((xs[3] * scale) as u32, ((ys[0] + ys[1]) / 2.0 * scale) as u32);
+        let row = [png.get_pixel(x - 1, y).0, png.get_pixel(x, y).0, png.get_pixel(x + 1, y).0];
+        assert_eq!(row, [[255; 3], [0xca; 3], [255; 3]]);
     }
 }
