@@ -243,9 +243,9 @@ pub fn write_study(
     dir: &Path,
     progress: &Progress,
 ) -> Result<Vec<PathBuf>> {
-    let (study, early) = run_study_alongside(world, settings, progress, render_figures)?;
+    let (study, (rendered, early)) =
+        run_study_alongside(world, settings, progress, |figures| (figures.len(), render_figures(figures)))?;
     let mut files = early?;
-    let rendered = files.len() / 2;
     progress("writing figures");
     files.extend(render_figures(&study.figures[rendered..])?);
     files.push(("q11.csv".into(), comparison_csv(&study.comparison).into_bytes()));
