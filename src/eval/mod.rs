@@ -15,11 +15,12 @@ pub mod stats;
 
 use crate::control::StudyController;
 use crate::error::{Error, ParseError, Result};
-use crate::plan::online::OnlinePlannerKind;
+use crate::plan::online::{OnlinePlannerKind, OnlineRun};
 use crate::plan::{CostModel, Heuristic};
-use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive};
+use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, drive_planned, follow_plan};
 use crate::world::{Case, World};
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 
 /// The controllers an experiment can name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -193,6 +194,8 @@ pub struct Plan {
     pub world: World,
     pub groups: Vec<Group>,
     cases: Vec<Case>,
+    /// Each following group's plan, made by its first run for all its seeds (no seed enters it).
+    follow_plans: Vec<OnceLock<OnlineRun>>,
 }
 
 fn bad(source: &str, field: &str, msg: String) -> Error {
@@ -317,7 +320,8 @@ impl Experiment {
                 }
             }
         }
-        Ok(Plan { experiment: self.clone(), world, groups, cases })
+        let follow_plans = groups.iter().map(|_| OnceLock::new()).collect();
+        Ok(Plan { experiment: self.clone(), world, groups, cases, follow_plans })
     }
 }
 
@@ -391,7 +395,7 @@ impl Plan {
         let seed = run_seed(self.experiment.seed, group, k);
         let model = CostModel::default();
         let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
-        let planner = group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
+        let planner = || group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
         let controller = group.controller.build();
         let config = DriveConfig {
             mode: group.mode,
@@ -403,7 +407,15 @@ impl Plan {
             max_time_s: self.experiment.max_time_s,
             ..DriveConfig::default()
         };
-        let d = drive(&self.world, &problem, case.start, planner, controller, &config);
+        let d = match group.mode {
+            DriveMode::Follow => {
+                let plan = self.follow_plans[g].get_or_init(|| follow_plan(&problem, planner(), &config));
+                drive_planned(&self.world, &problem, case.start, plan, controller, &config)
+            }
+            DriveMode::PlanWhileDriving => {
+                drive(&self.world, &problem, case.start, planner(), controller, &config)
+            }
+        };
         Ok(Run::of(index, g, k, seed, &d, config.dt))
     }
 
@@ -727,4 +739,57 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_following_groups_runs_are_the_drives_drive_makes() {
+        let world = crate::world::builtin();
+        let experiment = Experiment {
+            name: "follow".into(),
+            scenario: None,
+            cases: vec!["A3".into(), "B2".into()],
+            cells: Vec::new(),
+            inflation: None,
+            grids: Vec::new(),
+            modes: vec![DriveMode::Follow],
+            noise: vec![0.2],
+            pose_noise: vec![0.0],
+            planners: vec![OnlinePlannerKind::DStarLite],
+            controllers: vec![ControllerKind::Study, ControllerKind::Pursuit],
+            heuristic: None,
+            max_time_s: None,
+            seeds: 4,
+            seed: 7,
+        };
+        let plan = experiment.plan(world.clone(), "test").unwrap();
+        let runs = plan.run_all().unwrap();
+        assert_eq!(runs.len(), 16);
+        for r in &runs {
+            let (group, case) = (&plan.groups[r.group], &plan.cases[r.group]);
+            let problem = case.problem(&world).unwrap();
+            let model = CostModel::default();
+            let planner = group.planner.build(
+                model,
+                Heuristic::tightest(&model),
+                *problem.grid.spec(),
+                problem.goal,
+                false,
+            );
+            let config = DriveConfig {
+                mode: DriveMode::Follow,
+                noise: NoiseLevels::speeds(group.noise, group.noise),
+                seed: r.seed,
+                ..DriveConfig::default()
+            };
+            let d = drive(&world, &problem, case.start, planner, group.controller.build(), &config);
+            assert_eq!(*r, Run::of(r.index, r.group, r.k, r.seed, &d, config.dt), "run {}", r.index);
+        }
+        // The seeds of a group differ (the noise is theirs), the plan they follow does not.
+        assert!(runs[0].time_s != runs[1].time_s || runs[1].time_s != runs[2].time_s);
+        assert_eq!(plan.follow_plans.iter().filter(|p| p.get().is_some()).count(), 4);
+    }
 }

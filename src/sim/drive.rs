@@ -4,7 +4,7 @@ use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowle
 use crate::control::{ControlInput, Controller, motion_model};
 use crate::geometry::{Point, Pose, Twist};
 use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
-use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineSession, run_online_with_prior};
+use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineRun, OnlineSession, run_online_with_prior};
 use crate::world::{Problem, World};
 
 /// The robot: its pose, the command it is executing, the noise on it, and its record.
@@ -120,6 +120,75 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
     controller: C,
     config: &DriveConfig,
 ) -> DriveRun {
+    match config.mode {
+        DriveMode::Follow => {
+            let plan = follow_plan(problem, planner, config);
+            drive_from::<P, C>(world, problem, start, Planning::Made(&plan), controller, config)
+        }
+        DriveMode::PlanWhileDriving => {
+            drive_from(world, problem, start, Planning::WhileDriving(planner), controller, config)
+        }
+    }
+}
+
+/// The plan a follow drive ([`DriveMode::Follow`]) follows: the online run from the start to the
+/// goal on what the robot senses, made before it moves. No seed enters it, so a batch of drives
+/// makes it once and drives each seed along it with [`drive_planned`].
+pub fn follow_plan<P: OnlinePlanner>(problem: &Problem, planner: P, config: &DriveConfig) -> OnlineRun {
+    let (sensed, prior) = sensed_and_prior(problem, config);
+    let online = OnlineConfig {
+        sense_radius: config.sense_radius,
+        record_plans: config.record,
+        ..OnlineConfig::for_grid(&problem.grid)
+    };
+    run_online_with_prior(sensed, problem.start, problem.goal, planner, online, prior)
+}
+
+/// A follow drive along `plan`, made by [`follow_plan`] for the same problem and configuration
+/// (whose mode is taken to be [`DriveMode::Follow`]): the same run as [`drive`] makes.
+pub fn drive_planned<C: Controller>(
+    world: &World,
+    problem: &Problem,
+    start: Point,
+    plan: &OnlineRun,
+    controller: C,
+    config: &DriveConfig,
+) -> DriveRun {
+    let config = DriveConfig { mode: DriveMode::Follow, ..*config };
+    drive_from::<Box<dyn OnlinePlanner + Send>, C>(
+        world,
+        problem,
+        start,
+        Planning::Made(plan),
+        controller,
+        &config,
+    )
+}
+
+/// What a drive plans with: a follow drive's plan, made before it moves, or the planner that
+/// plans while it drives.
+enum Planning<'a, P> {
+    Made(&'a OnlineRun),
+    WhileDriving(P),
+}
+
+/// The map the robot senses, and what it knows of the terrain before it starts.
+fn sensed_and_prior<'a>(problem: &'a Problem, config: &DriveConfig) -> (&'a OccupancyGrid, Option<&'a [u8]>) {
+    match (problem.terrain.as_deref(), config.terrain) {
+        (Some(t), TerrainKnowledge::Known) => (&problem.grid, Some(&t.costs)),
+        (Some(t), TerrainKnowledge::Driven | TerrainKnowledge::Blind) => (&t.base, None),
+        _ => (&problem.grid, None),
+    }
+}
+
+fn drive_from<P: OnlinePlanner, C: Controller>(
+    world: &World,
+    problem: &Problem,
+    start: Point,
+    planning: Planning<P>,
+    controller: C,
+    config: &DriveConfig,
+) -> DriveRun {
     let truth = &problem.grid;
     let spec = *truth.spec();
     let reach = (config.waypoint_radius_cells * spec.cell_m()).max(config.min_waypoint_radius_m);
@@ -137,22 +206,10 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
         None => (&[], Vec::new()),
     };
 
-    // What sensing shows of the terrain, and what the robot knows of it before it starts.
     let terrain = problem.terrain.as_deref();
-    let (sensed, prior): (&OccupancyGrid, Option<&[u8]>) = match (terrain, config.terrain) {
-        (Some(t), TerrainKnowledge::Known) => (truth, Some(&t.costs)),
-        (Some(t), TerrainKnowledge::Driven | TerrainKnowledge::Blind) => (&t.base, None),
-        _ => (truth, None),
-    };
     let learns_by_driving = terrain.is_some() && config.terrain == TerrainKnowledge::Driven;
-    let (mut guide, planned, mut target) = match config.mode {
-        DriveMode::Follow => {
-            let online = OnlineConfig {
-                sense_radius: config.sense_radius,
-                record_plans: config.record,
-                ..OnlineConfig::for_grid(truth)
-            };
-            let run = run_online_with_prior(sensed, problem.start, problem.goal, planner, online, prior);
+    let (mut guide, planned, mut target) = match planning {
+        Planning::Made(run) => {
             if config.record {
                 log.extend(run.steps.iter().map(|s| super::PlanEvent { step: 0, made: s.clone() }));
             }
@@ -168,9 +225,10 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
                 std::iter::once(start).chain(escape.iter().copied()).chain(thinned).collect();
             let target = waypoints.get(1).copied().unwrap_or(centre(problem.goal));
             let planned = escape_cells.iter().chain(&run.cells).copied().collect();
-            (Guide::Follow { waypoints, next: 1, known: run.known }, planned, target)
+            (Guide::Follow { waypoints, next: 1, known: run.known.clone() }, planned, target)
         }
-        DriveMode::PlanWhileDriving => {
+        Planning::WhileDriving(planner) => {
+            let (sensed, prior) = sensed_and_prior(problem, config);
             let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
             let seen = session.sense(cell);
             let first = session.plan_from(problem.start);
