@@ -1,7 +1,7 @@
 //! The velocity motion model (Thrun, Burgard & Fox, Probabilistic Robotics, 5.3): a unicycle
 //! that holds `(v, omega)` for `dt` and moves along the exact arc.
 
-use crate::geometry::{Pose, Twist};
+use crate::geometry::{Point, Pose, Twist};
 
 /// Below this |omega| (rad/s) the arc is integrated as a straight line: the arc formula divides
 /// by omega and loses precision long before it overflows.
@@ -9,34 +9,39 @@ pub const STRAIGHT_OMEGA: f64 = 1e-9;
 
 /// The pose after driving `twist` for `dt` seconds from `pose`.
 pub fn step(pose: Pose, twist: Twist, dt: f64) -> Pose {
-    step_on(pose, pose.theta.sin_cos(), twist, dt).0
-}
-
-/// The poses after driving `twist` for `dt`, `2 dt`, ... from `pose`: [`step`] again and again,
-/// the same poses to the bit, with one sine and cosine a step rather than two (a step ends at
-/// the heading the next one starts from, but where it wraps).
-pub fn steps(pose: Pose, twist: Twist, dt: f64) -> impl Iterator<Item = Pose> {
-    let mut at = (pose, pose.theta.sin_cos());
-    std::iter::repeat_with(move || {
-        at = step_on(at.0, at.1, twist, dt);
-        at.0
-    })
-}
-
-/// [`step`] from a pose whose heading's sine and cosine are known; with the end heading's.
-fn step_on(pose: Pose, (sin, cos): (f64, f64), twist: Twist, dt: f64) -> (Pose, (f64, f64)) {
     let Twist { v, omega } = twist;
-    let th1 = pose.theta + omega * dt;
-    let (sin1, cos1) = th1.sin_cos();
-    let next = if omega.abs() < STRAIGHT_OMEGA {
-        Pose::new(pose.x + v * cos * dt, pose.y + v * sin * dt, th1)
+    let th = pose.theta;
+    if omega.abs() < STRAIGHT_OMEGA {
+        Pose::new(pose.x + v * th.cos() * dt, pose.y + v * th.sin() * dt, th + omega * dt)
     } else {
         let r = v / omega;
-        Pose::new(pose.x - r * sin + r * sin1, pose.y + r * cos - r * cos1, th1)
-    };
-    // A pose's heading is wrapped into (-pi, pi], and there the sine may differ in the last bit.
-    let trig = if next.theta == th1 { (sin1, cos1) } else { next.theta.sin_cos() };
-    (next, trig)
+        let th1 = th + omega * dt;
+        Pose::new(pose.x - r * th.sin() + r * th1.sin(), pose.y + r * th.cos() - r * th1.cos(), th1)
+    }
+}
+
+/// Points every `ds` metres (backwards for `ds < 0`) along the arc of curvature `k` from `pose`,
+/// for the controllers' look ahead: in closed form about the arc's centre, each turned from the
+/// one before by `ds k`, with one sine and cosine for the whole arc (stepping the motion model,
+/// its headings wrapped, takes three sines and cosines and an arctangent a point). The rotation's
+/// rounding moves a point by about 1e-16 m; the steps of [`steps`] round differently, by as much.
+pub fn arc_points(pose: Pose, ds: f64, k: f64) -> impl Iterator<Item = Point> {
+    let turn = ds * k;
+    let straight = turn.abs() < STRAIGHT_OMEGA;
+    let (s0, c0) = pose.theta.sin_cos();
+    let r = if straight { 0.0 } else { 1.0 / k };
+    let (cx, cy) = (pose.x - r * s0, pose.y + r * c0);
+    let (st, ct) = turn.sin_cos();
+    let (mut s, mut c, mut n) = (s0, c0, 0.0);
+    std::iter::repeat_with(move || {
+        n += 1.0;
+        if straight {
+            Point::new(pose.x + n * ds * c0, pose.y + n * ds * s0)
+        } else {
+            (s, c) = (s * ct + c * st, c * ct - s * st);
+            Point::new(cx + r * s, cy - r * c)
+        }
+    })
 }
 
 #[cfg(test)]
@@ -44,29 +49,20 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// `step` as written first, a sine and a cosine of each heading.
-    fn step_by_sin_and_cos(pose: Pose, twist: Twist, dt: f64) -> Pose {
-        let Twist { v, omega } = twist;
-        let th = pose.theta;
-        if omega.abs() < STRAIGHT_OMEGA {
-            Pose::new(pose.x + v * th.cos() * dt, pose.y + v * th.sin() * dt, th + omega * dt)
-        } else {
-            let r = v / omega;
-            let th1 = th + omega * dt;
-            Pose::new(pose.x - r * th.sin() + r * th1.sin(), pose.y + r * th.cos() - r * th1.cos(), th1)
-        }
-    }
-
     #[test]
-    fn steps_are_step_repeated_to_the_bit() {
-        for (v, omega) in [(0.3, 0.0), (0.5, 1e-10), (0.4, 0.8), (-0.2, -1.7), (0.0, 2.0)] {
+    fn arc_points_are_the_motion_models_poses_but_for_rounding() {
+        for (v, omega) in [(0.3, 0.0), (0.5, 1e-10), (0.4, 0.8), (-0.2, -1.7), (0.15, 6.0)] {
             let mut p = Pose::new(-1.25, 0.75, 2.9);
-            for (k, q) in steps(p, Twist::new(v, omega), 0.1).take(40).enumerate() {
-                let one = step(p, Twist::new(v, omega), 0.1);
-                p = step_by_sin_and_cos(p, Twist::new(v, omega), 0.1);
-                let bits = |p: Pose| [p.x, p.y, p.theta].map(f64::to_bits);
-                assert_eq!(bits(one), bits(p), "step {k} of ({v}, {omega})");
-                assert_eq!(bits(q), bits(p), "steps {k} of ({v}, {omega})");
+            let k = omega / v;
+            // Below 1e-9 rad a point the arc is a line, where the motion model still turns the
+            // heading (by 1e-11 rad a step here, 4e-10 m over 40 steps).
+            let tolerance = if (omega * 0.1f64).abs() < STRAIGHT_OMEGA { 1e-9 } else { 1e-14 };
+            for (n, q) in arc_points(p, v * 0.1, k).take(40).enumerate() {
+                p = step(p, Twist::new(v, omega), 0.1);
+                assert!(
+                    q.distance(p.position()) < tolerance,
+                    "point {n} of ({v}, {omega}): {q:?} against {p:?}"
+                );
             }
         }
     }

@@ -179,8 +179,11 @@ impl PurePursuit {
         if here.is_some_and(|c| known.is_obstacle(c)) {
             return true;
         }
-        for pose in super::motion_model::steps(input.pose, Twist::new(v, omega), input.dt).take(steps) {
-            match known.spec().world_to_cell(pose.position()) {
+        // Where the arc takes it every step, in closed form: stepping the motion model was 40 %
+        // of pursuit's time. (Turning in place, it stays where it is.)
+        let k = if v == 0.0 { 0.0 } else { omega / v };
+        for at in super::motion_model::arc_points(input.pose, v * input.dt, k).take(steps) {
+            match known.spec().world_to_cell(at) {
                 // Leaving the cell it stands in (if that is an obstacle already) is allowed.
                 Some(c) if Some(c) != here && known.is_obstacle(c) => return false,
                 None => return false,
@@ -218,29 +221,11 @@ impl PurePursuit {
             return reach;
         }
         let step = known.spec().cell_m() / 4.0;
-        // Points of the arc about its centre, each the one before turned by the step's angle:
-        // one sine and cosine for the whole arc (a sine and cosine per point was 7 % of the Q12
-        // controller drives). The rotation's rounding adds about 1e-16 m a point, some 1e-15 m
-        // over a check's 30-odd points.
-        let p = input.pose;
-        let turn = sign * step * k;
-        let straight = turn.abs() < super::motion_model::STRAIGHT_OMEGA;
-        let (s0, c0) = p.theta.sin_cos();
-        let r = if straight { 0.0 } else { 1.0 / k };
-        let (cx, cy) = (p.x - r * s0, p.y + r * c0);
-        let (st, ct) = turn.sin_cos();
-        let (mut s, mut c) = (s0, c0);
+        let mut points = super::motion_model::arc_points(input.pose, sign * step, k);
         let mut gone = 0.0;
-        let mut n = 0.0;
         while gone < reach {
-            n += 1.0;
             gone += step;
-            let at = if straight {
-                Point::new(p.x + n * sign * step * c0, p.y + n * sign * step * s0)
-            } else {
-                (s, c) = (s * ct + c * st, c * ct - s * st);
-                Point::new(cx + r * s, cy - r * c)
-            };
+            let at = points.next().expect("the points go on");
             match known.spec().world_to_cell(at) {
                 Some(c) if Some(c) == here => {}
                 Some(c) if known.is_sensed(c) && !known.is_obstacle(c) => {}
