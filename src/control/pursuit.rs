@@ -223,9 +223,10 @@ impl PurePursuit {
         let step = known.spec().cell_m() / 4.0;
         let mut points = super::motion_model::arc_points(input.pose, sign * step, k);
         let mut gone = 0.0;
-        while gone < reach {
+        while gone < reach
+            && let Some(at) = points.next()
+        {
             gone += step;
-            let at = points.next().expect("the points go on");
             match known.spec().world_to_cell(at) {
                 Some(c) if Some(c) == here => {}
                 Some(c) if known.is_sensed(c) && !known.is_obstacle(c) => {}

@@ -99,7 +99,7 @@ pub fn snap_ratio(t: f64) -> f64 {
 
 pub(crate) fn snap(t: f64) -> f64 {
     // Beyond 2^52 every f64 is whole (and NaN and the infinities stay as they are).
-    if !(t.abs() < 4_503_599_627_370_496.0) {
+    if t.is_nan() || t.abs() >= 4_503_599_627_370_496.0 {
         return t;
     }
     // `t.round()` by truncation: on x86-64's baseline `round` is a call into libm, and every
