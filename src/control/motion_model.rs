@@ -24,7 +24,7 @@ pub fn step(pose: Pose, twist: Twist, dt: f64) -> Pose {
 /// for the controllers' look ahead: in closed form about the arc's centre, each turned from the
 /// one before by `ds k`, with one sine and cosine for the whole arc (stepping the motion model,
 /// its headings wrapped, takes three sines and cosines and an arctangent a point). The rotation's
-/// rounding moves a point by about 1e-16 m; the steps of [`steps`] round differently, by as much.
+/// rounding moves a point by about 1e-16 m; [`step`] repeated rounds differently, by as much.
 pub fn arc_points(pose: Pose, ds: f64, k: f64) -> impl Iterator<Item = Point> {
     let turn = ds * k;
     let straight = turn.abs() < STRAIGHT_OMEGA;

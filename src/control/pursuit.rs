@@ -179,8 +179,9 @@ impl PurePursuit {
         if here.is_some_and(|c| known.is_obstacle(c)) {
             return true;
         }
-        // Where the arc takes it every step, in closed form: stepping the motion model was 40 %
-        // of pursuit's time. (Turning in place, it stays where it is.)
+        // Where the arc takes it every step, in closed form: stepping the motion model (its
+        // headings wrapped) cost pursuit a fifth of its instructions in the Q12 controller
+        // drives (950 -> 748 M). (Turning in place, it stays where it is.)
         let k = if v == 0.0 { 0.0 } else { omega / v };
         for at in super::motion_model::arc_points(input.pose, v * input.dt, k).take(steps) {
             match known.spec().world_to_cell(at) {

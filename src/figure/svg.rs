@@ -445,7 +445,7 @@ enum Lines<'a> {
     /// A map's own: light grey, one PNG pixel wide on PNG pixel centres without anti-aliasing
     /// (a turned map's: 0.6 px, anti-aliased). A fine grid's lines are most of what a figure's
     /// PNG costs to rasterise, and anti-aliased lines thinner than a pixel take tiny-skia's
-    /// slowest path, two pixels a row each (the Q7 figure: 552 M instructions, 373 M crisp).
+    /// slowest path, two pixels a row each (the Q7 figure: 470 M instructions, 270 M crisp).
     Grid,
     /// A second grid's over the first: dashed, in this colour.
     Overlay(&'a str),
