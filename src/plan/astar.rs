@@ -122,25 +122,8 @@ impl Planner for AStar {
         if self.model.blocks() && goal != start && grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
-        // One copy of the search per move rule, the rule a constant in each, so that the
-        // compiler drops the other rules' branches from the loop over neighbours.
-        use super::Obstacles::{Blocked, Costly};
         let (space, heuristic) = (&mut self.space, self.heuristic);
-        match self.model {
-            CostModel::Unit { obstacles: Costly } => {
-                search(CostModel::Unit { obstacles: Costly }, heuristic, space, grid, start, goal)
-            }
-            CostModel::Unit { obstacles: Blocked } => {
-                search(CostModel::Unit { obstacles: Blocked }, heuristic, space, grid, start, goal)
-            }
-            CostModel::Octile { corner_cutting: true } => {
-                search(CostModel::Octile { corner_cutting: true }, heuristic, space, grid, start, goal)
-            }
-            CostModel::Octile { corner_cutting: false } => {
-                search(CostModel::Octile { corner_cutting: false }, heuristic, space, grid, start, goal)
-            }
-            model @ CostModel::Costmap { .. } => search(model, heuristic, space, grid, start, goal),
-        }
+        super::cost::per_move_rule!(self.model, |model| search(model, heuristic, space, grid, start, goal))
     }
 }
 

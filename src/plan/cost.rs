@@ -312,6 +312,36 @@ impl CostModel {
     }
 }
 
+/// Evaluates `$body` with `$m` bound to `$model`, in one copy per move rule, the rule a
+/// constant in each (the costmap model's penalty stays a variable): the compiler then drops the
+/// other rules' branches from a search's loops over neighbours, which a model read at run time
+/// keeps in every move of every expansion.
+macro_rules! per_move_rule {
+    ($model:expr, |$m:ident| $body:expr) => {{
+        use $crate::plan::cost::{CostModel, Obstacles};
+        match $model {
+            CostModel::Unit { obstacles: Obstacles::Costly } => {
+                let $m = CostModel::Unit { obstacles: Obstacles::Costly };
+                $body
+            }
+            CostModel::Unit { obstacles: Obstacles::Blocked } => {
+                let $m = CostModel::Unit { obstacles: Obstacles::Blocked };
+                $body
+            }
+            CostModel::Octile { corner_cutting: true } => {
+                let $m = CostModel::Octile { corner_cutting: true };
+                $body
+            }
+            CostModel::Octile { corner_cutting: false } => {
+                let $m = CostModel::Octile { corner_cutting: false };
+                $body
+            }
+            $m @ CostModel::Costmap { .. } => $body,
+        }
+    }};
+}
+pub(crate) use per_move_rule;
+
 /// The cell at `index`'s neighbourhood: which [`MOVES`](super::MOVES) stay on the grid (bit `k`;
 /// straight moves in bits 0-3, diagonals in 4-7), each neighbour's index (the cell itself off
 /// the grid), and which neighbours are obstacles.

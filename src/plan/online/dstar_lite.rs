@@ -84,9 +84,9 @@ struct Top {
 /// least as the one being expanded: A*'s open list holds them (ties on a stack, popped
 /// deepest first, the rest in a radix heap). Between searches, sensing requeues cells whose
 /// new keys can rank below the last popped: those wait in a small binary heap, by key, that is
-/// emptied first. A cell's current key is kept per cell; an entry that does not match it is
-/// stale and dropped when met, so that requeueing a cell, which D* Lite does about as often as
-/// it expands one, is a push.
+/// emptied first. A cell's current key is kept with the cell ([`Vertices`]); an entry that does
+/// not match it is stale and dropped when met, so that requeueing a cell, which D* Lite does
+/// about as often as it expands one, is a push.
 #[derive(Debug, Clone)]
 struct OpenQueue {
     open: OpenList,
@@ -94,37 +94,25 @@ struct OpenQueue {
     floor: u64,
     /// Cells ranking below `floor`, smallest key first.
     low: BinaryHeap<Reverse<(Key, u32)>>,
-    /// Each cell's queued key, complemented (so that [`ABSENT`] is 0: see [`Values`]).
-    queued: Vec<Key>,
 }
 
 impl OpenQueue {
-    fn new(cells: usize) -> Self {
+    fn new() -> Self {
         let mut open = OpenList::default();
         open.clear(u64::MAX);
-        OpenQueue { open, floor: 0, low: BinaryHeap::new(), queued: vec![!ABSENT; cells] }
-    }
-
-    #[inline]
-    fn key(&self, i: usize) -> Option<Key> {
-        Some(!self.queued[i]).filter(|&k| k != ABSENT)
+        OpenQueue { open, floor: 0, low: BinaryHeap::new() }
     }
 
     /// Queues cell `i` with `key`, or moves it there.
     #[inline]
-    fn set(&mut self, i: usize, key: Key) {
-        self.queued[i] = !key;
+    fn set(&mut self, cells: &mut Vertices, i: usize, key: Key) {
+        cells.set_key(i, key);
         let f = rank(key);
         if f < self.floor {
             self.low.push(Reverse((key, i as u32)));
         } else {
             self.open.push(ListEntry { f, index: i as u32 }, self.floor);
         }
-    }
-
-    #[inline]
-    fn remove(&mut self, i: usize) {
-        self.queued[i] = !ABSENT;
     }
 
     /// Empties the list; the cells' keys are the caller's to clear.
@@ -136,11 +124,11 @@ impl OpenQueue {
 
     /// Takes out the cell of lowest rank (the lowest key, below the floor).
     #[inline]
-    fn pop(&mut self) -> Option<Top> {
+    fn pop(&mut self, cells: &mut Vertices) -> Option<Top> {
         while let Some(Reverse((key, index))) = self.low.pop() {
             let i = index as usize;
-            if !self.queued[i] == key {
-                self.queued[i] = !ABSENT;
+            if cells.key(i) == key {
+                cells.set_key(i, ABSENT);
                 return Some(Top { key, index: i });
             }
         }
@@ -149,9 +137,9 @@ impl OpenQueue {
             // queued as equal to it.
             self.floor = e.f;
             let i = e.index as usize;
-            let key = !self.queued[i];
+            let key = cells.key(i);
             if key != ABSENT && rank(key) == e.f {
-                self.queued[i] = !ABSENT;
+                cells.set_key(i, ABSENT);
                 return Some(Top { key, index: i });
             }
         }
@@ -159,27 +147,71 @@ impl OpenQueue {
     }
 }
 
-/// A value per cell, [`INF`] until set, stored complemented: a new planner's arrays are then
-/// all zeros, which the allocator hands out as untouched pages, so that a planner costs nothing
-/// to build and its search pays only for the cells it reaches (on a 512 x 512 grid, filling
-/// `g`, `rhs` and the queue's keys took about 2.5 ms a query, more than D* Lite's whole search
-/// on a short one).
+/// Each cell's `g`, `rhs` and queued key ([`ABSENT`] when not queued), in one record of 32
+/// bytes, stored complemented.
+///
+/// Complemented, a new planner's records are all zeros, which the allocator hands out as
+/// untouched pages: a planner costs nothing to build and its search pays only for the pages it
+/// reaches (on a 512 x 512 grid, filling the values took about 2.5 ms a query, more than D*
+/// Lite's whole search on a short one). In one record, a search's first touch of a cell faults
+/// in one page rather than one per array: the first plan of a 512-wide map walks a band a few
+/// cells wide across hundreds of rows, and with `g`, `rhs` and the keys in arrays of their own
+/// it touched four pages a row: a first plan on 32room_000 faulted in 1,864 of the 2,048 pages,
+/// and 639 in one record.
 #[derive(Debug, Clone)]
-struct Values(Vec<u64>);
+struct Vertices(Vec<[u64; 4]>);
 
-impl Values {
+impl Vertices {
     fn new(cells: usize) -> Self {
-        Values(vec![!INF; cells])
+        Vertices(vec![[0; 4]; cells])
+    }
+
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Every cell back to no value, not queued.
+    fn reset(&mut self) {
+        self.0.fill([0; 4]);
     }
 
     #[inline(always)]
-    fn get(&self, i: usize) -> u64 {
-        !self.0[i]
+    fn g(&self, i: usize) -> u64 {
+        !self.0[i][0]
     }
 
     #[inline(always)]
-    fn set(&mut self, i: usize, v: u64) {
-        self.0[i] = !v;
+    fn set_g(&mut self, i: usize, v: u64) {
+        self.0[i][0] = !v;
+    }
+
+    #[inline(always)]
+    fn rhs(&self, i: usize) -> u64 {
+        !self.0[i][1]
+    }
+
+    #[inline(always)]
+    fn set_rhs(&mut self, i: usize, v: u64) {
+        self.0[i][1] = !v;
+    }
+
+    /// The cell's queued key, [`ABSENT`] if it is not queued.
+    #[inline(always)]
+    fn key(&self, i: usize) -> Key {
+        let r = &self.0[i];
+        key_of(!r[2], !r[3])
+    }
+
+    #[inline(always)]
+    fn set_key(&mut self, i: usize, key: Key) {
+        let r = &mut self.0[i];
+        (r[2], r[3]) = (!((key >> 64) as u64), !(key as u64));
+    }
+
+    /// No value, not queued.
+    #[inline(always)]
+    fn clear(&mut self, i: usize) {
+        self.0[i] = [0; 4];
     }
 }
 
@@ -193,8 +225,7 @@ pub struct DStarLite {
     /// Metres (octile) or moves (unit) per tick.
     unit: f64,
     goal: Cell,
-    g: Values,
-    rhs: Values,
+    cells: Vertices,
     /// The inconsistent cells, by key.
     open: OpenQueue,
     /// Cells whose `rhs` went from [`INF`] to finite (some twice): every cell holding any value,
@@ -227,9 +258,8 @@ impl DStarLite {
             ticks,
             unit,
             goal,
-            g: Values::new(n),
-            rhs: Values::new(n),
-            open: OpenQueue::new(n),
+            cells: Vertices::new(n),
+            open: OpenQueue::new(),
             touched: None,
             km: 0,
             last_start: None,
@@ -245,7 +275,7 @@ impl DStarLite {
     fn seed_goal(&mut self) {
         let gi = self.spec.index(self.goal);
         self.set_rhs(gi, 0);
-        self.open.set(gi, key_of(0, tie_break(INF, 0)));
+        self.open.set(&mut self.cells, gi, key_of(0, tie_break(INF, 0)));
     }
 
     /// Sets a cell's `rhs`, noting a cell that starts to hold a value.
@@ -253,15 +283,15 @@ impl DStarLite {
     fn set_rhs(&mut self, i: usize, v: u64) {
         if let Some(touched) = &mut self.touched
             && v != INF
-            && self.rhs.get(i) == INF
+            && self.cells.rhs(i) == INF
         {
-            if touched.len() < self.g.0.len() {
+            if touched.len() < self.cells.len() {
                 touched.push(i as u32);
             } else {
                 self.touched = None;
             }
         }
-        self.rhs.set(i, v);
+        self.cells.set_rhs(i, v);
     }
 
     fn h(&self, a: Cell, b: Cell) -> u64 {
@@ -277,7 +307,7 @@ impl DStarLite {
     /// width costs more than the rest of the key).
     #[inline]
     fn key(&self, i: usize, col: usize, row: usize, start: Cell) -> Key {
-        let (g, rhs) = (self.g.get(i), self.rhs.get(i));
+        let (g, rhs) = (self.cells.g(i), self.cells.rhs(i));
         let m = g.min(rhs);
         let h = self.heuristic.ticks(
             (col as u32).abs_diff(start.col),
@@ -288,43 +318,44 @@ impl DStarLite {
         key_of(m.saturating_add(h).saturating_add(self.km), tie_break(g, rhs))
     }
 
-    #[inline]
-    fn cost(&self, known: &OccupancyGrid, from: Cell, to: Cell, diagonal: bool) -> u64 {
-        self.model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
+    #[inline(always)]
+    fn cost(&self, model: CostModel, known: &OccupancyGrid, from: Cell, to: Cell, diagonal: bool) -> u64 {
+        model.move_cost(known, self.ticks, from, to, diagonal).unwrap_or(INF)
     }
 
     /// `min over successors s' of c(u, s') + g(s')` for the cell `i` at `col`, `row`.
-    #[inline]
-    fn lookahead(&self, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
-        let moves = self.model.neighbours(known, self.ticks, i, col, row);
-        moves.iter().map(|(_, j, step)| step.saturating_add(self.g.get(j))).min().unwrap_or(INF)
+    #[inline(always)]
+    fn lookahead(&self, model: CostModel, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
+        let moves = model.neighbours(known, self.ticks, i, col, row);
+        moves.iter().map(|(_, j, step)| step.saturating_add(self.cells.g(j))).min().unwrap_or(INF)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
     #[inline]
     fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
-        if self.g.get(i) != self.rhs.get(i) {
+        if self.cells.g(i) != self.cells.rhs(i) {
             let key = self.key(i, col, row, start);
-            if self.open.key(i) != Some(key) {
-                self.open.set(i, key);
+            if self.cells.key(i) != key {
+                self.open.set(&mut self.cells, i, key);
             }
         } else {
-            self.open.remove(i);
+            self.cells.set_key(i, ABSENT);
         }
     }
 
-    fn compute_shortest_path(&mut self, known: &OccupancyGrid, start: Cell) {
+    #[inline(always)]
+    fn compute_shortest_path(&mut self, model: CostModel, known: &OccupancyGrid, start: Cell) {
         let si = self.spec.index(start);
         let gi = self.spec.index(self.goal);
         let cols = self.spec.cols() as usize;
-        let blocks = if self.model.blocks() { u32::MAX } else { 0 };
-        while let Some(top) = self.open.pop() {
+        let blocks = if model.blocks() { u32::MAX } else { 0 };
+        while let Some(top) = self.open.pop(&mut self.cells) {
             // Below the start's own k1 (h(start, start) being 0), or tied with it and
             // underconsistent.
-            let m = self.g.get(si).min(self.rhs.get(si));
+            let m = self.cells.g(si).min(self.cells.rhs(si));
             let start_k1 = m.saturating_add(self.km);
-            if !(top.key < key_of(start_k1, OVERCONSISTENT) || self.rhs.get(si) > self.g.get(si)) {
-                self.open.set(top.index, top.key);
+            if !(top.key < key_of(start_k1, OVERCONSISTENT) || self.cells.rhs(si) > self.cells.g(si)) {
+                self.open.set(&mut self.cells, top.index, top.key);
                 break;
             }
             let ui = top.index;
@@ -332,13 +363,13 @@ impl DStarLite {
             let new_key = self.key(ui, col, row, start);
             if top.key < new_key {
                 // Queued before the robot moved (an older km): a lower bound, now made exact.
-                self.open.set(ui, new_key);
+                self.open.set(&mut self.cells, ui, new_key);
                 continue;
             }
             self.expanded += 1;
             // Moves into u: whose lookahead u's new value can change. Where the model blocks
             // obstacles, no plan leaves one but from the start, so the others are left out.
-            let into = self.model.predecessors(known, self.ticks, ui, col, row);
+            let into = model.predecessors(known, self.ticks, ui, col, row);
             let relaxed = |k: usize| {
                 let bit = 1 << k;
                 into.allowed & bit != 0 && (into.blocked & blocks & bit == 0 || into.to[k] == si)
@@ -348,16 +379,16 @@ impl DStarLite {
                 let (dc, dr, _) = MOVES[k];
                 (col.wrapping_add_signed(dc as isize), row.wrapping_add_signed(dr as isize))
             };
-            if self.g.get(ui) > self.rhs.get(ui) {
+            if self.cells.g(ui) > self.cells.rhs(ui) {
                 // Overconsistent: settle u, and offer it to its predecessors. A cell whose rhs
                 // does not change keeps its place: its key, made with an older km, is still a
                 // lower bound (checked on pop).
-                let g = self.rhs.get(ui);
-                self.g.set(ui, g);
+                let g = self.cells.rhs(ui);
+                self.cells.set_g(ui, g);
                 for k in 0..MOVES.len() {
                     let i = into.to[k];
                     let via = into.cost[k].saturating_add(g);
-                    if relaxed(k) && via < self.rhs.get(i) && i != gi {
+                    if relaxed(k) && via < self.cells.rhs(i) && i != gi {
                         self.set_rhs(i, via);
                         let (c, r) = beside(k);
                         self.update_vertex(i, c, r, start);
@@ -365,18 +396,18 @@ impl DStarLite {
                 }
             } else {
                 // Underconsistent: u got dearer; so did whoever relied on it.
-                let g_old = self.g.get(ui);
-                self.g.set(ui, INF);
+                let g_old = self.cells.g(ui);
+                self.cells.set_g(ui, INF);
                 for k in 0..MOVES.len() {
                     let i = into.to[k];
-                    if relaxed(k) && i != gi && self.rhs.get(i) == into.cost[k].saturating_add(g_old) {
+                    if relaxed(k) && i != gi && self.cells.rhs(i) == into.cost[k].saturating_add(g_old) {
                         let (c, r) = beside(k);
-                        self.set_rhs(i, self.lookahead(known, i, c, r));
+                        self.set_rhs(i, self.lookahead(model, known, i, c, r));
                         self.update_vertex(i, c, r, start);
                     }
                 }
                 if ui != gi {
-                    self.set_rhs(ui, self.lookahead(known, ui, col, row));
+                    self.set_rhs(ui, self.lookahead(model, known, ui, col, row));
                 }
                 self.update_vertex(ui, col, row, start);
             }
@@ -384,12 +415,13 @@ impl DStarLite {
     }
 
     /// The cheapest successor of `at` (the first of equals), if any has a way to the goal.
-    fn best_successor(&self, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
+    #[inline(always)]
+    fn best_successor(&self, model: CostModel, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
         let moves =
-            self.model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
+            model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
         let (k, _) = moves
             .iter()
-            .map(|(k, j, step)| (k, step.saturating_add(self.g.get(j))))
+            .map(|(k, j, step)| (k, step.saturating_add(self.cells.g(j))))
             .filter(|&(_, total)| total < INF)
             .min_by_key(|&(_, total)| total)?;
         let (dc, dr, _) = MOVES[k];
@@ -401,7 +433,8 @@ impl DStarLite {
     /// to the start's value; then the cheapest successor, cell by cell, down to the goal.
     /// With `unchanged` (no cell changed and nothing was expanded since the last path), the kept
     /// part needs no check: it is the rest of a shortest path, on the same costs.
-    fn extract(&mut self, known: &OccupancyGrid, start: Cell, unchanged: bool) -> Option<Vec<Cell>> {
+    #[inline(always)]
+    fn extract(&mut self, model: CostModel, known: &OccupancyGrid, start: Cell, unchanged: bool) -> Option<Vec<Cell>> {
         let mut path = std::mem::take(&mut self.path);
         match path.iter().position(|&c| c == start) {
             Some(j) => {
@@ -410,12 +443,12 @@ impl DStarLite {
             None => path.clear(),
         }
         let mut kept = if unchanged && !path.is_empty() { path.len() } else { 1 };
-        let mut value = self.rhs.get(self.spec.index(start));
+        let mut value = self.cells.rhs(self.spec.index(start));
         while kept < path.len() {
             let (a, b) = (path[kept - 1], path[kept]);
             let diagonal = a.col != b.col && a.row != b.row;
-            let g_b = self.g.get(self.spec.index(b));
-            if self.cost(known, a, b, diagonal).saturating_add(g_b) != value || g_b == INF {
+            let g_b = self.cells.g(self.spec.index(b));
+            if self.cost(model, known, a, b, diagonal).saturating_add(g_b) != value || g_b == INF {
                 break;
             }
             value = g_b;
@@ -430,7 +463,7 @@ impl DStarLite {
             if path.len() > self.spec.len() {
                 return None; // cannot happen after a completed search; never loop regardless
             }
-            at = self.best_successor(known, at)?;
+            at = self.best_successor(model, known, at)?;
             path.push(at);
         }
         self.path = path.clone();
@@ -481,8 +514,7 @@ impl OnlinePlanner for DStarLite {
         if self.last_start.is_none() {
             // Nothing planned since the last reset: only the goal holds a value.
             let gi = self.spec.index(self.goal);
-            self.rhs.set(gi, INF);
-            self.open.remove(gi);
+            self.cells.clear(gi);
             if let Some(cells) = &mut self.touched {
                 cells.clear();
             }
@@ -491,17 +523,13 @@ impl OnlinePlanner for DStarLite {
                 Some(mut cells) => {
                     for &i in &cells {
                         let i = i as usize;
-                        self.g.set(i, INF);
-                        self.rhs.set(i, INF);
-                        self.open.remove(i);
+                        self.cells.clear(i);
                     }
                     cells.clear();
                     self.touched = Some(cells);
                 }
                 None => {
-                    self.g.0.fill(!INF);
-                    self.rhs.0.fill(!INF);
-                    self.open.queued.fill(!ABSENT);
+                    self.cells.reset();
                     self.touched = Some(Vec::new());
                 }
             }
@@ -520,10 +548,23 @@ impl OnlinePlanner for DStarLite {
     }
 
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
+        crate::plan::cost::per_move_rule!(self.model, |model| self.plan_with(model, known, from))
+    }
+
+    fn name(&self) -> &'static str {
+        "dstar-lite"
+    }
+}
+
+impl DStarLite {
+    /// [`OnlinePlanner::plan_from`] under `model`, `self.model` passed in as a constant (see
+    /// `per_move_rule`).
+    #[inline(always)]
+    fn plan_with(&mut self, model: CostModel, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError> {
         if from == self.goal {
             return Ok(Plan { cells: vec![from], cost: 0.0, expanded: 0 });
         }
-        if self.model.blocks() && known.is_obstacle(self.goal) {
+        if model.blocks() && known.is_obstacle(self.goal) {
             return Err(PlanError::GoalOccupied(self.goal));
         }
         let before = self.expanded;
@@ -537,23 +578,25 @@ impl OnlinePlanner for DStarLite {
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
         let pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
-        let blocks = self.model.blocks();
-        // New obstacles only take moves away: a cell that had no way to the goal still has none.
-        let only_blocked = blocks && pending.iter().all(|&x| known.is_obstacle(x));
+        let blocks = model.blocks();
+        // New obstacles only take moves away or make them dearer (every model prices an obstacle
+        // above any other cell): a cell with no way to the goal (rhs INF: no successor has a
+        // value) still has none.
+        let only_obstacles = pending.iter().all(|&x| known.is_obstacle(x));
         for u in around_changes(&self.spec, &pending) {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
-            if only_blocked && self.rhs.get(ui) == INF && u != from {
+            if only_obstacles && self.cells.rhs(ui) == INF && u != from {
                 continue;
             }
             if blocks && u != from && known.is_obstacle_at(ui) {
                 // No move enters it: nothing depends on its value, and it need not be searched.
-                self.g.set(ui, INF);
+                self.cells.set_g(ui, INF);
                 self.set_rhs(ui, INF);
-                self.open.remove(ui);
+                self.cells.set_key(ui, ABSENT);
                 continue;
             }
             if u != self.goal {
-                self.set_rhs(ui, self.lookahead(known, ui, col, row));
+                self.set_rhs(ui, self.lookahead(model, known, ui, col, row));
             }
             self.update_vertex(ui, col, row, from);
         }
@@ -561,23 +604,19 @@ impl OnlinePlanner for DStarLite {
             // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
             // its value was not kept while it was not the start.
             let (fi, col, row) = (self.spec.index(from), from.col as usize, from.row as usize);
-            self.set_rhs(fi, self.lookahead(known, fi, col, row));
+            self.set_rhs(fi, self.lookahead(model, known, fi, col, row));
             self.update_vertex(fi, col, row, from);
         }
-        self.compute_shortest_path(known, from);
+        self.compute_shortest_path(model, known, from);
         let expanded = self.expanded - before;
         // The optimised loop may stop with the start overconsistent (g > rhs); its rhs, the best
         // successor's cost-to-goal plus the step, is then exact.
-        let ticks = self.rhs.get(self.spec.index(from));
+        let ticks = self.cells.rhs(self.spec.index(from));
         if ticks == INF {
             return Err(PlanError::NoPath);
         }
-        let cells = self.extract(known, from, !changed && expanded == 0).ok_or(PlanError::NoPath)?;
+        let cells = self.extract(model, known, from, !changed && expanded == 0).ok_or(PlanError::NoPath)?;
         Ok(Plan { cells, cost: ticks as f64 * self.unit, expanded })
-    }
-
-    fn name(&self) -> &'static str {
-        "dstar-lite"
     }
 }
 
