@@ -625,6 +625,23 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// A new record is all zero bytes (what the allocator hands out as untouched pages) and
+    /// reads as no value, not queued; each field keeps what is stored, and clearing forgets it.
+    #[test]
+    fn a_zeroed_record_is_a_cell_without_value_or_key() {
+        let mut cells = Vertices::new(3);
+        assert!(cells.0.iter().all(|r| *r == [0; 4]));
+        assert_eq!((cells.g(1), cells.rhs(1), cells.key(1)), (INF, INF, ABSENT));
+        let key = key_of(7 << 32, tie_break(3, 9));
+        cells.set_g(1, 5);
+        cells.set_rhs(1, 0);
+        cells.set_key(1, key);
+        assert_eq!((cells.g(1), cells.rhs(1), cells.key(1)), (5, 0, key));
+        assert_eq!((cells.g(0), cells.rhs(2), cells.key(2)), (INF, INF, ABSENT), "neighbours untouched");
+        cells.clear(1);
+        assert_eq!(cells.0[1], [0; 4]);
+    }
+
     /// Both ways of listing the cells around changes (a window, or sorting) give every cell
     /// within one move of a change, once, in row-major order.
     #[test]
