@@ -237,6 +237,8 @@ pub struct DStarLite {
     last_start: Option<Cell>,
     /// Cells that became obstacles since the last plan.
     pending: Vec<Cell>,
+    /// Scratch for [`around_changes`], kept for its allocations.
+    around: (Vec<Cell>, Vec<bool>),
     expanded: usize,
     /// The last path returned: most of it usually stays optimal, and checking a cell of it
     /// costs one move where extracting it anew costs eight.
@@ -264,6 +266,7 @@ impl DStarLite {
             km: 0,
             last_start: None,
             pending: Vec::new(),
+            around: (Vec::new(), Vec::new()),
             expanded: 0,
             path: Vec::new(),
         };
@@ -472,12 +475,14 @@ impl DStarLite {
 }
 
 /// The cells whose moves a change of the `changed` cells can alter (each of them and its 8
-/// neighbours), once each, in row-major order: the cells sensed in one look are clustered,
-/// and their neighbourhoods overlap.
-fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
+/// neighbours), once each, in row-major order, into `out`: the cells sensed in one look are
+/// clustered, and their neighbourhoods overlap. `marked` is scratch, kept between calls as `out`
+/// is, so that a plan allocates nothing for its changes.
+fn around_changes(spec: &GridSpec, changed: &[Cell], out: &mut Vec<Cell>, marked: &mut Vec<bool>) {
+    out.clear();
     let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max())
     else {
-        return Vec::new();
+        return;
     };
     let (r0, r1) = changed.iter().fold((u32::MAX, 0), |(a, b), c| (a.min(c.row), b.max(c.row)));
     let (c0, r0) = (c0.saturating_sub(1), r0.saturating_sub(1));
@@ -485,7 +490,8 @@ fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
     let (w, h) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
     if w * h <= 64 * changed.len() {
         // A window over the changes: mark, then read in order.
-        let mut marked = vec![false; w * h];
+        marked.clear();
+        marked.resize(w * h, false);
         for x in changed {
             for row in x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1) {
                 for col in x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1) {
@@ -493,19 +499,18 @@ fn around_changes(spec: &GridSpec, changed: &[Cell]) -> Vec<Cell> {
                 }
             }
         }
-        (0..w * h)
-            .filter(|&k| marked[k])
-            .map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32))
-            .collect()
+        out.extend(
+            (0..w * h).filter(|&k| marked[k]).map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)),
+        );
     } else {
         // Scattered changes (several looks between two plans).
-        let mut cells: Vec<Cell> = changed
-            .iter()
-            .flat_map(|&x| MOVES.iter().filter_map(move |&(dc, dr, _)| spec.offset(x, dc, dr)).chain([x]))
-            .collect();
-        cells.sort_unstable_by_key(|c| (c.row, c.col));
-        cells.dedup();
-        cells
+        out.extend(
+            changed
+                .iter()
+                .flat_map(|&x| MOVES.iter().filter_map(move |&(dc, dr, _)| spec.offset(x, dc, dr)).chain([x])),
+        );
+        out.sort_unstable_by_key(|c| (c.row, c.col));
+        out.dedup();
     }
 }
 
@@ -576,14 +581,16 @@ impl DStarLite {
         self.last_start = Some(from);
         // A changed cell alters the edges into it and (octile without corner cutting) the
         // diagonals beside it: every such edge starts at the cell or one of its 8 neighbours.
-        let pending = std::mem::take(&mut self.pending);
+        let mut pending = std::mem::take(&mut self.pending);
         let changed = !pending.is_empty();
         let blocks = model.blocks();
         // New obstacles only take moves away or make them dearer (every model prices an obstacle
         // above any other cell): a cell with no way to the goal (rhs INF: no successor has a
         // value) still has none.
         let only_obstacles = pending.iter().all(|&x| known.is_obstacle(x));
-        for u in around_changes(&self.spec, &pending) {
+        let (mut around, mut marked) = std::mem::take(&mut self.around);
+        around_changes(&self.spec, &pending, &mut around, &mut marked);
+        for &u in &around {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
             if only_obstacles && self.cells.rhs(ui) == INF && u != from {
                 continue;
@@ -600,6 +607,10 @@ impl DStarLite {
             }
             self.update_vertex(ui, col, row, from);
         }
+        // Their allocations back, for the next plan's changes.
+        pending.clear();
+        self.pending = pending;
+        self.around = (around, marked);
         if blocks && from != self.goal && known.is_obstacle(from) {
             // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
             // its value was not kept while it was not the start.
@@ -648,6 +659,8 @@ mod tests {
     fn the_cells_around_changes_are_each_neighbourhood_once_in_order() {
         let spec = GridSpec::with_size(40, 30, 1.0).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        // Kept over the rounds, as a planner keeps them: nothing of one round shows in the next.
+        let (mut out, mut marked) = (Vec::new(), Vec::new());
         for round in 0..200 {
             // Clustered changes (the window) and a few far apart (sorting), edges included.
             let n = rng.random_range(1..12);
@@ -665,9 +678,11 @@ mod tests {
                 .filter(|c| changed.iter().any(|x| x.col.abs_diff(c.col) <= 1 && x.row.abs_diff(c.row) <= 1))
                 .collect();
             want.sort_by_key(|c| (c.row, c.col));
-            assert_eq!(around_changes(&spec, &changed), want, "{changed:?}");
+            around_changes(&spec, &changed, &mut out, &mut marked);
+            assert_eq!(out, want, "{changed:?}");
         }
-        assert!(around_changes(&spec, &[]).is_empty());
+        around_changes(&spec, &[], &mut out, &mut marked);
+        assert!(out.is_empty());
     }
 
     /// Retargeting resets the listed cells, or every cell where nothing was listed (a planner
