@@ -177,7 +177,7 @@ fn search(
             let j = moves.to[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
             let g_next = g.saturating_add(moves.cost[k]);
-            // One branch per move (`to` is the cell itself where a move is not allowed): which
+            // One branch per move (every `to` can be read, the move masked by `allowed`): which
             // neighbours improve is a coin toss to the branch predictor.
             if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
                 space.set(j, g_next, index);

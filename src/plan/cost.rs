@@ -50,7 +50,8 @@ impl Default for CostModel {
 pub struct Neighbours<T> {
     /// Bit `k` is set when move `k` stays on the grid and is allowed.
     pub allowed: u32,
-    /// Each move's neighbour; the cell itself for moves not allowed.
+    /// Each move's neighbour (the cell itself for moves off the grid): every entry can be read,
+    /// so a search may read them all and mask by `allowed`, without a branch per move.
     pub to: [usize; 8],
     /// Each move's cost (meaningless for moves not allowed).
     pub cost: [T; 8],
@@ -59,17 +60,6 @@ pub struct Neighbours<T> {
 }
 
 impl<T: Copy> Neighbours<T> {
-    /// Moves not allowed point back at the cell `index` itself, so that every entry can be read.
-    #[inline(always)]
-    fn new(index: usize, allowed: u32, mut to: [usize; 8], cost: [T; 8], blocked: u32) -> Self {
-        for (k, t) in to.iter_mut().enumerate() {
-            if allowed >> k & 1 == 0 {
-                *t = index;
-            }
-        }
-        Neighbours { allowed, to, cost, blocked }
-    }
-
     /// The allowed moves as `(k, neighbour, cost)`.
     pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
         (0..8).filter(|k| self.allowed >> k & 1 == 1).map(|k| (k, self.to[k], self.cost[k]))
@@ -248,7 +238,7 @@ impl CostModel {
                 *c = *c + T::from(grid.cost_at(to[k])) * per;
             }
         }
-        Neighbours::new(index, allowed, to, cost, blocked)
+        Neighbours { allowed, to, cost, blocked }
     }
 
     /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
@@ -289,7 +279,7 @@ impl CostModel {
             diagonal = diagonal + here * steps.per_cost_diagonal;
         }
         let cost = std::array::from_fn(|k| if k < 4 { straight } else { diagonal });
-        Neighbours::new(index, allowed, to, cost, blocked)
+        Neighbours { allowed, to, cost, blocked }
     }
 
     /// The ratio of a diagonal move's cost to a straight one's on free cells (1 or sqrt 2).
