@@ -437,7 +437,13 @@ impl DStarLite {
     /// With `unchanged` (no cell changed and nothing was expanded since the last path), the kept
     /// part needs no check: it is the rest of a shortest path, on the same costs.
     #[inline(always)]
-    fn extract(&mut self, model: CostModel, known: &OccupancyGrid, start: Cell, unchanged: bool) -> Option<Vec<Cell>> {
+    fn extract(
+        &mut self,
+        model: CostModel,
+        known: &OccupancyGrid,
+        start: Cell,
+        unchanged: bool,
+    ) -> Option<Vec<Cell>> {
         let mut path = std::mem::take(&mut self.path);
         match path.iter().position(|&c| c == start) {
             Some(j) => {
@@ -505,9 +511,9 @@ fn around_changes(spec: &GridSpec, changed: &[Cell], out: &mut Vec<Cell>, marked
     } else {
         // Scattered changes (several looks between two plans).
         out.extend(
-            changed
-                .iter()
-                .flat_map(|&x| MOVES.iter().filter_map(move |&(dc, dr, _)| spec.offset(x, dc, dr)).chain([x])),
+            changed.iter().flat_map(|&x| {
+                MOVES.iter().filter_map(move |&(dc, dr, _)| spec.offset(x, dc, dr)).chain([x])
+            }),
         );
         out.sort_unstable_by_key(|c| (c.row, c.col));
         out.dedup();
