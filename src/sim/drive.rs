@@ -122,8 +122,7 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
 ) -> DriveRun {
     match config.mode {
         DriveMode::Follow => {
-            let plan = follow_plan(problem, planner, config);
-            drive_from::<P, C>(world, problem, start, Planning::Made(&plan), controller, config)
+            drive_planned(world, problem, start, &follow_plan(problem, planner, config), controller, config)
         }
         DriveMode::PlanWhileDriving => {
             drive_from(world, problem, start, Planning::WhileDriving(planner), controller, config)

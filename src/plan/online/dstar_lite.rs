@@ -603,9 +603,7 @@ impl DStarLite {
             }
             if blocks && u != from && known.is_obstacle_at(ui) {
                 // No move enters it: nothing depends on its value, and it need not be searched.
-                self.cells.set_g(ui, INF);
-                self.set_rhs(ui, INF);
-                self.cells.set_key(ui, ABSENT);
+                self.cells.clear(ui);
                 continue;
             }
             if u != self.goal {
