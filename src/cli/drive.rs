@@ -10,6 +10,7 @@ use clap::ValueEnum;
 use gridnav::control::{Limits, StudyController, StudyGains};
 use gridnav::error::PlanError;
 use gridnav::figure::Figure;
+use gridnav::plan::online::PlannerPool;
 use gridnav::sim::{
     DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise,
 };
@@ -256,8 +257,8 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     }
     let mut config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
     config.record = a.html.is_some();
-    let one = |seed: u64| {
-        let planner = a.online.planner(model, heuristic, *problem.grid.spec(), problem.goal);
+    let one = |pool: &mut PlannerPool, seed: u64| {
+        let planner = a.online.pooled(pool, model, heuristic, *problem.grid.spec(), problem.goal);
         drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
     };
     let header = json!({
@@ -297,7 +298,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let run = one(config.seed);
+    let run = one(&mut PlannerPool::default(), config.seed);
     if let Some(DriveFailure::NoPath { reason: e @ PlanError::Disagreement { .. }, .. }) = &run.failure {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
     }

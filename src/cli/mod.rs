@@ -13,7 +13,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use gridnav::error::{Error, ParseError};
 use gridnav::geometry::Point;
 use gridnav::grid::{Bounds, InflationShape};
-use gridnav::plan::online::{OnlinePlanner, OnlinePlannerKind};
+use gridnav::plan::online::{OnlinePlanner, OnlinePlannerKind, PlannerPool};
 use gridnav::plan::{CostModel, Heuristic, Obstacles};
 use gridnav::world::{self, Case, World};
 use std::path::PathBuf;
@@ -582,6 +582,18 @@ impl OnlineArgs {
         goal: gridnav::grid::Cell,
     ) -> Box<dyn OnlinePlanner + Send> {
         self.kind().build(model, heuristic, spec, goal, self.verify)
+    }
+
+    /// [`planner`](Self::planner), kept in `pool` for the next run of a batch.
+    pub fn pooled<'p>(
+        &self,
+        pool: &'p mut PlannerPool,
+        model: CostModel,
+        heuristic: Heuristic,
+        spec: gridnav::grid::GridSpec,
+        goal: gridnav::grid::Cell,
+    ) -> &'p mut (dyn OnlinePlanner + Send) {
+        pool.planner(self.kind(), model, heuristic, spec, goal, self.verify)
     }
 
     pub fn planner_name(&self) -> &'static str {

@@ -15,7 +15,7 @@ pub mod stats;
 
 use crate::control::StudyController;
 use crate::error::{Error, ParseError, Result};
-use crate::plan::online::{OnlinePlannerKind, OnlineRun};
+use crate::plan::online::{OnlinePlannerKind, OnlineRun, PlannerPool};
 use crate::plan::{CostModel, Heuristic};
 use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, drive_planned, follow_plan};
 use crate::world::{Case, World};
@@ -388,6 +388,12 @@ impl Plan {
 
     /// Drives run `index`, with `gridnav drive`'s defaults for everything the axes leave open.
     pub fn run(&self, index: u64) -> Result<Run> {
+        self.run_with(index, &mut PlannerPool::default())
+    }
+
+    /// [`run`](Self::run) with a planner from `pool` (the same run): a thread running many keeps
+    /// one pool.
+    pub fn run_with(&self, index: u64, pool: &mut PlannerPool) -> Result<Run> {
         let (g, k) = self.locate(index);
         let group = &self.groups[g];
         let case = &self.cases[g];
@@ -395,7 +401,6 @@ impl Plan {
         let seed = run_seed(self.experiment.seed, group, k);
         let model = CostModel::default();
         let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
-        let planner = || group.planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
         let controller = group.controller.build();
         let config = DriveConfig {
             mode: group.mode,
@@ -407,13 +412,15 @@ impl Plan {
             max_time_s: self.experiment.max_time_s,
             ..DriveConfig::default()
         };
+        let planner =
+            pool.planner(group.planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
         let d = match group.mode {
             DriveMode::Follow => {
-                let plan = self.follow_plans[g].get_or_init(|| follow_plan(&problem, planner(), &config));
+                let plan = self.follow_plans[g].get_or_init(|| follow_plan(&problem, planner, &config));
                 drive_planned(&self.world, &problem, case.start, plan, controller, &config)
             }
             DriveMode::PlanWhileDriving => {
-                drive(&self.world, &problem, case.start, planner(), controller, &config)
+                drive(&self.world, &problem, case.start, planner, controller, &config)
             }
         };
         Ok(Run::of(index, g, k, seed, &d, config.dt))
@@ -422,7 +429,10 @@ impl Plan {
     /// Every run, in parallel, in run order (for callers that keep them all: the report).
     pub fn run_all(&self) -> Result<Vec<Run>> {
         use rayon::prelude::*;
-        (0..self.runs_total()).into_par_iter().map(|i| self.run(i)).collect()
+        (0..self.runs_total())
+            .into_par_iter()
+            .map_init(PlannerPool::default, |pool, i| self.run_with(i, pool))
+            .collect()
     }
 
     /// Runs the whole experiment in memory and summarises its groups.

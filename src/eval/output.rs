@@ -6,6 +6,7 @@
 use super::{Plan, RUNS_HEADER, Run, summarise, summary_csv};
 use crate::error::{Error, ParseError, Result};
 use crate::output::{ensure_dir, write_all_atomic, write_atomic};
+use crate::plan::online::PlannerPool;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -138,7 +139,10 @@ pub fn execute(
     // consecutive runs.
     const CHUNK: usize = 256;
     for chunk in wanted[done.len()..].chunks(CHUNK) {
-        let runs: Vec<Run> = chunk.par_iter().map(|&i| plan.run(i)).collect::<Result<_>>()?;
+        let runs: Vec<Run> = chunk
+            .par_iter()
+            .map_init(PlannerPool::default, |pool, &i| plan.run_with(i, pool))
+            .collect::<Result<_>>()?;
         let mut text = String::with_capacity(runs.len() * 200);
         for r in &runs {
             text.push_str(&plan.row(r));

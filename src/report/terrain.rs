@@ -7,6 +7,7 @@ use crate::figure::{Figure, Panel, PathStyle};
 use crate::geometry::Point;
 use crate::grid::{Bounds, InflationShape};
 use crate::plan::CostModel;
+use crate::plan::online::PlannerPool;
 use crate::sim::{DriveConfig, DriveMode, NoiseLevels, TerrainKnowledge, drive, monte_carlo, summarise};
 use crate::world::{Case, Region, Terrain, World};
 use serde::Serialize;
@@ -77,8 +78,9 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         max_time_s: Some(crate::sim::DEFAULT_MAX_TIME_S),
         ..s.drive
     };
-    let one = |knowledge: TerrainKnowledge, radius: u32, seed: u64| {
-        let planner = s.online_planner.build(model, heuristic, *problem.grid.spec(), problem.goal, false);
+    let one = |pool: &mut PlannerPool, knowledge: TerrainKnowledge, radius: u32, seed: u64| {
+        let planner =
+            pool.planner(s.online_planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
         drive(&world, &problem, case.start, planner, s.controller, &config(knowledge, radius, seed))
     };
     let settings = [
@@ -91,7 +93,7 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
     let rows = settings
         .iter()
         .map(|&(knowledge, radius)| {
-            let drives = monte_carlo(s.seed..s.seed + runs, |seed| one(knowledge, radius, seed));
+            let drives = monte_carlo(s.seed..s.seed + runs, |pool, seed| one(pool, knowledge, radius, seed));
             let m = summarise(&drives);
             TerrainRow {
                 knowledge: knowledge.name(),
@@ -107,7 +109,7 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         })
         .collect();
     let panel = |knowledge: TerrainKnowledge| {
-        let run = one(knowledge, s.sense_radius, s.seed);
+        let run = one(&mut PlannerPool::default(), knowledge, s.sense_radius, s.seed);
         let title = format!(
             "terrain {}: {:.1} s, {:.2} m\n{:.1} s on mud",
             knowledge.name(),

@@ -1,16 +1,18 @@
 //! Many drives at once (one per seed, in parallel) and their summary statistics.
 
 use super::DriveRun;
+use crate::plan::online::PlannerPool;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Runs `drive(seed)` for every seed in `seeds`, in parallel; results come back in seed order,
-/// so a batch is as reproducible as a single run whatever the thread count.
+/// Runs `drive(pool, seed)` for every seed in `seeds`, in parallel, each thread with a pool of
+/// the planners its drives used; results come back in seed order, so a batch is as
+/// reproducible as a single run whatever the thread count.
 pub fn monte_carlo<F>(seeds: std::ops::Range<u64>, drive: F) -> Vec<DriveRun>
 where
-    F: Fn(u64) -> DriveRun + Sync,
+    F: Fn(&mut PlannerPool, u64) -> DriveRun + Sync,
 {
-    seeds.into_par_iter().map(&drive).collect()
+    seeds.into_par_iter().map_init(PlannerPool::default, |pool, seed| drive(pool, seed)).collect()
 }
 
 /// Mean and sample standard deviation.

@@ -4,14 +4,17 @@
 //! An [`OnlinePlanner`] keeps its goal and hears which cells changed; [`Replanner`] (the study's)
 //! ignores that and searches from scratch, an incremental planner repairs its last search.
 //! [`OnlineSession`] holds the known map and is shared by [`run_online`] (one cell per step, as in
-//! the study) and by driving a robot that plans as it goes.
+//! the study) and by driving a robot that plans as it goes; a [`PlannerPool`] keeps planners
+//! between a batch's runs.
 
 mod dstar_lite;
+mod pool;
 mod replan;
 pub mod sensing;
 mod verify;
 
 pub use dstar_lite::DStarLite;
+pub use pool::PlannerPool;
 pub use replan::Replanner;
 pub use verify::Verified;
 
