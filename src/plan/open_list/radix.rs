@@ -13,8 +13,8 @@ const BUCKETS: usize = 65;
 #[derive(Debug, Clone)]
 pub(super) struct Radix {
     /// Bucket `b` holds keys whose highest bit differing from `last` is bit `b - 1`
-    /// (bucket 0: equal to `last`).
-    buckets: Vec<Vec<Open>>,
+    /// (bucket 0: equal to `last`). An array, so that a bucket's index needs no bounds check.
+    buckets: [Vec<Open>; BUCKETS],
     /// Bit `b` is set when bucket `b < 64` is not empty (bucket 64, for keys 2^63 or more
     /// above the last, is checked directly: it is rare, and u64 shifts are one instruction).
     filled: u64,
@@ -23,7 +23,7 @@ pub(super) struct Radix {
 
 impl Default for Radix {
     fn default() -> Self {
-        Radix { buckets: vec![Vec::new(); BUCKETS], filled: 0, last: 0 }
+        Radix { buckets: std::array::from_fn(|_| Vec::new()), filled: 0, last: 0 }
     }
 }
 
@@ -68,11 +68,15 @@ impl Radix {
             }
             let min = moved.iter().map(|e| e.f).min()?;
             self.last = min;
+            // The mask in a register: a push that grows its bucket is a call, after which a
+            // field would be read again.
+            let mut filled = self.filled;
             for e in &moved {
                 let b = bucket(e.f, min);
                 self.buckets[b].push(*e);
-                self.filled |= 1 << b;
+                filled |= 1 << b;
             }
+            self.filled = filled;
             // Give the emptied bucket its allocation back.
             moved.clear();
             self.buckets[i] = moved;
