@@ -62,24 +62,31 @@ impl Radix {
                 0 => BUCKETS - 1,
                 filled => filled.trailing_zeros() as usize,
             };
-            let mut moved = std::mem::take(&mut self.buckets[i]);
             if i < 64 {
                 self.filled &= !(1 << i);
+            }
+            // The lower buckets, all empty, and the one to empty into them.
+            let (lower, rest) = self.buckets.split_at_mut(i);
+            let moved = &mut rest[0];
+            if moved.len() == 1 {
+                // Alone, it is the minimum, which would move to bucket 0 and be popped (a fifth
+                // of the buckets emptied in the report).
+                let e = moved.pop();
+                self.last = e.map_or(self.last, |e| e.f);
+                return e;
             }
             let min = moved.iter().map(|e| e.f).min()?;
             self.last = min;
             // The mask in a register: a push that grows its bucket is a call, after which a
             // field would be read again.
             let mut filled = self.filled;
-            for e in &moved {
+            for e in moved.iter() {
                 let b = bucket(e.f, min);
-                self.buckets[b].push(*e);
+                lower[b].push(*e);
                 filled |= 1 << b;
             }
             self.filled = filled;
-            // Give the emptied bucket its allocation back.
             moved.clear();
-            self.buckets[i] = moved;
         }
         let e = self.buckets[0].pop();
         if self.buckets[0].is_empty() {
