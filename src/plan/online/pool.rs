@@ -42,20 +42,18 @@ impl PlannerPool {
         verify: bool,
     ) -> &mut (dyn OnlinePlanner + Send) {
         let shape = Shape { kind, model, heuristic, spec, verify };
-        match self.kept.iter().position(|(s, _)| *s == shape) {
+        let entry = match self.kept.iter().position(|(s, _)| *s == shape) {
             Some(k) => {
-                let entry = self.kept.remove(k);
-                self.kept.push(entry);
-                let planner = &mut self.kept.last_mut().expect("pushed above").1;
-                planner.retarget(goal);
+                let mut entry = self.kept.remove(k);
+                entry.1.retarget(goal);
+                entry
             }
-            None => {
-                if self.kept.len() == KEPT {
-                    self.kept.remove(0);
-                }
-                self.kept.push((shape, kind.build(model, heuristic, spec, goal, verify)));
-            }
+            None => (shape, kind.build(model, heuristic, spec, goal, verify)),
+        };
+        if self.kept.len() == KEPT {
+            self.kept.remove(0);
         }
+        self.kept.push(entry);
         self.kept.last_mut().expect("pushed above").1.as_mut()
     }
 }

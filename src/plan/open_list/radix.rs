@@ -71,9 +71,9 @@ impl Radix {
             if moved.len() == 1 {
                 // Alone, it is the minimum, which would move to bucket 0 and be popped (a fifth
                 // of the buckets emptied in the report).
-                let e = moved.pop();
-                self.last = e.map_or(self.last, |e| e.f);
-                return e;
+                let e = moved.pop()?;
+                self.last = e.f;
+                return Some(e);
             }
             let min = moved.iter().map(|e| e.f).min()?;
             self.last = min;
