@@ -158,6 +158,16 @@ impl CostModel {
         !matches!(self, CostModel::Unit { obstacles: Obstacles::Costly })
     }
 
+    /// Whether a diagonal move needs both cells beside it free (no corner cutting): an
+    /// obstacle then also takes away the diagonals past it.
+    #[inline]
+    pub fn diagonals_need_sides(&self) -> bool {
+        matches!(
+            self,
+            CostModel::Octile { corner_cutting: false } | CostModel::Costmap { corner_cutting: false, .. }
+        )
+    }
+
     /// The cost of moving from `from` to its neighbour `to`, `(dc, dr)` away, or `None` when the
     /// move is not allowed. `steps` is [`step_costs`](Self::step_costs) for this grid.
     #[inline]

@@ -5,7 +5,8 @@
 //! consistent when the two agree; the open list holds the inconsistent ones, keyed
 //! `min(g, rhs) + h(start, s) + km` as in the paper, with ties broken otherwise (see
 //! [`tie_break`]). When sensing changes cells, only the cells next to them get their `rhs`
-//! recomputed, and the search repairs what those changes reach. Obstacles are left out of the
+//! recomputed (of those next to new obstacles, only the ones whose `rhs` may rest on a move the
+//! obstacles took away), and the search repairs what those changes reach. Obstacles are left out of the
 //! search where the model blocks them: no plan leaves one but from the start.
 //! `km` grows by `h(last start, new start)` whenever the robot has moved, which keeps the keys
 //! already in the open list valid lower bounds without re-keying them: the robot may move any
@@ -125,7 +126,10 @@ impl OpenQueue {
     /// Takes out the cell of lowest rank (the lowest key, below the floor).
     #[inline]
     fn pop(&mut self, cells: &mut Vertices) -> Option<Top> {
-        while let Some(Reverse((key, index))) = self.low.pop() {
+        // Sensing seldom drops a key below the floor: most pops find this heap empty.
+        while !self.low.is_empty()
+            && let Some(Reverse((key, index))) = self.low.pop()
+        {
             let i = index as usize;
             if cells.key(i) == key {
                 cells.set_key(i, ABSENT);
@@ -238,7 +242,7 @@ pub struct DStarLite {
     /// Cells that became obstacles since the last plan.
     pending: Vec<Cell>,
     /// Scratch for [`around_changes`], kept for its allocations.
-    around: (Vec<Cell>, Vec<bool>),
+    around: (Vec<Cell>, Vec<u8>),
     expanded: usize,
     /// The last path returned: most of it usually stays optimal, and checking a cell of it
     /// costs one move where extracting it anew costs eight.
@@ -417,6 +421,49 @@ impl DStarLite {
         }
     }
 
+    /// Marks [`RESTS`] on the cells around obstacles just sensed (`changed`, all in `window`)
+    /// whose `rhs` may change. A new obstacle takes away the moves into it (under
+    /// [`CostModel::Unit`] with costly obstacles, makes them dearer) and, where diagonals need
+    /// both sides free, the diagonals past it. `rhs(u)` can change only if it rests on such a
+    /// move, `rhs(u) = c + g(v)` with `c` the move's cost before, at least the bare step: a cell
+    /// with `rhs(u) < step + g(v)` for every move it lost keeps its value.
+    #[inline(always)]
+    fn mark_resting(&self, model: CostModel, changed: &[Cell], marks: &mut [u8], window: Window) {
+        let (cols, rows) = (self.spec.cols() as usize, self.spec.rows() as usize);
+        let (s, d) = (self.ticks.straight, self.ticks.diagonal);
+        let Window { c0, r0, w, h } = window;
+        let at = |col: usize, row: usize| (row - r0) * w + (col - c0);
+        for x in changed {
+            let (xc, xr) = (x.col as usize, x.row as usize);
+            let g = self.cells.g(xr * cols + xc);
+            let (straight, diagonal) = (s.saturating_add(g), d.saturating_add(g));
+            for row in xr.saturating_sub(1).max(r0)..=(xr + 1).min(r0 + h - 1) {
+                for col in xc.saturating_sub(1).max(c0)..=(xc + 1).min(c0 + w - 1) {
+                    let via = if row != xr && col != xc { diagonal } else { straight };
+                    if (row, col) != (xr, xc) && self.cells.rhs(row * cols + col) >= via {
+                        marks[at(col, row)] |= RESTS;
+                    }
+                }
+            }
+            if model.diagonals_need_sides() {
+                // The diagonals between two of x's four side neighbours pass x.
+                let sides = [(xc + 1, xr), (xc, xr + 1), (xc.wrapping_sub(1), xr), (xc, xr.wrapping_sub(1))];
+                for k in 0..4 {
+                    let (a, b) = (sides[k], sides[(k + 1) % 4]);
+                    if a.0 < cols && a.1 < rows && b.0 < cols && b.1 < rows {
+                        let (ai, bi) = (a.1 * cols + a.0, b.1 * cols + b.0);
+                        if self.cells.rhs(ai) >= d.saturating_add(self.cells.g(bi)) {
+                            marks[at(a.0, a.1)] |= RESTS;
+                        }
+                        if self.cells.rhs(bi) >= d.saturating_add(self.cells.g(ai)) {
+                            marks[at(b.0, b.1)] |= RESTS;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// The cheapest successor of `at` (the first of equals), if any has a way to the goal.
     #[inline(always)]
     fn best_successor(&self, model: CostModel, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
@@ -480,15 +527,54 @@ impl DStarLite {
     }
 }
 
+/// A cell around a change ([`around_changes`]).
+const AROUND: u8 = 1;
+/// A cell whose `rhs` a look's new obstacles may change ([`DStarLite::mark_resting`]).
+const RESTS: u8 = 2;
+
+/// The rectangle over a set of changes and the cells next to them (clipped to the grid), with a
+/// byte of marks per cell, row by row.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    c0: usize,
+    r0: usize,
+    w: usize,
+    h: usize,
+}
+
+impl Window {
+    /// The mark of `cell`, which the window holds.
+    #[inline(always)]
+    fn index(&self, cell: Cell) -> usize {
+        (cell.row as usize - self.r0) * self.w + (cell.col as usize - self.c0)
+    }
+
+    /// The cells whose marks have `bit`, in row-major order, into `out`.
+    fn collect(&self, marks: &[u8], bit: u8, out: &mut Vec<Cell>) {
+        out.extend(
+            (0..self.w * self.h)
+                .filter(|&k| marks[k] & bit != 0)
+                .map(|k| Cell::new((self.c0 + k % self.w) as u32, (self.r0 + k / self.w) as u32)),
+        );
+    }
+}
+
 /// The cells whose moves a change of the `changed` cells can alter (each of them and its 8
 /// neighbours), once each, in row-major order, into `out`: the cells sensed in one look are
-/// clustered, and their neighbourhoods overlap. `marked` is scratch, kept between calls as `out`
-/// is, so that a plan allocates nothing for its changes.
-fn around_changes(spec: &GridSpec, changed: &[Cell], out: &mut Vec<Cell>, marked: &mut Vec<bool>) {
+/// clustered, and their neighbourhoods overlap. `marks` is scratch, kept between calls as `out`
+/// is, so that a plan allocates nothing for its changes. Clustered changes are marked
+/// ([`AROUND`]) in a window, which is returned with the marks left in place; scattered ones
+/// (several looks between two plans) are sorted.
+fn around_changes(
+    spec: &GridSpec,
+    changed: &[Cell],
+    out: &mut Vec<Cell>,
+    marks: &mut Vec<u8>,
+) -> Option<Window> {
     out.clear();
     let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max())
     else {
-        return;
+        return None;
     };
     let (r0, r1) = changed.iter().fold((u32::MAX, 0), |(a, b), c| (a.min(c.row), b.max(c.row)));
     let (c0, r0) = (c0.saturating_sub(1), r0.saturating_sub(1));
@@ -496,18 +582,18 @@ fn around_changes(spec: &GridSpec, changed: &[Cell], out: &mut Vec<Cell>, marked
     let (w, h) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
     if w * h <= 64 * changed.len() {
         // A window over the changes: mark, then read in order.
-        marked.clear();
-        marked.resize(w * h, false);
+        marks.clear();
+        marks.resize(w * h, 0);
         for x in changed {
             for row in x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1) {
                 for col in x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1) {
-                    marked[(row - r0) as usize * w + (col - c0) as usize] = true;
+                    marks[(row - r0) as usize * w + (col - c0) as usize] |= AROUND;
                 }
             }
         }
-        out.extend(
-            (0..w * h).filter(|&k| marked[k]).map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)),
-        );
+        let window = Window { c0: c0 as usize, r0: r0 as usize, w, h };
+        window.collect(marks, AROUND, out);
+        Some(window)
     } else {
         // Scattered changes (several looks between two plans).
         out.extend(
@@ -517,6 +603,7 @@ fn around_changes(spec: &GridSpec, changed: &[Cell], out: &mut Vec<Cell>, marked
         );
         out.sort_unstable_by_key(|c| (c.row, c.col));
         out.dedup();
+        None
     }
 }
 
@@ -594,8 +681,15 @@ impl DStarLite {
         // above any other cell): a cell with no way to the goal (rhs INF: no successor has a
         // value) still has none.
         let only_obstacles = pending.iter().all(|&x| known.is_obstacle(x));
-        let (mut around, mut marked) = std::mem::take(&mut self.around);
-        around_changes(&self.spec, &pending, &mut around, &mut marked);
+        let (mut around, mut marks) = std::mem::take(&mut self.around);
+        let window = around_changes(&self.spec, &pending, &mut around, &mut marks);
+        // Where the look found only obstacles, the cells whose rhs may rest on a move it took
+        // away, marked before any change is cleared below (the test reads the changes' values):
+        // the others keep their rhs without a lookahead (on set B at radius 5, 61 % of them).
+        let resting = window.filter(|_| only_obstacles);
+        if let Some(window) = resting {
+            self.mark_resting(model, &pending, &mut marks, window);
+        }
         for &u in &around {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
             if only_obstacles && self.cells.rhs(ui) == INF && u != from {
@@ -606,15 +700,20 @@ impl DStarLite {
                 self.cells.clear(ui);
                 continue;
             }
-            if u != self.goal {
+            let keeps = resting.is_some_and(|w| marks[w.index(u)] & RESTS == 0);
+            if u != self.goal && !keeps {
                 self.set_rhs(ui, self.lookahead(model, known, ui, col, row));
             }
+            debug_assert!(
+                u == self.goal || !keeps || self.lookahead(model, known, ui, col, row) == self.cells.rhs(ui),
+                "{u:?} rests on no move the look took away, yet its rhs changed"
+            );
             self.update_vertex(ui, col, row, from);
         }
         // Their allocations back, for the next plan's changes.
         pending.clear();
         self.pending = pending;
-        self.around = (around, marked);
+        self.around = (around, marks);
         if blocks && from != self.goal && known.is_obstacle(from) {
             // A start in an obstacle (noise pushed the robot there) is searched from, like A*'s;
             // its value was not kept while it was not the start.
@@ -685,7 +784,7 @@ mod tests {
             around_changes(&spec, &changed, &mut out, &mut marked);
             assert_eq!(out, want, "{changed:?}");
         }
-        around_changes(&spec, &[], &mut out, &mut marked);
+        assert!(around_changes(&spec, &[], &mut out, &mut marked).is_none());
         assert!(out.is_empty());
     }
 
