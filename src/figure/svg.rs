@@ -623,7 +623,9 @@ fn draw_path(s: &mut String, ink: &mut Ink, p: &super::PathLayer, f: &Frame) {
 }
 
 /// A drive: a dot and a heading tick at every step, and a full arrow wherever the robot has
-/// moved far enough since the last one for the arrows not to overlap.
+/// moved far enough since the last one for the arrows not to overlap. The dots, the arrows'
+/// shafts, their heads and the ticks are one path each: as thousands of elements (2,406 dots in
+/// Q8), parsing and filling them one by one took 7 % of rasterising the figures.
 fn draw_trajectory(s: &mut String, ink: &mut Ink, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
     let len = (cell_px * 0.8).clamp(10.0, 18.0);
     let px: Vec<(f64, f64)> = t.poses.iter().map(|&(p, _)| f.px(p)).collect();
@@ -634,14 +636,23 @@ fn draw_trajectory(s: &mut String, ink: &mut Ink, t: &super::TrajectoryLayer, f:
         line.join(" "),
         c = t.colour
     );
-    let mut ticks = String::new();
+    let (mut dots, mut shafts, mut heads, mut ticks) =
+        (String::new(), String::new(), String::new(), String::new());
     let mut last_arrow: Option<(f64, f64)> = None;
+    const DOT: f64 = 1.3;
     for (&(_, theta), &(x, y)) in t.poses.iter().zip(&px) {
         let (ux, uy) = (theta.cos(), -theta.sin());
         let _ = write!(ticks, "M{x:.2} {y:.2}l{:.2} {:.2}", ux * len * 0.55, uy * len * 0.55);
-        ink.add(x, y, 1.3);
+        ink.add(x, y, DOT);
         ink.add(x + ux * len * 0.55, y + uy * len * 0.55, 0.3);
-        let _ = write!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="1.3" stroke="none"/>"#);
+        // A circle as two half arcs from its left end.
+        let _ = write!(
+            dots,
+            "M{:.2} {y:.2}a{DOT} {DOT} 0 1 0 {:.1} 0a{DOT} {DOT} 0 1 0 {:.1} 0z",
+            x - DOT,
+            2.0 * DOT,
+            -2.0 * DOT
+        );
         let far = last_arrow.is_none_or(|(ax, ay)| (x - ax).hypot(y - ay) >= 1.4 * len);
         if far {
             last_arrow = Some((x, y));
@@ -652,13 +663,14 @@ fn draw_trajectory(s: &mut String, ink: &mut Ink, t: &super::TrajectoryLayer, f:
             ink.add(tx, ty, 0.7);
             ink.add(lx, ly, 0.0);
             ink.add(rx, ry, 0.0);
-            let _ = write!(
-                s,
-                r#"<path d="M{x:.2} {y:.2}L{tx:.2} {ty:.2}" stroke-width="1.4"/><polygon points="{tx:.2},{ty:.2} {lx:.2},{ly:.2} {rx:.2},{ry:.2}" stroke="none"/>"#
-            );
+            let _ = write!(shafts, "M{x:.2} {y:.2}L{tx:.2} {ty:.2}");
+            let _ = write!(heads, "M{tx:.2} {ty:.2}L{lx:.2} {ly:.2}L{rx:.2} {ry:.2}z");
         }
     }
-    let _ = write!(s, r#"<path d="{ticks}" stroke-width="0.6" fill="none"/></g>"#);
+    let _ = write!(
+        s,
+        r#"<path d="{dots}" stroke="none"/><path d="{shafts}" stroke-width="1.4" fill="none"/><path d="{heads}" stroke="none"/><path d="{ticks}" stroke-width="0.6" fill="none"/></g>"#
+    );
 }
 
 fn star(x: f64, y: f64, r: f64) -> String {
