@@ -253,7 +253,9 @@ impl GridSpec {
         snap((y - self.bounds.ymin) / self.cell_m)
     }
 
-    /// The cell containing `p`, or `None` outside the bounds.
+    /// The cell containing `p`, or `None` outside the bounds. Inlined: the pursuit controller's arc
+    /// and sight checks call it 3.6 million times in a report (7.16 -> 7.11 G instructions).
+    #[inline(always)]
     pub fn world_to_cell(&self, p: Point) -> Option<Cell> {
         let p = self.to_grid_frame(p);
         if !self.bounds.contains(p) {
