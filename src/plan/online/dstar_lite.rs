@@ -5,8 +5,8 @@
 //! consistent when the two agree; the open list holds the inconsistent ones, keyed
 //! `min(g, rhs) + h(start, s) + km` as in the paper, with ties broken otherwise (see
 //! [`tie_break`]). When sensing changes cells, only the cells next to them get their `rhs`
-//! recomputed (of those next to new obstacles, only the ones whose `rhs` may rest on a move the
-//! obstacles took away), and the search repairs what those changes reach. Obstacles are left out of the
+//! recomputed (next to new obstacles, only those whose `rhs` may rest on a move the obstacles
+//! took away), and the search repairs what those changes reach. Obstacles are left out of the
 //! search where the model blocks them: no plan leaves one but from the start.
 //! `km` grows by `h(last start, new start)` whenever the robot has moved, which keeps the keys
 //! already in the open list valid lower bounds without re-keying them: the robot may move any
