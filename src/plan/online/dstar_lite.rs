@@ -548,15 +548,6 @@ impl Window {
     fn index(&self, cell: Cell) -> usize {
         (cell.row as usize - self.r0) * self.w + (cell.col as usize - self.c0)
     }
-
-    /// The cells whose marks have `bit`, in row-major order, into `out`.
-    fn collect(&self, marks: &[u8], bit: u8, out: &mut Vec<Cell>) {
-        out.extend(
-            (0..self.w * self.h)
-                .filter(|&k| marks[k] & bit != 0)
-                .map(|k| Cell::new((self.c0 + k % self.w) as u32, (self.r0 + k / self.w) as u32)),
-        );
-    }
 }
 
 /// The cells whose moves a change of the `changed` cells can alter (each of them and its 8
@@ -591,9 +582,12 @@ fn around_changes(
                 }
             }
         }
-        let window = Window { c0: c0 as usize, r0: r0 as usize, w, h };
-        window.collect(marks, AROUND, out);
-        Some(window)
+        out.extend(
+            (0..w * h)
+                .filter(|&k| marks[k] & AROUND != 0)
+                .map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)),
+        );
+        Some(Window { c0: c0 as usize, r0: r0 as usize, w, h })
     } else {
         // Scattered changes (several looks between two plans).
         out.extend(
