@@ -173,13 +173,18 @@ fn search(
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
         let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
-        for (k, &(dc, dr, _)) in MOVES.iter().enumerate() {
+        // One turn per allowed move. Reading all eight nodes and masking the moves not allowed
+        // (one branch per move) mispredicted twice as many branches (cachegrind) and took
+        // 1.2-1.4 x the time on the cluttered 512 x 512 maps.
+        let mut allowed = moves.allowed;
+        while allowed != 0 {
+            let k = allowed.trailing_zeros() as usize;
+            allowed &= allowed - 1;
+            let (dc, dr, _) = MOVES[k];
             let j = moves.to[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
             let g_next = g.saturating_add(moves.cost[k]);
-            // One branch per move (every `to` can be read, the move masked by `allowed`): which
-            // neighbours improve is a coin toss to the branch predictor.
-            if (moves.allowed >> k & 1 == 1) & (g_next < space.g(j)) {
+            if g_next < space.g(j) {
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(

@@ -46,14 +46,14 @@ impl OpenList {
     }
 
     /// Queues `entry`, found while expanding a node whose `f` is `f_min` (the open minimum).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn push(&mut self, entry: Open, f_min: u64) {
         if entry.f <= f_min { self.lane.push(entry) } else { self.push_heap(entry) }
     }
 
     /// Queues `entry` behind the stack (the start node, or any key not below the last popped;
     /// a lower one would be the minimum, and is queued as equal to the last).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn push_heap(&mut self, entry: Open) {
         if self.use_ring { self.ring.push(entry) } else { self.radix.push(entry) }
     }

@@ -63,25 +63,33 @@ impl Ring {
     }
 
     /// Queues `entry`; a key below the last popped is queued as equal to it.
-    #[inline]
+    #[inline(always)]
     pub(super) fn push(&mut self, entry: Open) {
         let f = entry.f.max(self.last);
-        let entry = Open { f, ..entry };
         let q = f >> self.shift;
+        // The usual case, a key in a later bucket of the ring, inlined; the rest out of line.
+        if q > self.cur && q < self.cur + RING as u64 {
+            let b = q as usize & (RING - 1);
+            self.ring[b].push(Open { f, ..entry });
+            self.filled[b >> 6] |= 1 << (b & 63);
+        } else {
+            self.push_rare(Open { f, ..entry }, q);
+        }
+    }
+
+    /// A key in the current bucket (kept sorted) or beyond the ring.
+    #[inline(never)]
+    fn push_rare(&mut self, entry: Open, q: u64) {
         if q >= self.cur + RING as u64 {
-            self.far_min = self.far_min.min(f);
+            self.far_min = self.far_min.min(entry.f);
             self.far.push(entry);
             return;
         }
         let b = q as usize & (RING - 1);
         let bucket = &mut self.ring[b];
-        if q == self.cur {
-            // Keep the current bucket sorted; among equal keys the newest pops first.
-            let at = bucket.partition_point(|e| e.f >= f);
-            bucket.insert(at, entry);
-        } else {
-            bucket.push(entry);
-        }
+        // Among equal keys the newest pops first.
+        let at = bucket.partition_point(|e| e.f >= entry.f);
+        bucket.insert(at, entry);
         self.filled[b >> 6] |= 1 << (b & 63);
     }
 
