@@ -60,9 +60,17 @@ pub struct Neighbours<T> {
 }
 
 impl<T: Copy> Neighbours<T> {
-    /// The allowed moves as `(k, neighbour, cost)`.
+    /// The allowed moves as `(k, neighbour, cost)`, in the order of `k`: one turn per allowed
+    /// move, the mask's lowest bit taken each time.
     pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
-        (0..8).filter(|k| self.allowed >> k & 1 == 1).map(|k| (k, self.to[k], self.cost[k]))
+        let mut left = self.allowed;
+        std::iter::from_fn(move || {
+            (left != 0).then(|| {
+                let k = left.trailing_zeros() as usize;
+                left &= left - 1;
+                (k, self.to[k], self.cost[k])
+            })
+        })
     }
 }
 
