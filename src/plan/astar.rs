@@ -173,17 +173,13 @@ fn search(
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
         let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
-        // One turn per allowed move. Reading all eight nodes and masking the moves not allowed
-        // (one branch per move) mispredicted twice as many branches (cachegrind) and took
-        // 1.2-1.4 x the time on the cluttered 512 x 512 maps.
-        let mut allowed = moves.allowed;
-        while allowed != 0 {
-            let k = allowed.trailing_zeros() as usize;
-            allowed &= allowed - 1;
+        // One turn per allowed move (`Neighbours::iter`). Reading all eight nodes and masking
+        // the moves not allowed (one branch per move) mispredicted twice as many branches
+        // (cachegrind) and took 1.2-1.4 x the time on the cluttered 512 x 512 maps.
+        for (k, j, step) in moves.iter() {
             let (dc, dr, _) = MOVES[k];
-            let j = moves.to[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
-            let g_next = g.saturating_add(moves.cost[k]);
+            let g_next = g.saturating_add(step);
             if g_next < space.g(j) {
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));

@@ -65,15 +65,15 @@ impl Ring {
     /// Queues `entry`; a key below the last popped is queued as equal to it.
     #[inline(always)]
     pub(super) fn push(&mut self, entry: Open) {
-        let f = entry.f.max(self.last);
-        let q = f >> self.shift;
+        let entry = Open { f: entry.f.max(self.last), ..entry };
+        let q = entry.f >> self.shift;
         // The usual case, a key in a later bucket of the ring, inlined; the rest out of line.
         if q > self.cur && q < self.cur + RING as u64 {
             let b = q as usize & (RING - 1);
-            self.ring[b].push(Open { f, ..entry });
+            self.ring[b].push(entry);
             self.filled[b >> 6] |= 1 << (b & 63);
         } else {
-            self.push_rare(Open { f, ..entry }, q);
+            self.push_rare(entry, q);
         }
     }
 
