@@ -361,6 +361,17 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
     let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
     let c = cols as isize;
     let offsets = [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1];
+    if inside == 0xff {
+        // Away from the edges, which is nearly every cell a search meets: the eight reads
+        // without a test per move, checked against the grid once, as the 3 x 3 block around.
+        let to = offsets.map(|o| index.wrapping_add_signed(o));
+        let block = &grid.costs()[index - cols - 1..=index + cols + 1];
+        let blocked = offsets.iter().enumerate().fold(0u32, |acc, (k, &o)| {
+            let at = (o + c + 1) as usize;
+            acc | ((block[at] >= crate::grid::cost::INSCRIBED) as u32) << k
+        });
+        return (inside, to, blocked);
+    }
     let mut to = [index; 8];
     let mut blocked = 0u32;
     for k in 0..8 {
