@@ -74,6 +74,29 @@ impl<T: Copy> Neighbours<T> {
     }
 }
 
+impl Neighbours<u64> {
+    /// The allowed move with the least `cost + value(neighbour)` (sums saturating), the first
+    /// of equals, as `(k, sum)`: a lookahead over a cell's successors.
+    #[inline(always)]
+    pub fn cheapest(&self, value: impl Fn(usize) -> u64) -> Option<(usize, u64)> {
+        let sum = |k: usize| self.cost[k].saturating_add(value(self.to[k]));
+        let mut best = None::<(usize, u64)>;
+        let mut offer = |k: usize| {
+            let s = sum(k);
+            if best.is_none_or(|(_, b)| s < b) {
+                best = Some((k, s));
+            }
+        };
+        if self.allowed == 0xff {
+            // Every move allowed, as for most cells: eight turns, no walk over the mask.
+            (0..8).for_each(&mut offer);
+        } else {
+            self.iter().for_each(|(k, _, _)| offer(k));
+        }
+        best
+    }
+}
+
 /// What each kind of move costs: straight and diagonal between free cells, entering an
 /// obstacle where the model allows it, and (costmap model) what each unit of the entered cell's
 /// cost adds. `T` is `f64` for path costs in metres or moves, integer ticks for the planners.
@@ -410,6 +433,24 @@ mod tests {
     use super::*;
     use crate::grid::{CellState, GridSpec};
     use crate::plan::MOVES;
+
+    #[test]
+    fn the_cheapest_move_is_the_first_of_equals_among_the_allowed() {
+        let to = [10, 11, 12, 13, 14, 15, 16, 17];
+        let value = |j: usize| [5, 3, 9, 1, 3, u64::MAX, 0, 2][j - 10];
+        let n = |allowed: u32, cost: [u64; 8]| Neighbours { allowed, to, cost, blocked: 0 };
+        // Sums 6 4 10 2 4 MAX 1 3: the cheapest is move 6.
+        assert_eq!(n(0xff, [1; 8]).cheapest(value), Some((6, 1)));
+        // Without 6, 3 and 7, moves 1 and 4 tie at 4: the first.
+        assert_eq!(n(0xff & !(1 << 6 | 1 << 3 | 1 << 7), [1; 8]).cheapest(value), Some((1, 4)));
+        // Only move 5, whose neighbour has no value: the sum saturates.
+        assert_eq!(n(1 << 5, [1; 8]).cheapest(value), Some((5, u64::MAX)));
+        assert_eq!(n(0, [1; 8]).cheapest(value), None);
+        // Costs count: all eight allowed, move 0 made cheap.
+        let mut cost = [10; 8];
+        cost[0] = 0;
+        assert_eq!(n(0xff, cost).cheapest(value), Some((0, 5)));
+    }
 
     #[test]
     fn the_costmap_model_prices_the_cell_entered() {

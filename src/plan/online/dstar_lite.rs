@@ -334,7 +334,7 @@ impl DStarLite {
     #[inline(always)]
     fn lookahead(&self, model: CostModel, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
         let moves = model.neighbours(known, self.ticks, i, col, row);
-        moves.iter().map(|(_, j, step)| step.saturating_add(self.cells.g(j))).min().unwrap_or(INF)
+        moves.cheapest(|j| self.cells.g(j)).map_or(INF, |(_, total)| total)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
@@ -469,11 +469,7 @@ impl DStarLite {
     fn best_successor(&self, model: CostModel, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
         let moves =
             model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
-        let (k, _) = moves
-            .iter()
-            .map(|(k, j, step)| (k, step.saturating_add(self.cells.g(j))))
-            .filter(|&(_, total)| total < INF)
-            .min_by_key(|&(_, total)| total)?;
+        let (k, _) = moves.cheapest(|j| self.cells.g(j)).filter(|&(_, total)| total < INF)?;
         let (dc, dr, _) = MOVES[k];
         self.spec.offset(at, dc, dr)
     }
