@@ -20,10 +20,11 @@ pub fn sense(truth: &OccupancyGrid, known: &mut OccupancyGrid, at: Cell, radius:
     // Clipped to the grid first: a huge radius costs the grid's size, not the radius squared.
     let (c0, c1) = ((at.col as i64 - r).max(0), (at.col as i64 + r).min(spec.cols() as i64 - 1));
     let (r0, r1) = ((at.row as i64 - r).max(0), (at.row as i64 + r).min(spec.rows() as i64 - 1));
-    // Room for the whole window: grown push by push, `new` cost a look at radius 5 on set B a
-    // quarter of its instructions.
+    // Room for the whole window (grown push by push, `new` cost a look at radius 5 on set B a
+    // quarter of its instructions), up to 32 x 32 cells: a look over a whole large grid, most
+    // of it seen before, does not reserve megabytes each time.
     let window = ((c1 - c0 + 1) * (r1 - r0 + 1)).max(0) as usize;
-    let mut seen = Sensed { new: Vec::with_capacity(window), changed: Vec::new() };
+    let mut seen = Sensed { new: Vec::with_capacity(window.min(1024)), changed: Vec::new() };
     for row in r0..=r1 {
         for col in c0..=c1 {
             let cell = Cell::new(col as u32, row as u32);
