@@ -358,6 +358,13 @@ pub mod cost {
     pub const LETHAL: u8 = 254;
     /// Nobody has seen it (a map's unknown).
     pub const NO_INFORMATION: u8 = 255;
+
+    /// Whether a cell of this cost is an obstacle to every planner that blocks them: inscribed,
+    /// lethal or unmapped.
+    #[inline(always)]
+    pub const fn is_obstacle(cost: u8) -> bool {
+        cost >= INSCRIBED
+    }
 }
 
 /// What one cell holds. Planners treat `Occupied`, `Inflated` and `Unmapped` alike (blocked or
@@ -532,7 +539,7 @@ impl OccupancyGrid {
     /// unsensed cell is not (it is planned through at its prior).
     #[inline]
     pub fn is_obstacle_at(&self, index: usize) -> bool {
-        self.costs[index] >= cost::INSCRIBED
+        cost::is_obstacle(self.costs[index])
     }
 
     #[inline]

@@ -391,7 +391,7 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
         let block = &grid.costs()[index - cols - 1..=index + cols + 1];
         let blocked = offsets.iter().enumerate().fold(0u32, |acc, (k, &o)| {
             let at = (o + c + 1) as usize;
-            acc | ((block[at] >= crate::grid::cost::INSCRIBED) as u32) << k
+            acc | (crate::grid::cost::is_obstacle(block[at]) as u32) << k
         });
         return (inside, to, blocked);
     }
