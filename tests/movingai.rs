@@ -58,6 +58,13 @@ fn the_benchmark_checks_every_planner_in_its_own_pass_and_reports_a_wrong_length
     wrong.sort();
     assert_eq!(wrong, [(5, "astar"), (5, "jps"), (5, "jps-scan")]);
     assert!(r.astar_us > 0.0 && r.jps_us > 0.0 && r.peer_us > 0.0 && r.ratio_astar > 0.0);
+    // A subsample of two makes two rounds, one query each; each ratio is their median, within
+    // their range.
+    assert_eq!(r.ratio_rounds, 2);
+    for (ratio, [low, high]) in [r.ratio_astar, r.ratio_jps, r.ratio_jps_scan].into_iter().zip(r.ratio_spread)
+    {
+        assert!(0.0 < low && low <= ratio && ratio <= high && high.is_finite(), "{ratio} {low} {high}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,7 +1,7 @@
 //! The Moving AI benchmark: every scenario of a map planned by gridnav's A* and JPS (octile,
 //! no corner cutting), each planner in its own pass, and checked against its published optimal
 //! length; a fixed subsample also planned by the `pathfinding` crate's `astar` in the same
-//! process, for the ratios. JPS runs twice: with its jump table (built once per map, timed
+//! process, in rounds that time the peer and ours moments apart, for the ratios. JPS runs twice: with its jump table (built once per map, timed
 //! apart) and scanning bit rows.
 
 use crate::error::Result;
@@ -46,10 +46,51 @@ pub struct MapReport {
     /// Nodes expanded over all queries.
     pub astar_expanded: usize,
     pub jps_expanded: usize,
-    /// Peer time over ours, both on the subsample, each in its own pass.
+    /// Peer time over ours on the subsample: the median over [`ROUNDS`] rounds, each a strided
+    /// part of it planned by the peer and then by each of ours, each in its own pass.
     pub ratio_astar: f64,
     pub ratio_jps: f64,
     pub ratio_jps_scan: f64,
+    /// The rounds the ratios are the medians of (fewer than [`ROUNDS`] for a small subsample).
+    pub ratio_rounds: usize,
+    /// The lowest and highest round's ratio, for A*, JPS and JPS scanning: how far the machine
+    /// moved them while the map ran.
+    pub ratio_spread: [[f64; 2]; 3],
+}
+
+/// The rounds of the ratios: an odd number, so that the median is one round's.
+pub const ROUNDS: usize = 5;
+
+/// The least time a round's pass is timed for: a shorter one is repeated until it has run this
+/// long, and its mean taken.
+const MIN_PASS: Duration = Duration::from_millis(5);
+
+/// Mean microseconds per pass of `pass`, repeated until the passes (with one already timed at
+/// `first`, if not zero) have run for [`MIN_PASS`].
+fn per_pass(first: Duration, mut pass: impl FnMut()) -> f64 {
+    let (mut total, mut passes) = (first, u32::from(!first.is_zero()));
+    while passes == 0 || total < MIN_PASS {
+        let t = Instant::now();
+        pass();
+        total += t.elapsed();
+        passes += 1;
+    }
+    total.as_secs_f64() * 1e6 / passes as f64
+}
+
+/// The median and range of some ratios.
+struct Spread {
+    median: f64,
+    low: f64,
+    high: f64,
+}
+
+impl Spread {
+    fn of(values: &[f64]) -> Spread {
+        let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Spread { median: median(values.to_vec()), low, high }
+    }
 }
 
 /// The peer's integer costs: exact enough (1.414214 for sqrt 2) for the published lengths.
@@ -85,8 +126,9 @@ fn mismatch(expected: f64, got: Option<f64>) -> bool {
 
 /// Runs every query of a `.map.scen` (and its map), each planner in its own pass over them all
 /// (so no planner's state is evicted from the cache by another's between its queries), checking
-/// every answer; then the queries `0, every, 2 every, ...` again, the peer and each of ours in its
-/// own pass, for the ratios. A query's time is its search and its path.
+/// every answer; then the queries `0, every, 2 every, ...` in [`ROUNDS`] rounds, the peer and
+/// each of ours in its own pass in each round, for the ratios. A query's time is its search and
+/// its path.
 pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
     let (grid, queries) = load_scen(scen)?;
     let model = CostModel::Octile { corner_cutting: false };
@@ -112,6 +154,8 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
         ratio_astar: 0.0,
         ratio_jps: 0.0,
         ratio_jps_scan: 0.0,
+        ratio_rounds: 0,
+        ratio_spread: [[f64::NAN; 2]; 3],
     };
     let sample: Vec<&Query> = if every == 0 { Vec::new() } else { queries.iter().step_by(every).collect() };
     report.subsample = sample.len();
@@ -136,34 +180,61 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
     let (t_scan, _) = pass("jps-scan", &mut scan, &all, &mut report);
     report.astar_expanded = e_astar;
     report.jps_expanded = e_jps;
-    let t = Instant::now();
-    let peer: Vec<_> = sample.iter().map(|q| peer_astar(&grid, q.start, q.goal)).collect();
-    let t_peer = t.elapsed();
-    for (q, p) in sample.iter().zip(peer) {
-        if mismatch(q.optimal, p) {
-            report.mismatches.push(Mismatch {
-                line: q.line,
-                planner: "pathfinding",
-                expected: q.optimal,
-                got: p,
-            });
+    // The ratios, over the subsample split into strided rounds (each round spans the buckets
+    // as the whole does): in each, the peer plans the round's queries and then each of ours
+    // does, so that both sides of a round's ratio are timed within moments of each other; the
+    // ratio is the median over the rounds. A round's pass is repeated until it has run for
+    // `MIN_PASS`, so that a round of a few short queries is not timed in microseconds.
+    let rounds = ROUNDS.min(sample.len()).max(1);
+    let mut peer_time = Duration::ZERO;
+    let mut by_round: [Vec<f64>; 3] = Default::default();
+    let table_per_query = table.as_secs_f64() * 1e6 / report.queries.max(1) as f64;
+    for r in 0..rounds {
+        let round: Vec<&Query> = sample.iter().skip(r).step_by(rounds).copied().collect();
+        if round.is_empty() {
+            continue;
+        }
+        let t = Instant::now();
+        let peer: Vec<_> = round.iter().map(|q| peer_astar(&grid, q.start, q.goal)).collect();
+        let first = t.elapsed();
+        peer_time += first;
+        for (q, p) in round.iter().zip(peer) {
+            if mismatch(q.optimal, p) {
+                report.mismatches.push(Mismatch {
+                    line: q.line,
+                    planner: "pathfinding",
+                    expected: q.optimal,
+                    got: p,
+                });
+            }
+        }
+        let peer_us = per_pass(first, || {
+            for q in &round {
+                std::hint::black_box(peer_astar(&grid, q.start, q.goal));
+            }
+        }) / round.len() as f64;
+        // Ours on the round's queries (their answers were checked above).
+        let planners: [(&mut dyn Planner, f64); 3] =
+            [(&mut astar, 0.0), (&mut jps, table_per_query), (&mut scan, 0.0)];
+        for (k, (planner, extra)) in planners.into_iter().enumerate() {
+            let pass = || {
+                for q in &round {
+                    std::hint::black_box(planner.plan(&grid, q.start, q.goal).ok());
+                }
+            };
+            let ours_us = per_pass(Duration::ZERO, pass) / round.len() as f64 + extra;
+            by_round[k].push(peer_us / ours_us);
         }
     }
-    // Ours again on the peer's queries, each in its own pass, for like-for-like ratios (their
-    // answers were checked above).
-    let mut checked = MapReport { mismatches: Vec::new(), ..report.clone() };
-    let (s_astar, _) = pass("astar", &mut astar, &sample, &mut checked);
-    let (s_jps, _) = pass("jps", &mut jps, &sample, &mut checked);
-    let (s_scan, _) = pass("jps-scan", &mut scan, &sample, &mut checked);
     let per = |t: Duration, n: usize| t.as_secs_f64() * 1e6 / n.max(1) as f64;
-    let table_per_query = table.as_secs_f64() * 1e6 / report.queries.max(1) as f64;
     report.astar_us = per(t_astar, report.queries);
     report.jps_us = per(t_jps, report.queries) + table_per_query;
     report.jps_scan_us = per(t_scan, report.queries);
-    report.peer_us = per(t_peer, report.subsample);
-    report.ratio_astar = report.peer_us / per(s_astar, report.subsample);
-    report.ratio_jps = report.peer_us / (per(s_jps, report.subsample) + table_per_query);
-    report.ratio_jps_scan = report.peer_us / per(s_scan, report.subsample);
+    report.peer_us = per(peer_time, report.subsample);
+    let [a, j, s] = by_round.map(|ratios| Spread::of(&ratios));
+    (report.ratio_astar, report.ratio_jps, report.ratio_jps_scan) = (a.median, j.median, s.median);
+    report.ratio_rounds = rounds;
+    report.ratio_spread = [[a.low, a.high], [j.low, j.high], [s.low, s.high]];
     Ok(report)
 }
 

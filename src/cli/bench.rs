@@ -54,7 +54,7 @@ pub struct MovingaiArgs {
     #[arg(required = true)]
     scen: Vec<PathBuf>,
     /// The `pathfinding` crate plans every N-th query (ours plan them all, and that subsample
-    /// again for the ratios), each planner in its own pass.
+    /// again for the ratios, in rounds), each planner in its own pass.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     every: u64,
     /// Print JSON instead of a table.
