@@ -129,7 +129,9 @@ impl Jps {
 struct Walk<'a> {
     bits: &'a Bits,
     table: Option<&'a JumpTable>,
-    start: (i32, i32),
+    /// The start, when it is an obstacle (noise can put a robot there): the table knows nothing
+    /// of obstacles, so jumps from it scan. From a free start the table reads as from any node.
+    blocked_start: Option<(i32, i32)>,
     goal: (i32, i32),
 }
 
@@ -157,8 +159,7 @@ impl Walk<'_> {
     #[inline]
     fn successor(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
         match self.table {
-            // The start may be an obstacle, which the table knows nothing of.
-            Some(table) if (x, y) != self.start => table.jump(x, y, dx, dy, self.goal),
+            Some(table) if Some((x, y)) != self.blocked_start => table.jump(x, y, dx, dy, self.goal),
             _ if dy == 0 => self.scan_x(x + dx, y, dx),
             _ => self.scan_y(x, y + dy, dy),
         }
@@ -182,9 +183,9 @@ impl Walk<'_> {
                     }
                 };
                 let (mut cx, mut cy) = (x, y);
-                if (x, y) == self.start {
-                    // The start may be an obstacle, which the table knows nothing of; the ray's
-                    // first cell is free (checked by `directions`), and the table takes over.
+                if Some((x, y)) == self.blocked_start {
+                    // The ray's first cell is free (checked by `directions`), and the table
+                    // takes over from it.
                     (cx, cy) = (x + dx, y + dy);
                     if (cx, cy) == self.goal {
                         found(cx, cy);
@@ -311,7 +312,8 @@ impl Planner for Jps {
         self.prepare(grid, false);
         let Some(bits) = self.bits.as_ref() else { return Err(PlanError::NoPath) };
         let s_xy = (start.col as i32, start.row as i32);
-        let walk = Walk { bits, table: self.table.as_ref(), start: s_xy, goal: g_xy };
+        let blocked_start = (!bits.rows.free(s_xy.0, s_xy.1)).then_some(s_xy);
+        let walk = Walk { bits, table: self.table.as_ref(), blocked_start, goal: g_xy };
         // The octile distance: the exact cost of a straight or diagonal run, and the heuristic.
         let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(dx, dy, ticks.straight, ticks.diagonal);
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
