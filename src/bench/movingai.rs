@@ -1,8 +1,8 @@
 //! The Moving AI benchmark: every scenario of a map planned by gridnav's A* and JPS (octile,
 //! no corner cutting), each planner in its own pass, and checked against its published optimal
 //! length; a fixed subsample also planned by the `pathfinding` crate's `astar` in the same
-//! process, in rounds that time the peer and ours moments apart, for the ratios. JPS runs twice: with its jump table (built once per map, timed
-//! apart) and scanning bit rows.
+//! process, in rounds that time the peer and ours moments apart, for the ratios. JPS runs
+//! twice: with its jump table (built once per map, timed apart) and scanning bit rows.
 
 use crate::error::Result;
 use crate::grid::{Cell, OccupancyGrid};
@@ -217,12 +217,12 @@ pub fn run_map(scen: &Path, every: usize) -> Result<MapReport> {
         let planners: [(&mut dyn Planner, f64); 3] =
             [(&mut astar, 0.0), (&mut jps, table_per_query), (&mut scan, 0.0)];
         for (k, (planner, extra)) in planners.into_iter().enumerate() {
-            let pass = || {
+            let plan_round = || {
                 for q in &round {
                     std::hint::black_box(planner.plan(&grid, q.start, q.goal).ok());
                 }
             };
-            let ours_us = per_pass(Duration::ZERO, pass) / round.len() as f64 + extra;
+            let ours_us = per_pass(Duration::ZERO, plan_round) / round.len() as f64 + extra;
             by_round[k].push(peer_us / ours_us);
         }
     }
