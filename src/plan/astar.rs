@@ -149,6 +149,7 @@ fn search(
     space.push_start(Open { f: h(start), index: start_i as u32 });
     let mut expanded = 0;
     let cols = spec.cols();
+    let offsets = super::cost::move_offsets(cols as usize);
     while let Some(Open { f, index }) = space.pop() {
         let i = index as usize;
         if !space.expand(i) {
@@ -173,10 +174,16 @@ fn search(
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
         let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
-        // One turn per allowed move (`Neighbours::iter`). Reading all eight nodes and masking
-        // the moves not allowed (one branch per move) mispredicted twice as many branches
-        // (cachegrind) and took 1.2-1.4 x the time on the cluttered 512 x 512 maps.
-        for (k, j, step) in moves.iter() {
+        // One turn per allowed move. Reading all eight nodes and masking the moves not allowed
+        // (one branch per move) mispredicted twice as many branches (cachegrind) and took
+        // 1.2-1.4 x the time on the cluttered 512 x 512 maps. Where a move's cost is its
+        // direction's, its neighbour and cost come from `k`, and the neighbour arrays are never
+        // built (maze512-1-0 -6 % instructions, den312d -1.3 %).
+        for k in moves.allowed_moves() {
+            let (j, step) = match model.direction_step(ticks, k) {
+                Some(step) => (i.wrapping_add_signed(offsets[k]), step),
+                None => (moves.to[k], moves.cost[k]),
+            };
             let (dc, dr, _) = MOVES[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
             let g_next = g.saturating_add(step);

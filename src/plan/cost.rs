@@ -60,17 +60,22 @@ pub struct Neighbours<T> {
 }
 
 impl<T: Copy> Neighbours<T> {
-    /// The allowed moves as `(k, neighbour, cost)`, in the order of `k`: one turn per allowed
-    /// move, the mask's lowest bit taken each time.
-    pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
+    /// The allowed moves' `k`, in order: one turn per allowed move, the mask's lowest bit taken
+    /// each time.
+    pub fn allowed_moves(&self) -> impl Iterator<Item = usize> + use<T> {
         let mut left = self.allowed;
         std::iter::from_fn(move || {
             (left != 0).then(|| {
                 let k = left.trailing_zeros() as usize;
                 left &= left - 1;
-                (k, self.to[k], self.cost[k])
+                k
             })
         })
+    }
+
+    /// The allowed moves as `(k, neighbour, cost)`, in the order of `k`.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + '_ {
+        self.allowed_moves().map(|k| (k, self.to[k], self.cost[k]))
     }
 }
 
@@ -245,6 +250,21 @@ impl CostModel {
         }
     }
 
+    /// The cost of [`MOVES`](super::MOVES)`[k]` where it depends on the move's direction alone
+    /// (the octile model, and the unit model with obstacles blocked), `None` where the cell
+    /// entered can change it. Where it is `Some`, a search can take an allowed move's neighbour
+    /// ([`move_offsets`]) and cost from `k` alone, and the arrays of [`Neighbours`] are never
+    /// read (nor, inlined, written).
+    #[inline(always)]
+    pub fn direction_step<T: Step>(&self, steps: StepCosts<T>, k: usize) -> Option<T> {
+        match self {
+            CostModel::Octile { .. } | CostModel::Unit { obstacles: Obstacles::Blocked } => {
+                Some(if k < 4 { steps.straight } else { steps.diagonal })
+            }
+            CostModel::Unit { obstacles: Obstacles::Costly } | CostModel::Costmap { .. } => None,
+        }
+    }
+
     /// The eight [`MOVES`](super::MOVES) out of the cell at `index` (column `col`, row `row`).
     /// Each neighbour is read once, and the rule for diagonals is applied to all four at once
     /// on bit masks.
@@ -382,8 +402,8 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
     let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
     let (w, s) = ((col > 0) as u32, (row > 0) as u32);
     let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
+    let offsets = move_offsets(cols);
     let c = cols as isize;
-    let offsets = [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1];
     if inside == 0xff {
         // Away from the edges, which is nearly every cell a search meets: the eight reads
         // without a test per move, checked against the grid once, as the 3 x 3 block around.
@@ -404,6 +424,13 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
         }
     }
     (inside, to, blocked)
+}
+
+/// How far, in flat indices, each of the [`MOVES`](super::MOVES) goes on a grid `cols` wide.
+#[inline(always)]
+pub fn move_offsets(cols: usize) -> [isize; 8] {
+    let c = cols as isize;
+    [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1]
 }
 
 /// Bit `k - 4` for each diagonal `k` whose two straight moves beside it are in `free`
@@ -514,8 +541,20 @@ mod tests {
                             .collect()
                     };
                     let (col, row) = (c.col as usize, c.row as usize);
-                    let got: Vec<_> = model.neighbours(&grid, steps, i, col, row).iter().collect();
+                    let moves = model.neighbours(&grid, steps, i, col, row);
+                    let got: Vec<_> = moves.iter().collect();
                     assert_eq!(got, want(false), "{model:?} {cols}x{rows} cell {c:?}");
+                    // A move whose cost is its direction's: the same neighbour and cost from `k`.
+                    let offsets = move_offsets(cols as usize);
+                    for (k, to, cost) in moves.iter() {
+                        if let Some(step) = model.direction_step(steps, k) {
+                            assert_eq!(
+                                (i.wrapping_add_signed(offsets[k]), step),
+                                (to, cost),
+                                "{model:?} {k}"
+                            );
+                        }
+                    }
                     let got: Vec<_> = model.predecessors(&grid, steps, i, col, row).iter().collect();
                     assert_eq!(got, want(true), "into: {model:?} {cols}x{rows} cell {c:?}");
                 }
