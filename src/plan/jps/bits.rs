@@ -29,39 +29,55 @@ impl Bits {
     }
 }
 
+/// The lines of bits inside a frame of walls: a line of zero words above and below, a zero word
+/// before and after each line (and the bits past `len` in a line's last word zero), so that a
+/// read one cell or one word off the grid needs no test. JPS reads only there: every cell it
+/// asks about is a cell of the grid or a neighbour of one.
 #[derive(Debug, Clone)]
 pub(super) struct BitRows {
     /// Cells per line.
     len: i32,
     lines: i32,
+    /// Words per line, without the frame.
     words: usize,
+    /// Words per line, with the frame (`words + 2`).
+    stride: usize,
+    /// Line `l`, word `w` (both from -1, the frame) at `(l + 1) * stride + (w + 1)`.
     bits: Vec<u64>,
 }
 
 impl BitRows {
     fn empty(len: i32, lines: i32) -> Self {
         let words = (len as usize).div_ceil(64);
-        BitRows { len, lines, words, bits: vec![0u64; words * lines as usize] }
+        let stride = words + 2;
+        BitRows { len, lines, words, stride, bits: vec![0u64; stride * (lines as usize + 2)] }
     }
 
     #[inline(always)]
     fn set(&mut self, x: i32, line: i32) {
-        self.bits[line as usize * self.words + (x as usize >> 6)] |= 1 << (x & 63);
+        self.bits[(line as usize + 1) * self.stride + (x as usize >> 6) + 1] |= 1 << (x & 63);
     }
 
-    /// Word `w` of line `line`; lines outside are walls.
+    /// Word `w` of line `line`, for `line` from -1 to `lines` and `w` up to `words`; outside the
+    /// grid, walls.
     #[inline(always)]
     fn word(&self, line: i32, w: usize) -> u64 {
-        if line < 0 || line >= self.lines || w >= self.words {
-            0
-        } else {
-            self.bits[line as usize * self.words + w]
-        }
+        self.bits[(line + 1) as usize * self.stride + w + 1]
     }
 
+    /// Word `w - 1` of line `line` (the frame's, for `w` 0).
+    #[inline(always)]
+    fn word_before(&self, line: i32, w: usize) -> u64 {
+        self.bits[(line + 1) as usize * self.stride + w]
+    }
+
+    /// Whether cell `x` of line `line` is free, for `x` from -1 to `len` and `line` from -1 to
+    /// `lines` (a cell of the grid or a neighbour of one): outside the grid, no.
     #[inline(always)]
     pub(super) fn free(&self, x: i32, line: i32) -> bool {
-        x >= 0 && x < self.len && (self.word(line, x as usize >> 6) >> (x & 63)) & 1 == 1
+        debug_assert!((-1..=self.len).contains(&x) && (-1..=self.lines).contains(&line), "({x}, {line})");
+        let w = ((x >> 6) + 1) as usize;
+        (self.bits[(line + 1) as usize * self.stride + w] >> (x & 63)) & 1 == 1
     }
 
     /// Scans line `line` from `x` in direction `d` (+1 or -1): the first cell that has a forced
@@ -77,9 +93,7 @@ impl BitRows {
             let (up, down) = (self.word(line + 1, w), self.word(line - 1, w));
             let stop = if d > 0 {
                 // Behind is x - 1: shift up, carrying the previous word's top bit.
-                let behind = |cur: u64, prev_line: i32| {
-                    (cur << 1) | if w > 0 { self.word(prev_line, w - 1) >> 63 } else { 0 }
-                };
+                let behind = |cur: u64, prev_line: i32| (cur << 1) | self.word_before(prev_line, w) >> 63;
                 let forced = (up & !behind(up, line + 1)) | (down & !behind(down, line - 1));
                 let mask = if w == (x as usize) >> 6 { u64::MAX << first } else { u64::MAX };
                 (!here | forced) & mask
