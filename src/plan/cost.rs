@@ -398,13 +398,11 @@ pub(crate) use per_move_rule;
 /// the grid), and which neighbours are obstacles.
 #[inline(always)]
 fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [usize; 8], u32) {
-    let cols = grid.spec().cols() as usize;
-    let (e, n) = ((col + 1 < cols) as u32, (row + 1 < grid.spec().rows() as usize) as u32);
-    let (w, s) = ((col > 0) as u32, (row > 0) as u32);
-    let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
+    let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
     let offsets = move_offsets(cols);
     let c = cols as isize;
-    if inside == 0xff {
+    // Column and row both from 1 to their count less 2, tested as one unsigned compare each.
+    if col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2) {
         // Away from the edges, which is nearly every cell a search meets: the eight reads
         // without a test per move, checked against the grid once, as the 3 x 3 block around.
         let to = offsets.map(|o| index.wrapping_add_signed(o));
@@ -413,8 +411,11 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
             let at = (o + c + 1) as usize;
             acc | (crate::grid::cost::is_obstacle(block[at]) as u32) << k
         });
-        return (inside, to, blocked);
+        return (0xff, to, blocked);
     }
+    let (e, n) = ((col + 1 < cols) as u32, (row + 1 < rows) as u32);
+    let (w, s) = ((col > 0) as u32, (row > 0) as u32);
+    let inside = e | n << 1 | w << 2 | s << 3 | (n & e) << 4 | (n & w) << 5 | (s & w) << 6 | (s & e) << 7;
     let mut to = [index; 8];
     let mut blocked = 0u32;
     for k in 0..8 {
