@@ -53,22 +53,30 @@ impl BitRows {
         BitRows { len, lines, words, stride, bits: vec![0u64; stride * (lines as usize + 2)] }
     }
 
+    /// The entry of line `line` (from -1, the frame) at framed word `framed` (0 the frame's
+    /// word before the line, 1 the line's first): the one place that knows the layout.
+    #[inline(always)]
+    fn at(&self, line: i32, framed: usize) -> usize {
+        (line + 1) as usize * self.stride + framed
+    }
+
     #[inline(always)]
     fn set(&mut self, x: i32, line: i32) {
-        self.bits[(line as usize + 1) * self.stride + (x as usize >> 6) + 1] |= 1 << (x & 63);
+        let i = self.at(line, (x as usize >> 6) + 1);
+        self.bits[i] |= 1 << (x & 63);
     }
 
     /// Word `w` of line `line`, for `line` from -1 to `lines` and `w` up to `words`; outside the
     /// grid, walls.
     #[inline(always)]
     fn word(&self, line: i32, w: usize) -> u64 {
-        self.bits[(line + 1) as usize * self.stride + w + 1]
+        self.bits[self.at(line, w + 1)]
     }
 
     /// Word `w - 1` of line `line` (the frame's, for `w` 0).
     #[inline(always)]
     fn word_before(&self, line: i32, w: usize) -> u64 {
-        self.bits[(line + 1) as usize * self.stride + w]
+        self.bits[self.at(line, w)]
     }
 
     /// Whether cell `x` of line `line` is free, for `x` from -1 to `len` and `line` from -1 to
@@ -76,8 +84,7 @@ impl BitRows {
     #[inline(always)]
     pub(super) fn free(&self, x: i32, line: i32) -> bool {
         debug_assert!((-1..=self.len).contains(&x) && (-1..=self.lines).contains(&line), "({x}, {line})");
-        let w = ((x >> 6) + 1) as usize;
-        (self.bits[(line + 1) as usize * self.stride + w] >> (x & 63)) & 1 == 1
+        (self.bits[self.at(line, ((x >> 6) + 1) as usize)] >> (x & 63)) & 1 == 1
     }
 
     /// Scans line `line` from `x` in direction `d` (+1 or -1): the first cell that has a forced
