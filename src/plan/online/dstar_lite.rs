@@ -151,8 +151,10 @@ impl OpenQueue {
     }
 }
 
-/// Each cell's `g`, `rhs` and queued key ([`ABSENT`] when not queued), in one record of 32
-/// bytes, stored complemented.
+/// Each cell's `g`, `rhs` and queued `k1` (none when not queued), in one record of 24 bytes,
+/// stored complemented. A queued cell's `k2` is not stored: it is [`tie_break`] of the cell's
+/// `g` and `rhs`, which change only when the cell is popped or requeued (on a fresh planner
+/// for set B, a quarter fewer bytes to zero).
 ///
 /// Complemented, a new planner's records are all zeros, which the allocator hands out as
 /// untouched pages: a planner costs nothing to build and its search pays only for the pages it
@@ -163,11 +165,11 @@ impl OpenQueue {
 /// it touched four pages a row: a first plan on 32room_000 faulted in 1,864 of the 2,048 pages,
 /// and 639 in one record.
 #[derive(Debug, Clone)]
-struct Vertices(Vec<[u64; 4]>);
+struct Vertices(Vec<[u64; 3]>);
 
 impl Vertices {
     fn new(cells: usize) -> Self {
-        Vertices(vec![[0; 4]; cells])
+        Vertices(vec![[0; 3]; cells])
     }
 
     fn len(&self) -> usize {
@@ -176,7 +178,7 @@ impl Vertices {
 
     /// Every cell back to no value, not queued.
     fn reset(&mut self) {
-        self.0.fill([0; 4]);
+        self.0.fill([0; 3]);
     }
 
     #[inline(always)]
@@ -203,19 +205,24 @@ impl Vertices {
     #[inline(always)]
     fn key(&self, i: usize) -> Key {
         let r = &self.0[i];
-        key_of(!r[2], !r[3])
+        if r[2] == 0 { ABSENT } else { key_of(!r[2], tie_break(!r[0], !r[1])) }
     }
 
+    /// Queues the cell with `key` (its `k1` below `u64::MAX`, its `k2` that of its `g` and
+    /// `rhs`), or, with [`ABSENT`], not.
     #[inline(always)]
     fn set_key(&mut self, i: usize, key: Key) {
         let r = &mut self.0[i];
-        (r[2], r[3]) = (!((key >> 64) as u64), !(key as u64));
+        debug_assert!(
+            key == ABSENT || (key >> 64 != u64::MAX as u128 && key as u64 == tie_break(!r[0], !r[1]))
+        );
+        r[2] = !((key >> 64) as u64);
     }
 
     /// No value, not queued.
     #[inline(always)]
     fn clear(&mut self, i: usize) {
-        self.0[i] = [0; 4];
+        self.0[i] = [0; 3];
     }
 }
 
@@ -322,7 +329,8 @@ impl DStarLite {
             self.ticks.straight,
             self.ticks.diagonal,
         );
-        key_of(m.saturating_add(h).saturating_add(self.km), tie_break(g, rhs))
+        // Below u64::MAX, which marks a cell not queued.
+        key_of(m.saturating_add(h).saturating_add(self.km).min(u64::MAX - 1), tie_break(g, rhs))
     }
 
     #[inline(always)]
@@ -734,16 +742,16 @@ mod tests {
     #[test]
     fn a_zeroed_record_is_a_cell_without_value_or_key() {
         let mut cells = Vertices::new(3);
-        assert!(cells.0.iter().all(|r| *r == [0; 4]));
+        assert!(cells.0.iter().all(|r| *r == [0; 3]));
         assert_eq!((cells.g(1), cells.rhs(1), cells.key(1)), (INF, INF, ABSENT));
-        let key = key_of(7 << 32, tie_break(3, 9));
+        let key = key_of(7 << 32, tie_break(5, 0));
         cells.set_g(1, 5);
         cells.set_rhs(1, 0);
         cells.set_key(1, key);
         assert_eq!((cells.g(1), cells.rhs(1), cells.key(1)), (5, 0, key));
         assert_eq!((cells.g(0), cells.rhs(2), cells.key(2)), (INF, INF, ABSENT), "neighbours untouched");
         cells.clear(1);
-        assert_eq!(cells.0[1], [0; 4]);
+        assert_eq!(cells.0[1], [0; 3]);
     }
 
     /// Both ways of listing the cells around changes (a window, or sorting) give every cell
