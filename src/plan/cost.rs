@@ -302,6 +302,70 @@ impl CostModel {
         Neighbours { allowed, to, cost, blocked }
     }
 
+    /// The allowed move out of the cell at `index` with the least `cost + value(neighbour)`,
+    /// the first of equals, as `(k, sum)`: [`neighbours`](Self::neighbours) then
+    /// [`Neighbours::cheapest`], without building the arrays. Away from the edges, under every
+    /// model but the costmap's, the neighbours are read as three rows of three, each row
+    /// checked against the grid once, and each move's cost and sum are made in registers (on
+    /// set B a lookahead took 282 instructions through the arrays).
+    #[inline(always)]
+    pub fn cheapest_move(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<u64>,
+        index: usize,
+        col: usize,
+        row: usize,
+        value: impl Fn(usize) -> u64,
+    ) -> Option<(usize, u64)> {
+        let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
+        let interior =
+            col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2);
+        if !interior || matches!(self, CostModel::Costmap { .. }) {
+            return self.neighbours(grid, steps, index, col, row).cheapest(value);
+        }
+        let costs = grid.costs();
+        let (south, here, north) =
+            (&costs[index - cols - 1..][..3], &costs[index - 1..][..3], &costs[index + cols - 1..][..3]);
+        // In the order of MOVES: E N W S, NE NW SW SE.
+        let around = [here[2], north[1], here[0], south[1], north[2], north[0], south[0], south[2]];
+        let blocked =
+            (0..8).fold(0u32, |acc, k| acc | (crate::grid::cost::is_obstacle(around[k]) as u32) << k);
+        let free = !blocked & 0xff;
+        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
+        let allowed = match *self {
+            CostModel::Unit { obstacles: Obstacles::Costly } => 0xff,
+            CostModel::Octile { corner_cutting: false } => free & (0x0f | corners_clear(free) << 4),
+            _ => free,
+        };
+        let offsets = move_offsets(cols);
+        let mut best = None::<(usize, u64)>;
+        let mut offer = |k: usize| {
+            let cost = match (costly && blocked >> k & 1 == 1, k < 4) {
+                (true, _) => steps.obstacle,
+                (false, true) => steps.straight,
+                (false, false) => steps.diagonal,
+            };
+            let sum = cost.saturating_add(value(index.wrapping_add_signed(offsets[k])));
+            if best.is_none_or(|(_, b)| sum < b) {
+                best = Some((k, sum));
+            }
+        };
+        if allowed == 0xff {
+            for k in 0..8 {
+                offer(k);
+            }
+        } else {
+            // Between walls (a maze's corridors), a walk over the few allowed.
+            let mut left = allowed;
+            while left != 0 {
+                offer(left.trailing_zeros() as usize);
+                left &= left - 1;
+            }
+        }
+        best
+    }
+
     /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
     /// [`MOVES`](super::MOVES)`[k]` away, the way a search backwards from the goal (D* Lite)
     /// relaxes. A move's cost and whether it is allowed depend on the cell entered, so the
@@ -512,7 +576,7 @@ mod tests {
             CostModel::Costmap { corner_cutting: false, penalty: 11.0 },
         ];
         let mut seed = 7u32;
-        for (cols, rows) in [(1, 1), (1, 5), (5, 1), (2, 2), (7, 4), (9, 9)] {
+        for (cols, rows) in [(1, 1), (1, 5), (5, 1), (2, 2), (7, 4), (9, 9), (12, 10)] {
             let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
             let mut grid = OccupancyGrid::filled(spec, CellState::Free);
             for i in 0..spec.len() {
@@ -556,6 +620,14 @@ mod tests {
                             );
                         }
                     }
+                    // The cheapest move, read directly, is the arrays' (values with ties, and
+                    // some without a value).
+                    let value = |j: usize| [u64::MAX, 0, 3 * TICKS, TICKS][(j * 7 + i) % 4];
+                    assert_eq!(
+                        model.cheapest_move(&grid, steps, i, col, row, value),
+                        moves.cheapest(value),
+                        "cheapest: {model:?} {cols}x{rows} cell {c:?}"
+                    );
                     let got: Vec<_> = model.predecessors(&grid, steps, i, col, row).iter().collect();
                     assert_eq!(got, want(true), "into: {model:?} {cols}x{rows} cell {c:?}");
                 }

@@ -341,8 +341,9 @@ impl DStarLite {
     /// `min over successors s' of c(u, s') + g(s')` for the cell `i` at `col`, `row`.
     #[inline(always)]
     fn lookahead(&self, model: CostModel, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
-        let moves = model.neighbours(known, self.ticks, i, col, row);
-        moves.cheapest(|j| self.cells.g(j)).map_or(INF, |(_, total)| total)
+        model
+            .cheapest_move(known, self.ticks, i, col, row, |j| self.cells.g(j))
+            .map_or(INF, |(_, total)| total)
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
@@ -475,9 +476,10 @@ impl DStarLite {
     /// The cheapest successor of `at` (the first of equals), if any has a way to the goal.
     #[inline(always)]
     fn best_successor(&self, model: CostModel, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
-        let moves =
-            model.neighbours(known, self.ticks, self.spec.index(at), at.col as usize, at.row as usize);
-        let (k, _) = moves.cheapest(|j| self.cells.g(j)).filter(|&(_, total)| total < INF)?;
+        let (i, col, row) = (self.spec.index(at), at.col as usize, at.row as usize);
+        let (k, _) = model
+            .cheapest_move(known, self.ticks, i, col, row, |j| self.cells.g(j))
+            .filter(|&(_, total)| total < INF)?;
         let (dc, dr, _) = MOVES[k];
         self.spec.offset(at, dc, dr)
     }
