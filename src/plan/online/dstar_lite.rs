@@ -201,6 +201,12 @@ impl Vertices {
         self.0[i][1] = !v;
     }
 
+    /// The cell's queued `k1`, `u64::MAX` if it is not queued.
+    #[inline(always)]
+    fn k1(&self, i: usize) -> u64 {
+        !self.0[i][2]
+    }
+
     /// The cell's queued key, [`ABSENT`] if it is not queued.
     #[inline(always)]
     fn key(&self, i: usize) -> Key {
@@ -321,16 +327,21 @@ impl DStarLite {
     /// width costs more than the rest of the key).
     #[inline]
     fn key(&self, i: usize, col: usize, row: usize, start: Cell) -> Key {
-        let (g, rhs) = (self.cells.g(i), self.cells.rhs(i));
-        let m = g.min(rhs);
+        key_of(self.k1(i, col, row, start), tie_break(self.cells.g(i), self.cells.rhs(i)))
+    }
+
+    /// The first component of [`key`](Self::key), below `u64::MAX` (which marks a cell not
+    /// queued).
+    #[inline]
+    fn k1(&self, i: usize, col: usize, row: usize, start: Cell) -> u64 {
+        let m = self.cells.g(i).min(self.cells.rhs(i));
         let h = self.heuristic.ticks(
             (col as u32).abs_diff(start.col),
             (row as u32).abs_diff(start.row),
             self.ticks.straight,
             self.ticks.diagonal,
         );
-        // Below u64::MAX, which marks a cell not queued.
-        key_of(m.saturating_add(h).saturating_add(self.km).min(u64::MAX - 1), tie_break(g, rhs))
+        m.saturating_add(h).saturating_add(self.km).min(u64::MAX - 1)
     }
 
     #[inline(always)]
@@ -349,10 +360,12 @@ impl DStarLite {
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
     #[inline]
     fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
-        if self.cells.g(i) != self.cells.rhs(i) {
-            let key = self.key(i, col, row, start);
-            if self.cells.key(i) != key {
-                self.open.set(&mut self.cells, i, key);
+        let (g, rhs) = (self.cells.g(i), self.cells.rhs(i));
+        if g != rhs {
+            // The queued key's k2 is the new one's (both are g's and rhs's): only k1 can differ.
+            let k1 = self.k1(i, col, row, start);
+            if self.cells.k1(i) != k1 {
+                self.open.set(&mut self.cells, i, key_of(k1, tie_break(g, rhs)));
             }
         } else {
             self.cells.set_key(i, ABSENT);
