@@ -443,43 +443,29 @@ impl DStarLite {
         }
     }
 
-    /// Marks [`RESTS`] on the cells around obstacles just sensed (`changed`, all in `window`)
-    /// whose `rhs` may change. A new obstacle takes away the moves into it (under
-    /// [`CostModel::Unit`] with costly obstacles, makes them dearer) and, where diagonals need
-    /// both sides free, the diagonals past it. `rhs(u)` can change only if it rests on such a
-    /// move, `rhs(u) = c + g(v)` with `c` the move's cost before, at least the bare step: a cell
-    /// with `rhs(u) < step + g(v)` for every move it lost keeps its value.
+    /// Marks [`RESTS`] on the cells whose `rhs` may rest on a diagonal past one of the
+    /// obstacles just sensed (`changed`, all in `window`), where diagonals need both sides free;
+    /// [`around_changes`] marks those around them. A cell with `rhs(u) < d + g(v)` for every
+    /// such diagonal `u -> v` it lost keeps its value.
     #[inline(always)]
-    fn mark_resting(&self, model: CostModel, changed: &[Cell], marks: &mut [u8], window: Window) {
+    fn mark_resting_past(&self, changed: &[Cell], marks: &mut [u8], window: Window) {
         let (cols, rows) = (self.spec.cols() as usize, self.spec.rows() as usize);
-        let (s, d) = (self.ticks.straight, self.ticks.diagonal);
-        let Window { c0, r0, w, h } = window;
+        let d = self.ticks.diagonal;
+        let Window { c0, r0, w } = window;
         let at = |col: usize, row: usize| (row - r0) * w + (col - c0);
         for x in changed {
             let (xc, xr) = (x.col as usize, x.row as usize);
-            let g = self.cells.g(xr * cols + xc);
-            let (straight, diagonal) = (s.saturating_add(g), d.saturating_add(g));
-            for row in xr.saturating_sub(1).max(r0)..=(xr + 1).min(r0 + h - 1) {
-                for col in xc.saturating_sub(1).max(c0)..=(xc + 1).min(c0 + w - 1) {
-                    let via = if row != xr && col != xc { diagonal } else { straight };
-                    if (row, col) != (xr, xc) && self.cells.rhs(row * cols + col) >= via {
-                        marks[at(col, row)] |= RESTS;
+            // The diagonals between two of x's four side neighbours pass x.
+            let sides = [(xc + 1, xr), (xc, xr + 1), (xc.wrapping_sub(1), xr), (xc, xr.wrapping_sub(1))];
+            for k in 0..4 {
+                let (a, b) = (sides[k], sides[(k + 1) % 4]);
+                if a.0 < cols && a.1 < rows && b.0 < cols && b.1 < rows {
+                    let (ai, bi) = (a.1 * cols + a.0, b.1 * cols + b.0);
+                    if self.cells.rhs(ai) >= d.saturating_add(self.cells.g(bi)) {
+                        marks[at(a.0, a.1)] |= RESTS;
                     }
-                }
-            }
-            if model.diagonals_need_sides() {
-                // The diagonals between two of x's four side neighbours pass x.
-                let sides = [(xc + 1, xr), (xc, xr + 1), (xc.wrapping_sub(1), xr), (xc, xr.wrapping_sub(1))];
-                for k in 0..4 {
-                    let (a, b) = (sides[k], sides[(k + 1) % 4]);
-                    if a.0 < cols && a.1 < rows && b.0 < cols && b.1 < rows {
-                        let (ai, bi) = (a.1 * cols + a.0, b.1 * cols + b.0);
-                        if self.cells.rhs(ai) >= d.saturating_add(self.cells.g(bi)) {
-                            marks[at(a.0, a.1)] |= RESTS;
-                        }
-                        if self.cells.rhs(bi) >= d.saturating_add(self.cells.g(ai)) {
-                            marks[at(b.0, b.1)] |= RESTS;
-                        }
+                    if self.cells.rhs(bi) >= d.saturating_add(self.cells.g(ai)) {
+                        marks[at(b.0, b.1)] |= RESTS;
                     }
                 }
             }
@@ -548,7 +534,7 @@ impl DStarLite {
 
 /// A cell around a change ([`around_changes`]).
 const AROUND: u8 = 1;
-/// A cell whose `rhs` a look's new obstacles may change ([`DStarLite::mark_resting`]).
+/// A cell whose `rhs` a look's new obstacles may change ([`around_changes`], [`DStarLite::mark_resting_past`]).
 const RESTS: u8 = 2;
 
 /// The rectangle over a set of changes and the cells next to them (clipped to the grid), with a
@@ -558,7 +544,6 @@ struct Window {
     c0: usize,
     r0: usize,
     w: usize,
-    h: usize,
 }
 
 impl Window {
@@ -575,11 +560,20 @@ impl Window {
 /// is, so that a plan allocates nothing for its changes. Clustered changes are marked
 /// ([`AROUND`]) in a window, which is returned with the marks left in place; scattered ones
 /// (several looks between two plans) are sorted.
+///
+/// With `resting` (the records and the move costs, where a look found only obstacles), the
+/// window also marks [`RESTS`] on the cells whose `rhs` may rest on a move into a change. A new
+/// obstacle takes away the moves into it (under [`CostModel::Unit`] with costly obstacles,
+/// makes them dearer), and `rhs(u)` can change only if it rests on such a move,
+/// `rhs(u) = c + g(x)` with `c` the move's cost before, at least the bare step: a cell with
+/// `rhs(u) < step + g(x)` for every move it lost keeps its value. (Diagonals past a change:
+/// [`DStarLite::mark_resting_past`].)
 fn around_changes(
     spec: &GridSpec,
     changed: &[Cell],
     out: &mut Vec<Cell>,
     marks: &mut Vec<u8>,
+    resting: Option<(&Vertices, StepCosts<u64>)>,
 ) -> Option<Window> {
     out.clear();
     let (Some(c0), Some(c1)) = (changed.iter().map(|c| c.col).min(), changed.iter().map(|c| c.col).max())
@@ -594,19 +588,42 @@ fn around_changes(
         // A window over the changes: mark, then read in order.
         marks.clear();
         marks.resize(w * h, 0);
+        let cols = spec.cols() as usize;
         for x in changed {
-            for row in x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1) {
-                for col in x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1) {
-                    marks[(row - r0) as usize * w + (col - c0) as usize] |= AROUND;
+            let (rows, columns) = (
+                x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1),
+                x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1),
+            );
+            let Some((cells, steps)) = resting else {
+                for row in rows {
+                    for col in columns.clone() {
+                        marks[(row - r0) as usize * w + (col - c0) as usize] |= AROUND;
+                    }
+                }
+                continue;
+            };
+            let g = cells.g(x.row as usize * cols + x.col as usize);
+            let (straight, diagonal) = (steps.straight.saturating_add(g), steps.diagonal.saturating_add(g));
+            for row in rows {
+                for col in columns.clone() {
+                    let via = if row != x.row && col != x.col { diagonal } else { straight };
+                    let rests =
+                        (row, col) != (x.row, x.col) && cells.rhs(row as usize * cols + col as usize) >= via;
+                    marks[(row - r0) as usize * w + (col - c0) as usize] |=
+                        AROUND | if rests { RESTS } else { 0 };
                 }
             }
         }
-        out.extend(
-            (0..w * h)
-                .filter(|&k| marks[k] & AROUND != 0)
-                .map(|k| Cell::new(c0 + (k % w) as u32, r0 + (k / w) as u32)),
-        );
-        Some(Window { c0: c0 as usize, r0: r0 as usize, w, h })
+        for (dr, line) in marks.chunks_exact(w).enumerate() {
+            let row = r0 + dr as u32;
+            out.extend(
+                line.iter()
+                    .enumerate()
+                    .filter(|&(_, &m)| m & AROUND != 0)
+                    .map(|(dc, _)| Cell::new(c0 + dc as u32, row)),
+            );
+        }
+        Some(Window { c0: c0 as usize, r0: r0 as usize, w })
     } else {
         // Scattered changes (several looks between two plans).
         out.extend(
@@ -695,13 +712,16 @@ impl DStarLite {
         // value) still has none.
         let only_obstacles = pending.iter().all(|&x| known.is_obstacle(x));
         let (mut around, mut marks) = std::mem::take(&mut self.around);
-        let window = around_changes(&self.spec, &pending, &mut around, &mut marks);
         // Where the look found only obstacles, the cells whose rhs may rest on a move it took
         // away, marked before any change is cleared below (the test reads the changes' values):
         // the others keep their rhs without a lookahead (on set B at radius 5, 61 % of them).
+        let values = only_obstacles.then_some((&self.cells, self.ticks));
+        let window = around_changes(&self.spec, &pending, &mut around, &mut marks, values);
         let resting = window.filter(|_| only_obstacles);
-        if let Some(window) = resting {
-            self.mark_resting(model, &pending, &mut marks, window);
+        if let Some(window) = resting
+            && model.diagonals_need_sides()
+        {
+            self.mark_resting_past(&pending, &mut marks, window);
         }
         for &u in &around {
             let (ui, col, row) = (self.spec.index(u), u.col as usize, u.row as usize);
@@ -794,10 +814,10 @@ mod tests {
                 .filter(|c| changed.iter().any(|x| x.col.abs_diff(c.col) <= 1 && x.row.abs_diff(c.row) <= 1))
                 .collect();
             want.sort_by_key(|c| (c.row, c.col));
-            around_changes(&spec, &changed, &mut out, &mut marked);
+            around_changes(&spec, &changed, &mut out, &mut marked, None);
             assert_eq!(out, want, "{changed:?}");
         }
-        assert!(around_changes(&spec, &[], &mut out, &mut marked).is_none());
+        assert!(around_changes(&spec, &[], &mut out, &mut marked, None).is_none());
         assert!(out.is_empty());
     }
 
