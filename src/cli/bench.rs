@@ -242,10 +242,29 @@ fn add(total: &mut Lockstep, r: &Lockstep) {
 /// How many times `bench online` runs the study's set B.
 const SET_B_PASSES: usize = 100;
 
+/// Keeps the memory of a query's planners in the allocator for the next query's, as in a
+/// program that plans for a long time. By default glibc hands a freed block at the top of its
+/// heap back to the kernel, and serves blocks above a threshold that moves with what was freed
+/// from fresh pages; so whether a planner's arrays were fresh pages, faulted in as first
+/// touched, or memory reused depended on the sizes the last query freed. A change of D* Lite's
+/// record size alone (32 to 24 bytes) took set B at radius 5 from D* Lite / replanning 0.8 to
+/// 1.3, replanning's own time doubled.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt sets two of glibc's malloc parameters and touches no memory of ours; it
+    // is called before the bench allocates a planner.
+    unsafe {
+        // Blocks up to glibc's largest threshold (32 MiB) from the heap, and no trimming.
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
+    }
+}
+
 fn online(a: OnlineArgs) -> Result<ExitCode> {
     if a.radius.is_empty() || a.queries == 0 || !(0.0..=1.0).contains(&a.bucket) {
         return Err(usage("--radius needs a value, --queries at least 1, --bucket a fraction in [0, 1]"));
     }
+    keep_freed_memory();
     let mut rows = Vec::new();
     // The study's set B: 0.1 m cells, 0.3 m inflation, unit costs (obstacles 1000), chebyshev.
     let world = gridnav::world::builtin();
