@@ -534,7 +534,8 @@ impl DStarLite {
 
 /// A cell around a change ([`around_changes`]).
 const AROUND: u8 = 1;
-/// A cell whose `rhs` a look's new obstacles may change ([`around_changes`], [`DStarLite::mark_resting_past`]).
+/// A cell whose `rhs` a look's new obstacles may change ([`around_changes`],
+/// [`DStarLite::mark_resting_past`]).
 const RESTS: u8 = 2;
 
 /// The rectangle over a set of changes and the cells next to them (clipped to the grid), with a
