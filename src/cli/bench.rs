@@ -207,9 +207,10 @@ impl Pair {
 
     /// One query in lockstep, added to `total` with the time of building the planners.
     fn run(&mut self, truth: &OccupancyGrid, start: Cell, goal: Cell, radius: u32, total: &mut Lockstep) {
-        // The last query's planners go before this one's known map is made: which of D* Lite's
-        // zeroed arrays come back as fresh pages depends on that order (set B at radius 5 read
-        // 1.0 or 0.5 with the same planners; see the README).
+        // The last query's planners go before this one's known map is made, so that every
+        // query allocates in the same order. (Under glibc's defaults, which of D* Lite's zeroed
+        // arrays came back as fresh pages depended on that order: set B at radius 5 read 1.0 or
+        // 0.5 with the same planners. `keep_freed_memory` now makes them reused memory.)
         if !self.keep {
             self.planners = None;
         }
