@@ -265,6 +265,34 @@ impl CostModel {
         }
     }
 
+    /// Which of the moves in `inside` (bit `k` for [`MOVES`](super::MOVES)`[k]`) may be taken,
+    /// the neighbours in `blocked` being obstacles: the rule for diagonals applied to all four
+    /// at once.
+    #[inline(always)]
+    fn allowed_out(&self, inside: u32, blocked: u32) -> u32 {
+        let free = inside & !blocked;
+        match *self {
+            CostModel::Unit { obstacles: Obstacles::Costly } => inside,
+            CostModel::Unit { obstacles: Obstacles::Blocked }
+            | CostModel::Octile { corner_cutting: true }
+            | CostModel::Costmap { corner_cutting: true, .. } => free,
+            CostModel::Octile { corner_cutting: false }
+            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | corners_clear(free) << 4),
+        }
+    }
+
+    /// Move `k`'s cost before the costmap's grading: straight or diagonal, or entering an
+    /// obstacle (bit `k` of `blocked`) where the unit model prices it.
+    #[inline(always)]
+    fn base_step<T: Step>(&self, steps: StepCosts<T>, k: usize, blocked: u32) -> T {
+        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
+        match (costly && blocked >> k & 1 == 1, k < 4) {
+            (true, _) => steps.obstacle,
+            (false, true) => steps.straight,
+            (false, false) => steps.diagonal,
+        }
+    }
+
     /// The eight [`MOVES`](super::MOVES) out of the cell at `index` (column `col`, row `row`).
     /// Each neighbour is read once, and the rule for diagonals is applied to all four at once
     /// on bit masks.
@@ -278,21 +306,8 @@ impl CostModel {
         row: usize,
     ) -> Neighbours<T> {
         let (inside, to, blocked) = around(grid, index, col, row);
-        let free = inside & !blocked;
-        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
-        let allowed = match *self {
-            CostModel::Unit { obstacles: Obstacles::Costly } => inside,
-            CostModel::Unit { obstacles: Obstacles::Blocked }
-            | CostModel::Octile { corner_cutting: true }
-            | CostModel::Costmap { corner_cutting: true, .. } => free,
-            CostModel::Octile { corner_cutting: false }
-            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | corners_clear(free) << 4),
-        };
-        let mut cost: [T; 8] = std::array::from_fn(|k| match (costly && blocked >> k & 1 == 1, k < 4) {
-            (true, _) => steps.obstacle,
-            (false, true) => steps.straight,
-            (false, false) => steps.diagonal,
-        });
+        let allowed = self.allowed_out(inside, blocked);
+        let mut cost: [T; 8] = std::array::from_fn(|k| self.base_step(steps, k, blocked));
         if let CostModel::Costmap { .. } = self {
             for (k, c) in cost.iter_mut().enumerate() {
                 let per = if k < 4 { steps.per_cost_straight } else { steps.per_cost_diagonal };
@@ -319,9 +334,7 @@ impl CostModel {
         value: impl Fn(usize) -> u64,
     ) -> Option<(usize, u64)> {
         let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
-        let interior =
-            col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2);
-        if !interior || matches!(self, CostModel::Costmap { .. }) {
+        if !interior(cols, rows, col, row) || matches!(self, CostModel::Costmap { .. }) {
             return self.neighbours(grid, steps, index, col, row).cheapest(value);
         }
         let costs = grid.costs();
@@ -331,21 +344,11 @@ impl CostModel {
         let around = [here[2], north[1], here[0], south[1], north[2], north[0], south[0], south[2]];
         let blocked =
             (0..8).fold(0u32, |acc, k| acc | (crate::grid::cost::is_obstacle(around[k]) as u32) << k);
-        let free = !blocked & 0xff;
-        let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
-        let allowed = match *self {
-            CostModel::Unit { obstacles: Obstacles::Costly } => 0xff,
-            CostModel::Octile { corner_cutting: false } => free & (0x0f | corners_clear(free) << 4),
-            _ => free,
-        };
+        let allowed = self.allowed_out(0xff, blocked);
         let offsets = move_offsets(cols);
         let mut best = None::<(usize, u64)>;
         let mut offer = |k: usize| {
-            let cost = match (costly && blocked >> k & 1 == 1, k < 4) {
-                (true, _) => steps.obstacle,
-                (false, true) => steps.straight,
-                (false, false) => steps.diagonal,
-            };
+            let cost = self.base_step(steps, k, blocked);
             let sum = cost.saturating_add(value(index.wrapping_add_signed(offsets[k])));
             if best.is_none_or(|(_, b)| sum < b) {
                 best = Some((k, sum));
@@ -465,8 +468,7 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
     let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
     let offsets = move_offsets(cols);
     let c = cols as isize;
-    // Column and row both from 1 to their count less 2, tested as one unsigned compare each.
-    if col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2) {
+    if interior(cols, rows, col, row) {
         // Away from the edges, which is nearly every cell a search meets: the eight reads
         // without a test per move, checked against the grid once, as the 3 x 3 block around.
         let to = offsets.map(|o| index.wrapping_add_signed(o));
@@ -489,6 +491,14 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
         }
     }
     (inside, to, blocked)
+}
+
+/// Whether the cell at `col`, `row` of a grid `cols` x `rows` is away from its edges, all eight
+/// neighbours on it:
+/// column and row both from 1 to their count less 2, tested as one unsigned compare each.
+#[inline(always)]
+fn interior(cols: usize, rows: usize, col: usize, row: usize) -> bool {
+    col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2)
 }
 
 /// How far, in flat indices, each of the [`MOVES`](super::MOVES) goes on a grid `cols` wide.
