@@ -259,7 +259,7 @@ impl CostModel {
     pub fn direction_step<T: Step>(&self, steps: StepCosts<T>, k: usize) -> Option<T> {
         match self {
             CostModel::Octile { .. } | CostModel::Unit { obstacles: Obstacles::Blocked } => {
-                Some(if k < 4 { steps.straight } else { steps.diagonal })
+                Some(self.base_step(steps, k, 0))
             }
             CostModel::Unit { obstacles: Obstacles::Costly } | CostModel::Costmap { .. } => None,
         }
@@ -494,8 +494,8 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
 }
 
 /// Whether the cell at `col`, `row` of a grid `cols` x `rows` is away from its edges, all eight
-/// neighbours on it:
-/// column and row both from 1 to their count less 2, tested as one unsigned compare each.
+/// neighbours on it: column and row both from 1 to their count less 2, tested as one unsigned
+/// compare each.
 #[inline(always)]
 fn interior(cols: usize, rows: usize, col: usize, row: usize) -> bool {
     col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2)
