@@ -12,7 +12,10 @@ fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
     (2u32..24, 2u32..24, 0.0f64..0.45, prop::bool::ANY).prop_flat_map(|(cols, rows, density, fine)| {
         let n = (cols * rows) as usize;
         (
-            prop::collection::vec(prop::num::f64::POSITIVE.prop_map(|v| v.fract()), n),
+            // Uniform on [0, 1): `f64::POSITIVE`'s fractional part, used before, is 0 for nearly
+            // every value it draws (most positive doubles are whole), which walled in almost
+            // every start (219 of 300 JPS cases planned 1-3 cells).
+            prop::collection::vec(0.0f64..1.0, n),
             0..cols,
             0..rows,
             0..cols,
