@@ -400,23 +400,24 @@ fn unfold(space: &SearchSpace, spec: &crate::grid::GridSpec, goal: usize) -> Vec
         at = p;
     }
     let mut cells = vec![spec.cell(at); len];
-    let (mut end, mut at) = (len - 1, goal);
+    let (mut end, mut at) = (len, goal);
     while let Some((p, a, ox, oy)) = jump(at) {
-        let (sx, sy) = (ox.signum(), oy.signum());
-        let diagonal = ox.abs().min(oy.abs());
-        let steps = ox.abs().max(oy.abs());
-        for k in 1..=steps {
-            // k moves from a: the diagonal ones first, then straight along the longer axis.
-            let d = k.min(diagonal);
-            let (mut c, mut r) = (a.col as i64 + sx * d, a.row as i64 + sy * d);
-            if ox.abs() > oy.abs() {
-                c += sx * (k - d);
-            } else {
-                r += sy * (k - d);
-            }
-            cells[end + k as usize - steps as usize] = Cell::new(c as u32, r as u32);
+        // From a: the diagonal moves first, then straight along the longer axis; a step is an
+        // add per axis (wrapping: a negative step is its two's complement), a cell a store.
+        let (sx, sy) = (ox.signum() as u32, oy.signum() as u32);
+        let steps = ox.abs().max(oy.abs()) as usize;
+        let (run, straight) = if ox.abs() > oy.abs() { (oy.abs(), (sx, 0)) } else { (ox.abs(), (0, sy)) };
+        let (diagonal, rest) = cells[end - steps..end].split_at_mut(run as usize);
+        let (mut c, mut r) = (a.col, a.row);
+        for cell in diagonal {
+            (c, r) = (c.wrapping_add(sx), r.wrapping_add(sy));
+            *cell = Cell::new(c, r);
         }
-        end -= steps as usize;
+        for cell in rest {
+            (c, r) = (c.wrapping_add(straight.0), r.wrapping_add(straight.1));
+            *cell = Cell::new(c, r);
+        }
+        end -= steps;
         at = p;
     }
     cells
