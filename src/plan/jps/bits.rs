@@ -18,11 +18,12 @@ impl Bits {
         let spec = grid.spec();
         let (c, r) = (spec.cols() as i32, spec.rows() as i32);
         let (mut rows, mut cols) = (BitRows::empty(c, r), BitRows::empty(r, c));
-        for i in 0..spec.len() {
-            if !grid.is_obstacle_at(i) {
-                let (x, y) = ((i % c as usize) as i32, (i / c as usize) as i32);
-                rows.set(x, y);
-                cols.set(y, x);
+        for (y, costs) in grid.costs().chunks_exact(c as usize).enumerate() {
+            for (x, &cost) in costs.iter().enumerate() {
+                if !crate::grid::cost::is_obstacle(cost) {
+                    rows.set(x as i32, y as i32);
+                    cols.set(y as i32, x as i32);
+                }
             }
         }
         Bits { version: grid.version(), rows, cols }

@@ -51,8 +51,10 @@ impl Padded {
         let (cols, rows) = (spec.cols() as usize, spec.rows() as usize);
         let width = cols + 2;
         let mut free = vec![false; width * (rows + 2)];
-        for i in 0..spec.len() {
-            free[(i / cols + 1) * width + i % cols + 1] = !grid.is_obstacle_at(i);
+        for (line, costs) in free[width..].chunks_exact_mut(width).zip(grid.costs().chunks_exact(cols)) {
+            for (f, &cost) in line[1..].iter_mut().zip(costs) {
+                *f = !crate::grid::cost::is_obstacle(cost);
+            }
         }
         Padded { free }
     }
@@ -69,7 +71,10 @@ fn toward_row(
     (v, de, dw): (usize, usize, usize),
 ) {
     let extend = JumpTable::extend;
-    for x in 0..cur.len() {
+    // Lengths the compiler can see, so that the reads below need no bounds checks.
+    let w = cur.len();
+    let (next, fc, fnext) = (&next[..w], &fc[..w + 2], &fnext[..w + 2]);
+    for x in 0..w {
         if !fc[x + 1] {
             continue;
         }
@@ -160,16 +165,14 @@ impl JumpTable {
             let (fc, fb) = (line(y + 1), line(y));
             toward_row(cur, below, fc, fb, (S, SE, SW));
         }
-        let (mut cells, mut sum) = (0u64, 0u64);
-        for y in 0..rows {
-            let fc = line(y + 1);
-            for (x, d) in dist[y * cols..(y + 1) * cols].iter().enumerate() {
-                if fc[x + 1] {
-                    cells += 1;
-                    sum += d.iter().map(|v| v.unsigned_abs() as u64).sum::<u64>();
-                }
-            }
-        }
+        // A blocked cell's distances are all 0, so the sum runs over every cell without a test
+        // (in vector registers: the test per cell made this sum 5 % of the build on arena).
+        let cells = map.free.iter().filter(|&&f| f).count() as u64;
+        // In blocks of 4,096 cells, whose sum fits a u32 (8 x 4,096 x 32,767 < 2^32).
+        let sum: u64 = dist
+            .chunks(1 << 12)
+            .map(|block| block.as_flattened().iter().map(|v| v.unsigned_abs() as u32).sum::<u32>() as u64)
+            .sum();
         let reach = sum as f64 / (8 * cells).max(1) as f64;
         JumpTable { version: grid.version(), reach, cols: cols as i32, dist }
     }
@@ -260,17 +263,23 @@ mod tests {
                         && !grid.is_obstacle(Cell::new(x as u32, y as u32))
                 };
                 let table = JumpTable::build(&grid);
+                let (mut free_cells, mut sum) = (0u64, 0u64);
                 for y in 0..rows as i32 {
                     for x in 0..cols as i32 {
+                        free_cells += free(x, y) as u64;
                         for &(dx, dy) in directions.iter().filter(|_| free(x, y)) {
+                            let d = walked(&free, x, y, dx, dy);
+                            sum += d.unsigned_abs() as u64;
                             assert_eq!(
                                 table.at(x, y)[slot(dx, dy)],
-                                walked(&free, x, y, dx, dy),
+                                d,
                                 "{cols}x{rows} density {density}: ({x}, {y}) toward ({dx}, {dy})\n{grid}"
                             );
                         }
                     }
                 }
+                // The mean jump over the free cells, though the table sums over every cell.
+                assert_eq!(table.reach, sum as f64 / (8 * free_cells).max(1) as f64);
             }
         }
     }
