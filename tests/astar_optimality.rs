@@ -14,7 +14,7 @@ fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
         (
             // Uniform on [0, 1): `f64::POSITIVE`'s fractional part, used before, is 0 for nearly
             // every value it draws (most positive doubles are whole), which walled in almost
-            // every start (219 of 300 JPS cases planned 1-3 cells).
+            // every start (of the JPS test's 600 plans, 219 found a path, none over 3 cells).
             prop::collection::vec(0.0f64..1.0, n),
             0..cols,
             0..rows,
