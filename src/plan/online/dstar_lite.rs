@@ -105,7 +105,7 @@ impl OpenQueue {
     }
 
     /// Queues cell `i` with `key`, or moves it there.
-    #[inline]
+    #[inline(always)]
     fn set(&mut self, cells: &mut Vertices, i: usize, key: Key) {
         cells.set_key(i, key);
         let f = rank(key);
@@ -124,7 +124,7 @@ impl OpenQueue {
     }
 
     /// Takes out the cell of lowest rank (the lowest key, below the floor).
-    #[inline]
+    #[inline(always)]
     fn pop(&mut self, cells: &mut Vertices) -> Option<Top> {
         // Sensing seldom drops a key below the floor: most pops find this heap empty.
         while !self.low.is_empty()
@@ -136,7 +136,7 @@ impl OpenQueue {
                 return Some(Top { key, index: i });
             }
         }
-        while let Some(e) = self.open.pop() {
+        while let Some(e) = self.open.pop_inlined() {
             // Stale or not, what the list popped is its new floor: a push below it would be
             // queued as equal to it.
             self.floor = e.f;
@@ -358,7 +358,7 @@ impl DStarLite {
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
-    #[inline]
+    #[inline(always)]
     fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
         let (g, rhs) = (self.cells.g(i), self.cells.rhs(i));
         if g != rhs {
@@ -591,9 +591,10 @@ fn around_changes(
         marks.resize(w * h, 0);
         let cols = spec.cols() as usize;
         for x in changed {
+            // Half-open: an inclusive range's loop carries a flag for its last value.
             let (rows, columns) = (
-                x.row.saturating_sub(1).max(r0)..=(x.row + 1).min(r1),
-                x.col.saturating_sub(1).max(c0)..=(x.col + 1).min(c1),
+                x.row.saturating_sub(1).max(r0)..(x.row + 1).min(r1) + 1,
+                x.col.saturating_sub(1).max(c0)..(x.col + 1).min(c1) + 1,
             );
             let Some((cells, steps)) = resting else {
                 for row in rows {

@@ -66,6 +66,16 @@ impl OpenList {
             None => self.radix.pop(),
         }
     }
+
+    /// [`pop`](Self::pop), the radix heap's common case inlined ([`radix::Radix::pop_inlined`]).
+    #[inline(always)]
+    pub(crate) fn pop_inlined(&mut self) -> Option<Open> {
+        match self.lane.pop() {
+            Some(e) => Some(e),
+            None if self.use_ring => self.ring.pop(),
+            None => self.radix.pop_inlined(),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -54,6 +54,24 @@ impl Radix {
         }
     }
 
+    /// [`pop`](Self::pop) with its common case, a key in bucket 0, inlined: for D* Lite, whose
+    /// search is one function (set B at radius 5: 2 % fewer instructions). Replanning's A* on
+    /// set B ran 1.3 % more with it, and 2.8 % more with all of `pop` inlined, so it calls `pop`.
+    #[inline(always)]
+    pub(super) fn pop_inlined(&mut self) -> Option<Open> {
+        if self.filled & 1 == 0 { self.pop() } else { self.pop_lowest() }
+    }
+
+    /// Pops bucket 0, which is not empty.
+    #[inline(always)]
+    fn pop_lowest(&mut self) -> Option<Open> {
+        let e = self.buckets[0].pop();
+        if self.buckets[0].is_empty() {
+            self.filled &= !1;
+        }
+        e
+    }
+
     pub(super) fn pop(&mut self) -> Option<Open> {
         if self.filled & 1 == 0 {
             // Every key in the lowest non-empty bucket moves to a lower one around its minimum.
@@ -88,10 +106,6 @@ impl Radix {
             self.filled = filled;
             moved.clear();
         }
-        let e = self.buckets[0].pop();
-        if self.buckets[0].is_empty() {
-            self.filled &= !1;
-        }
-        e
+        self.pop_lowest()
     }
 }
