@@ -301,9 +301,9 @@ impl DStarLite {
     /// Sets a cell's `rhs`, noting a cell that starts to hold a value.
     #[inline(always)]
     fn set_rhs(&mut self, i: usize, v: u64) {
-        if let Some(touched) = &mut self.touched
-            && v != INF
+        if v != INF
             && self.cells.rhs(i) == INF
+            && let Some(touched) = &mut self.touched
         {
             if touched.len() < self.cells.len() {
                 touched.push(i as u32);
