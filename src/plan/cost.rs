@@ -318,51 +318,61 @@ impl CostModel {
     }
 
     /// The allowed move out of the cell at `index` with the least `cost + value(neighbour)`,
-    /// the first of equals, as `(k, sum)`: [`neighbours`](Self::neighbours) then
-    /// [`Neighbours::cheapest`], without building the arrays. Away from the edges, under every
-    /// model but the costmap's, the neighbours are read as three rows of three, each row
-    /// checked against the grid once, and each move's cost and sum are made in registers (on
-    /// set B a lookahead took 282 instructions through the arrays).
+    /// the first of equals, as `(k, sum)`, where `values` holds a record per cell of the grid
+    /// and `value` reads one: [`neighbours`](Self::neighbours) then [`Neighbours::cheapest`],
+    /// without building the arrays. Away from the edges, under every model but the costmap's,
+    /// the neighbours' costs and records are read as three rows of three, each row checked
+    /// against its slice once, and each move's cost and sum are made in registers (on set B a
+    /// lookahead took 282 instructions through the arrays; the records' rows, against a check
+    /// per neighbour, took D* Lite's plans there 79.9 -> 75.8 M).
     #[inline(always)]
-    pub fn cheapest_move(
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the column and row come with the index, not divided out of it"
+    )]
+    pub fn cheapest_move<V>(
         &self,
         grid: &OccupancyGrid,
         steps: StepCosts<u64>,
         index: usize,
         col: usize,
         row: usize,
-        value: impl Fn(usize) -> u64,
+        values: &[V],
+        value: impl Fn(&V) -> u64,
     ) -> Option<(usize, u64)> {
         let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
+        debug_assert_eq!(values.len(), grid.costs().len());
         if !interior(cols, rows, col, row) || matches!(self, CostModel::Costmap { .. }) {
-            return self.neighbours(grid, steps, index, col, row).cheapest(value);
+            return self.neighbours(grid, steps, index, col, row).cheapest(|j| value(&values[j]));
         }
-        let costs = grid.costs();
-        let (south, here, north) =
-            (&costs[index - cols - 1..][..3], &costs[index - 1..][..3], &costs[index + cols - 1..][..3]);
+        let (south, here, north) = three_rows(grid.costs(), index, cols);
         // In the order of MOVES: E N W S, NE NW SW SE.
         let around = [here[2], north[1], here[0], south[1], north[2], north[0], south[0], south[2]];
         let blocked =
             (0..8).fold(0u32, |acc, k| acc | (crate::grid::cost::is_obstacle(around[k]) as u32) << k);
         let allowed = self.allowed_out(0xff, blocked);
-        let offsets = move_offsets(cols);
         let mut best = None::<(usize, u64)>;
-        let mut offer = |k: usize| {
+        let mut offer = |k: usize, record: &V| {
             let cost = self.base_step(steps, k, blocked);
-            let sum = cost.saturating_add(value(index.wrapping_add_signed(offsets[k])));
+            let sum = cost.saturating_add(value(record));
             if best.is_none_or(|(_, b)| sum < b) {
                 best = Some((k, sum));
             }
         };
         if allowed == 0xff {
-            for k in 0..8 {
-                offer(k);
+            let (s, h, n) = three_rows(values, index, cols);
+            for (k, record) in
+                [&h[2], &n[1], &h[0], &s[1], &n[2], &n[0], &s[0], &s[2]].into_iter().enumerate()
+            {
+                offer(k, record);
             }
         } else {
             // Between walls (a maze's corridors), a walk over the few allowed.
+            let offsets = move_offsets(cols);
             let mut left = allowed;
             while left != 0 {
-                offer(left.trailing_zeros() as usize);
+                let k = left.trailing_zeros() as usize;
+                offer(k, &values[index.wrapping_add_signed(offsets[k])]);
                 left &= left - 1;
             }
         }
@@ -491,6 +501,13 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
         }
     }
     (inside, to, blocked)
+}
+
+/// The rows below, at and above the cell at `index` (away from the edges), three cells each, from
+/// the column before it: one bounds check a row, instead of one a neighbour.
+#[inline(always)]
+fn three_rows<T>(cells: &[T], index: usize, cols: usize) -> (&[T], &[T], &[T]) {
+    (&cells[index - cols - 1..][..3], &cells[index - 1..][..3], &cells[index + cols - 1..][..3])
 }
 
 /// Whether the cell at `col`, `row` of a grid `cols` x `rows` is away from its edges, all eight
@@ -633,8 +650,9 @@ mod tests {
                     // The cheapest move, read directly, is the arrays' (values with ties, and
                     // some without a value).
                     let value = |j: usize| [u64::MAX, 0, 3 * TICKS, TICKS][(j * 7 + i) % 4];
+                    let values: Vec<u64> = (0..spec.len()).map(value).collect();
                     assert_eq!(
-                        model.cheapest_move(&grid, steps, i, col, row, value),
+                        model.cheapest_move(&grid, steps, i, col, row, &values, |&v| v),
                         moves.cheapest(value),
                         "cheapest: {model:?} {cols}x{rows} cell {c:?}"
                     );

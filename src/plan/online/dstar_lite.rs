@@ -183,7 +183,20 @@ impl Vertices {
 
     #[inline(always)]
     fn g(&self, i: usize) -> u64 {
-        !self.0[i][0]
+        Self::g_of(&self.0[i])
+    }
+
+    /// `g` of one of [`records`](Self::records).
+    #[inline(always)]
+    fn g_of(record: &[u64; 3]) -> u64 {
+        !record[0]
+    }
+
+    /// Every cell's record, for reading a neighbourhood a row at a time
+    /// ([`CostModel::cheapest_move`]).
+    #[inline(always)]
+    fn records(&self) -> &[[u64; 3]] {
+        &self.0
     }
 
     #[inline(always)]
@@ -353,7 +366,7 @@ impl DStarLite {
     #[inline(always)]
     fn lookahead(&self, model: CostModel, known: &OccupancyGrid, i: usize, col: usize, row: usize) -> u64 {
         model
-            .cheapest_move(known, self.ticks, i, col, row, |j| self.cells.g(j))
+            .cheapest_move(known, self.ticks, i, col, row, self.cells.records(), Vertices::g_of)
             .map_or(INF, |(_, total)| total)
     }
 
@@ -477,7 +490,7 @@ impl DStarLite {
     fn best_successor(&self, model: CostModel, known: &OccupancyGrid, at: Cell) -> Option<Cell> {
         let (i, col, row) = (self.spec.index(at), at.col as usize, at.row as usize);
         let (k, _) = model
-            .cheapest_move(known, self.ticks, i, col, row, |j| self.cells.g(j))
+            .cheapest_move(known, self.ticks, i, col, row, self.cells.records(), Vertices::g_of)
             .filter(|&(_, total)| total < INF)?;
         let (dc, dr, _) = MOVES[k];
         self.spec.offset(at, dc, dr)
