@@ -540,8 +540,10 @@ impl DStarLite {
             at = self.best_successor(model, known, at)?;
             path.push(at);
         }
-        self.path = path.clone();
-        Some(path)
+        // The copy is returned: the kept one keeps the capacity it grew to.
+        let plan = path.clone();
+        self.path = path;
+        Some(plan)
     }
 }
 
