@@ -324,7 +324,7 @@ impl CostModel {
     /// the neighbours' costs and records are read as three rows of three, each row checked
     /// against its slice once, and each move's cost and sum are made in registers (on set B a
     /// lookahead took 282 instructions through the arrays; the records' rows, against a check
-    /// per neighbour, took D* Lite's plans there 79.9 -> 75.8 M).
+    /// per neighbour, took D* Lite's plans there 79.9 -> 77.8 M).
     #[inline(always)]
     #[expect(
         clippy::too_many_arguments,
@@ -360,6 +360,7 @@ impl CostModel {
             }
         };
         if allowed == 0xff {
+            // The records in `around`'s order (one helper for both read worse: +7 %).
             let (s, h, n) = three_rows(values, index, cols);
             for (k, record) in
                 [&h[2], &n[1], &h[0], &s[1], &n[2], &n[0], &s[0], &s[2]].into_iter().enumerate()
