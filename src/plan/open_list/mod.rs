@@ -60,20 +60,21 @@ impl OpenList {
 
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<Open> {
-        match self.lane.pop() {
-            Some(e) => Some(e),
-            None if self.use_ring => self.ring.pop(),
-            None => self.radix.pop(),
-        }
+        self.pop_with(radix::Radix::pop)
     }
 
     /// [`pop`](Self::pop), the radix heap's common case inlined ([`radix::Radix::pop_inlined`]).
     #[inline(always)]
     pub(crate) fn pop_inlined(&mut self) -> Option<Open> {
+        self.pop_with(radix::Radix::pop_inlined)
+    }
+
+    #[inline(always)]
+    fn pop_with(&mut self, radix_pop: impl FnOnce(&mut radix::Radix) -> Option<Open>) -> Option<Open> {
         match self.lane.pop() {
             Some(e) => Some(e),
             None if self.use_ring => self.ring.pop(),
-            None => self.radix.pop_inlined(),
+            None => radix_pop(&mut self.radix),
         }
     }
 }
