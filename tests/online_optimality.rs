@@ -197,3 +197,79 @@ proptest! {
         }
     }
 }
+
+/// Worlds where sensing lowers costs (the prior above the truth) so that a queued cell turns
+/// from under- to overconsistent at the same `k1`: D* Lite once dropped such a cell as stale
+/// and planned dearer than A* (3.31 against 3.20 on the first). Found by a search over a million
+/// random worlds, of which 20 went wrong so.
+#[test]
+fn dstar_lite_keeps_a_cell_whose_class_flips_at_the_same_k1() {
+    use gridnav::plan::Planner;
+    use gridnav::plan::online::OnlineSession;
+    struct World {
+        cols: u32,
+        rows: u32,
+        costs: &'static [u8],
+        goal: (u32, u32),
+        prior: u8,
+        radius: u32,
+        hops: &'static [(u32, u32)],
+        corner_cutting: bool,
+        penalty: f64,
+    }
+    let worlds = [
+        World {
+            cols: 7,
+            rows: 6,
+            costs: &[
+                133, 27, 0, 39, 0, 75, 185, 254, 142, 0, 0, 0, 70, 117, 0, 254, 153, 218, 0, 0, 152, 75, 116,
+                0, 0, 0, 0, 65, 254, 0, 0, 89, 40, 0, 0, 254, 97, 0, 0, 0, 254, 0,
+            ],
+            goal: (2, 5),
+            prior: 60,
+            radius: 2,
+            hops: &[(2, 0), (3, 2), (5, 4)],
+            corner_cutting: false,
+            penalty: 7.5,
+        },
+        World {
+            cols: 4,
+            rows: 11,
+            costs: &[
+                142, 0, 0, 0, 51, 0, 0, 0, 219, 0, 0, 0, 0, 153, 154, 0, 108, 36, 26, 254, 173, 0, 242, 0, 0,
+                0, 0, 86, 143, 0, 122, 88, 0, 119, 0, 0, 254, 0, 0, 254, 192, 0, 0, 0,
+            ],
+            goal: (3, 1),
+            prior: 120,
+            radius: 2,
+            hops: &[(1, 5), (1, 4), (0, 1)],
+            corner_cutting: false,
+            penalty: 7.5,
+        },
+    ];
+    for w in worlds {
+        let spec = GridSpec::with_size(w.cols, w.rows, 0.5).unwrap();
+        let mut truth = OccupancyGrid::filled(spec, CellState::Free);
+        for (i, &c) in w.costs.iter().enumerate() {
+            truth.set_cost(spec.cell(i), c);
+        }
+        let model =
+            gridnav::plan::CostModel::Costmap { corner_cutting: w.corner_cutting, penalty: w.penalty };
+        let (h, goal) = (Heuristic::tightest(&model), Cell::new(w.goal.0, w.goal.1));
+        let mut session =
+            OnlineSession::with_prior(&truth, DStarLite::new(model, h, spec, goal), w.radius, w.prior);
+        let mut astar = AStar::new(model, h);
+        for &(c, r) in w.hops {
+            let at = Cell::new(c, r);
+            session.sense(at);
+            let d = session.plan_from(at).map(|p| p.cost);
+            let a = astar.plan(session.known(), at, goal).map(|p| p.cost);
+            match (&d, &a) {
+                (Ok(x), Ok(y)) => {
+                    assert!(same_cost(*x, *y), "{}x{} from {at:?}: {x} against A*'s {y}", w.cols, w.rows)
+                }
+                _ => assert_eq!(d.is_ok(), a.is_ok(), "from {at:?}: {d:?} against {a:?}"),
+            }
+        }
+    }
+}

@@ -63,12 +63,15 @@ const OVERCONSISTENT: u64 = 1 << 63;
 /// No key: a cell not queued (a queued cell's `min(g, rhs)` is finite).
 const ABSENT: Key = u128::MAX;
 
+/// The largest `k1`: 2^63 - 1 ticks, two billion moves; a larger sum counts as this.
+const K1_MAX: u64 = u64::MAX / 2 - 1;
+
 /// What the open list orders by: `2 k1`, plus 1 for an overconsistent cell, so that at equal
-/// `k1` the underconsistent cells come first. (A `k1` of 2^63 ticks or more, two billion moves,
-/// counts as 2^63 - 1.)
+/// `k1` the underconsistent cells come first.
 #[inline]
 fn rank(key: Key) -> u64 {
-    let k1 = ((key >> 64) as u64).min(u64::MAX / 2 - 1);
+    let k1 = (key >> 64) as u64;
+    debug_assert!(k1 <= K1_MAX);
     2 * k1 + (key as u64 >= OVERCONSISTENT) as u64
 }
 
@@ -131,8 +134,10 @@ impl OpenQueue {
             && let Some(Reverse((key, index))) = self.low.pop()
         {
             let i = index as usize;
-            if cells.key(i) == key {
-                cells.set_key(i, ABSENT);
+            if cells.rank(i) == rank(key) {
+                // Its `k2` is the cell's now (its `g` or `rhs` may have moved within its class).
+                let key = cells.key(i);
+                cells.unqueue(i);
                 return Some(Top { key, index: i });
             }
         }
@@ -141,9 +146,9 @@ impl OpenQueue {
             // queued as equal to it.
             self.floor = e.f;
             let i = e.index as usize;
-            let key = cells.key(i);
-            if key != ABSENT && rank(key) == e.f {
-                cells.set_key(i, ABSENT);
+            if cells.rank(i) == e.f {
+                let key = cells.key(i);
+                cells.unqueue(i);
                 return Some(Top { key, index: i });
             }
         }
@@ -151,10 +156,12 @@ impl OpenQueue {
     }
 }
 
-/// Each cell's `g`, `rhs` and queued `k1` (none when not queued), in one record of 24 bytes,
-/// stored complemented. A queued cell's `k2` is not stored: it is [`tie_break`] of the cell's
-/// `g` and `rhs`, which change only when the cell is popped or requeued (on a fresh planner
-/// for set B, a quarter fewer bytes to zero).
+/// Each cell's `g`, `rhs` and queued [`rank`] (none when not queued), in one record of 24
+/// bytes, stored complemented. A queued cell's `k2` is not stored: it is [`tie_break`] of the
+/// cell's `g` and `rhs`, which change only when the cell is popped or requeued (on a fresh
+/// planner for set B, a quarter fewer bytes to zero). The rank, not `k1` alone, tells a live
+/// entry of the open list from a stale one: it holds the cell's class too, which a cost that
+/// fell can flip at an unchanged `k1` (see [`DStarLite::update_vertex`]).
 ///
 /// Complemented, a new planner's records are all zeros, which the allocator hands out as
 /// untouched pages: a planner costs nothing to build and its search pays only for the pages it
@@ -214,9 +221,9 @@ impl Vertices {
         self.0[i][1] = !v;
     }
 
-    /// The cell's queued `k1`, `u64::MAX` if it is not queued.
+    /// The cell's queued rank, `u64::MAX` if it is not queued.
     #[inline(always)]
-    fn k1(&self, i: usize) -> u64 {
+    fn rank(&self, i: usize) -> u64 {
         !self.0[i][2]
     }
 
@@ -224,18 +231,27 @@ impl Vertices {
     #[inline(always)]
     fn key(&self, i: usize) -> Key {
         let r = &self.0[i];
-        if r[2] == 0 { ABSENT } else { key_of(!r[2], tie_break(!r[0], !r[1])) }
+        if r[2] == 0 {
+            ABSENT
+        } else {
+            let key = key_of(!r[2] >> 1, tie_break(!r[0], !r[1]));
+            debug_assert_eq!(rank(key), !r[2], "the class queued is the cell's");
+            key
+        }
     }
 
-    /// Queues the cell with `key` (its `k1` below `u64::MAX`, its `k2` that of its `g` and
-    /// `rhs`), or, with [`ABSENT`], not.
+    /// Queues the cell with `key` (its `k2` that of its `g` and `rhs`).
     #[inline(always)]
     fn set_key(&mut self, i: usize, key: Key) {
         let r = &mut self.0[i];
-        debug_assert!(
-            key == ABSENT || (key >> 64 != u64::MAX as u128 && key as u64 == tie_break(!r[0], !r[1]))
-        );
-        r[2] = !((key >> 64) as u64);
+        debug_assert!(key != ABSENT && key as u64 == tie_break(!r[0], !r[1]));
+        r[2] = !rank(key);
+    }
+
+    /// The cell is not queued.
+    #[inline(always)]
+    fn unqueue(&mut self, i: usize) {
+        self.0[i][2] = 0;
     }
 
     /// No value, not queued.
@@ -343,8 +359,7 @@ impl DStarLite {
         key_of(self.k1(i, col, row, start), tie_break(self.cells.g(i), self.cells.rhs(i)))
     }
 
-    /// The first component of [`key`](Self::key), below `u64::MAX` (which marks a cell not
-    /// queued).
+    /// The first component of [`key`](Self::key), at most [`K1_MAX`].
     #[inline]
     fn k1(&self, i: usize, col: usize, row: usize, start: Cell) -> u64 {
         let m = self.cells.g(i).min(self.cells.rhs(i));
@@ -354,7 +369,7 @@ impl DStarLite {
             self.ticks.straight,
             self.ticks.diagonal,
         );
-        m.saturating_add(h).saturating_add(self.km).min(u64::MAX - 1)
+        m.saturating_add(h).saturating_add(self.km).min(K1_MAX)
     }
 
     #[inline(always)]
@@ -371,17 +386,23 @@ impl DStarLite {
     }
 
     /// Requeues a cell if it is inconsistent, drops it from the open list otherwise.
+    ///
+    /// A queued cell whose rank is unchanged keeps its entry. The rank, not `k1` alone: where
+    /// a cost fell (a prior above the truth, sensed lower), an underconsistent cell can be
+    /// relaxed below its `g` and turn overconsistent at the same `k1` (its `min(g, rhs)` falling
+    /// by what `km` rose since it was queued), and its entry, ranked as underconsistent, would
+    /// then be dropped as stale and the cell left out of the search (20 random worlds in a
+    /// million planned wrong before).
     #[inline(always)]
     fn update_vertex(&mut self, i: usize, col: usize, row: usize, start: Cell) {
         let (g, rhs) = (self.cells.g(i), self.cells.rhs(i));
         if g != rhs {
-            // The queued key's k2 is the new one's (both are g's and rhs's): only k1 can differ.
-            let k1 = self.k1(i, col, row, start);
-            if self.cells.k1(i) != k1 {
-                self.open.set(&mut self.cells, i, key_of(k1, tie_break(g, rhs)));
+            let key = key_of(self.k1(i, col, row, start), tie_break(g, rhs));
+            if self.cells.rank(i) != rank(key) {
+                self.open.set(&mut self.cells, i, key);
             }
         } else {
-            self.cells.set_key(i, ABSENT);
+            self.cells.unqueue(i);
         }
     }
 
@@ -801,6 +822,7 @@ mod tests {
         cells.set_rhs(1, 0);
         cells.set_key(1, key);
         assert_eq!((cells.g(1), cells.rhs(1), cells.key(1)), (5, 0, key));
+        assert_eq!(cells.rank(1), rank(key));
         assert_eq!((cells.g(0), cells.rhs(2), cells.key(2)), (INF, INF, ABSENT), "neighbours untouched");
         cells.clear(1);
         assert_eq!(cells.0[1], [0; 3]);

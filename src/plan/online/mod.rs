@@ -28,7 +28,8 @@ pub trait OnlinePlanner {
     /// would; what it keeps is its storage, so that a robot given goal after goal on one map
     /// pays once for per-cell state.
     fn retarget(&mut self, goal: Cell);
-    /// Cells of `known` that just became obstacles.
+    /// Cells of `known` whose cost just changed: obstacles found, or (planned with a prior cost)
+    /// cells found dearer or cheaper than the prior.
     fn observe(&mut self, known: &OccupancyGrid, changed: &[Cell]);
     /// A plan from `from` to the goal on `known`.
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError>;
