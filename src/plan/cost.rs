@@ -342,8 +342,11 @@ impl CostModel {
     ) -> Option<(usize, u64)> {
         let (cols, rows) = (grid.spec().cols() as usize, grid.spec().rows() as usize);
         debug_assert_eq!(values.len(), grid.costs().len());
-        if !interior(cols, rows, col, row) || matches!(self, CostModel::Costmap { .. }) {
+        if matches!(self, CostModel::Costmap { .. }) {
             return self.neighbours(grid, steps, index, col, row).cheapest(|j| value(&values[j]));
+        }
+        if !interior(cols, rows, col, row) {
+            return self.cheapest_move_at_edge(grid, steps, index, col, row, values, &value);
         }
         let (south, here, north) = three_rows(grid.costs(), index, cols);
         // In the order of MOVES: E N W S, NE NW SW SE.
@@ -378,6 +381,24 @@ impl CostModel {
             }
         }
         best
+    }
+
+    /// [`cheapest_move`](Self::cheapest_move) on the grid's edge, out of line: searches seldom
+    /// reach it, and inlined at every caller it crowded the instruction cache.
+    #[cold]
+    #[inline(never)]
+    #[expect(clippy::too_many_arguments, reason = "cheapest_move's arguments")]
+    fn cheapest_move_at_edge<V>(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<u64>,
+        index: usize,
+        col: usize,
+        row: usize,
+        values: &[V],
+        value: &impl Fn(&V) -> u64,
+    ) -> Option<(usize, u64)> {
+        self.neighbours(grid, steps, index, col, row).cheapest(|j| value(&values[j]))
     }
 
     /// The eight moves into the cell at `index`: entry `k` is the move from the neighbour
