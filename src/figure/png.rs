@@ -26,30 +26,46 @@ pub fn render_png(svg: &str) -> Result<Vec<u8>> {
     let tree = usvg::Tree::from_str(svg, &options).map_err(|e| Error::Figure(format!("bad SVG: {e}")))?;
     let size =
         tree.size().to_int_size().scale_by(PNG_SCALE).ok_or_else(|| Error::Figure("empty image".into()))?;
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
+    // On white: a figure's own background is white, and where its size times the scale is not
+    // whole, the last row or column of pixels is only partly covered by it. Allocated white, not
+    // zeroed and then filled.
+    let white = vec![255; size.width() as usize * size.height() as usize * 4];
+    let mut pixmap = tiny_skia::Pixmap::from_vec(white, size).ok_or_else(|| {
         Error::Figure(format!("cannot allocate a {}x{} image", size.width(), size.height()))
     })?;
-    // On white: a figure's own background is white, and where its size times the scale is not
-    // whole, the last row or column of pixels is only partly covered by it.
-    pixmap.fill(tiny_skia::Color::WHITE);
     resvg::render(&tree, tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE), &mut pixmap.as_mut());
-    encode(&pixmap)
+    let (width, height) = (pixmap.width(), pixmap.height());
+    encode(to_rgb(pixmap.take()), width, height)
+}
+
+/// Opaque RGBA pixels as RGB, in place, four pixels at a time (16 bytes read, their 12 colour
+/// bytes written): the buffer is the pixmap's own, so no second image is allocated and zeroed.
+fn to_rgb(mut data: Vec<u8>) -> Vec<u8> {
+    let pixels = data.len() / 4;
+    // `to` trails `from` (12 against 16 bytes), so four pixels are read before any is overwritten.
+    for k in 0..pixels / 4 {
+        let (from, to) = (16 * k, 12 * k);
+        let four: [u8; 16] = data[from..from + 16].try_into().expect("16 bytes");
+        let rgb: [u8; 12] = std::array::from_fn(|j| four[j / 3 * 4 + j % 3]);
+        data[to..to + 12].copy_from_slice(&rgb);
+    }
+    for p in pixels / 4 * 4..pixels {
+        data.copy_within(4 * p..4 * p + 3, 3 * p);
+    }
+    data.truncate(3 * pixels);
+    data
 }
 
 /// The pixels as a PNG. They are opaque (drawn on white), so it is written as RGB (premultiplied
 /// and straight colours are then the same), with fast compression and adaptive filters: against
 /// tiny-skia's RGBA encoder, the report's ten figures took 11 % less time to render and came out
 /// at half the bytes (6.9 against 12.9 MB).
-fn encode(pixmap: &tiny_skia::Pixmap) -> Result<Vec<u8>> {
+fn encode(rgb: Vec<u8>, width: u32, height: u32) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    let mut rgb = vec![0; pixmap.width() as usize * pixmap.height() as usize * 3];
-    for (to, from) in rgb.chunks_exact_mut(3).zip(pixmap.data().chunks_exact(4)) {
-        to.copy_from_slice(&from[..3]);
-    }
     let mut out = Vec::new();
     PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&rgb, pixmap.width(), pixmap.height(), image::ExtendedColorType::Rgb8)
+        .write_image(&rgb, width, height, image::ExtendedColorType::Rgb8)
         .map_err(|e| Error::Figure(format!("PNG encoding failed: {e}")))?;
     Ok(out)
 }
@@ -72,6 +88,15 @@ mod tests {
         assert_eq!(decoded.to_rgb8().into_raw(), want);
         // Not every pixel is white: the circle and the text are there.
         assert!(want.chunks_exact(3).filter(|p| p != &[255, 255, 255]).count() > 200);
+    }
+
+    #[test]
+    fn rgba_becomes_rgb_in_place_for_any_pixel_count() {
+        for pixels in 0..11 {
+            let rgba: Vec<u8> = (0..pixels * 4).map(|b| (b * 7 + 3) as u8).collect();
+            let want: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+            assert_eq!(to_rgb(rgba), want, "{pixels} pixels");
+        }
     }
 
     #[test]
