@@ -35,7 +35,7 @@ pub fn render_png(svg: &str) -> Result<Vec<u8>> {
     })?;
     resvg::render(&tree, tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE), &mut pixmap.as_mut());
     let (width, height) = (pixmap.width(), pixmap.height());
-    encode(to_rgb(pixmap.take()), width, height)
+    encode(&to_rgb(pixmap.take()), width, height)
 }
 
 /// Opaque RGBA pixels as RGB, in place, four pixels at a time (16 bytes read, their 12 colour
@@ -60,12 +60,12 @@ fn to_rgb(mut data: Vec<u8>) -> Vec<u8> {
 /// and straight colours are then the same), with fast compression and adaptive filters: against
 /// tiny-skia's RGBA encoder, the report's ten figures took 11 % less time to render and came out
 /// at half the bytes (6.9 against 12.9 MB).
-fn encode(rgb: Vec<u8>, width: u32, height: u32) -> Result<Vec<u8>> {
+fn encode(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let mut out = Vec::new();
     PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&rgb, width, height, image::ExtendedColorType::Rgb8)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
         .map_err(|e| Error::Figure(format!("PNG encoding failed: {e}")))?;
     Ok(out)
 }
