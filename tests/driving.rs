@@ -205,3 +205,69 @@ fn dstar_lite_agrees_with_astar_while_noise_pushes_the_robot_around() {
     }
     assert!(plans > 1000, "only {plans} plans were checked");
 }
+
+/// Drives begun from a batch's start ([`BatchStart`]) are the runs each makes alone, recorded
+/// plans included: both planners and both modes, with speed and pose noise, on pooled planners
+/// that drove other cases before. A drive that does not fit the start made (another sensing
+/// radius) plans its own.
+#[test]
+fn drives_begun_from_a_batch_start_are_the_runs_made_alone() {
+    use gridnav::plan::online::{OnlinePlannerKind, PlannerPool};
+    use gridnav::sim::BatchStart;
+    let world = gridnav::world::builtin();
+    let mut pool = PlannerPool::default();
+    let model = CostModel::default();
+    for kind in [OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan] {
+        for mode in [DriveMode::PlanWhileDriving, DriveMode::Follow] {
+            for case in world.cases.iter().take(3) {
+                let problem = case.problem(&world).unwrap();
+                let (spec, goal) = (*problem.grid.spec(), problem.goal);
+                let begun = BatchStart::new();
+                for (seed, sense_radius) in [(0, 1), (1, 1), (2, 1), (3, 2)] {
+                    let noise = NoiseLevels { v: 0.2, omega: 0.2, position: 0.01, heading: 0.02 };
+                    let config = DriveConfig {
+                        mode,
+                        noise,
+                        seed,
+                        sense_radius,
+                        record: true,
+                        ..DriveConfig::default()
+                    };
+                    let fresh = kind.build(model, Heuristic::Study, spec, goal, false);
+                    let alone =
+                        drive(&world, &problem, case.start, fresh, StudyController::default(), &config);
+                    let pooled = pool.planner(kind, model, Heuristic::Study, spec, goal, false);
+                    let run = begun.drive(
+                        &world,
+                        &problem,
+                        case.start,
+                        pooled,
+                        StudyController::default(),
+                        &config,
+                    );
+                    assert!(begun.is_made());
+                    assert!(alone.replans > 0 && !alone.log.is_empty());
+                    assert!(
+                        run.known == alone.known,
+                        "{kind:?} {mode:?} {} seed {seed} radius {sense_radius}",
+                        case.name
+                    );
+                    assert_eq!(
+                        without_identity(format!("{run:?}")),
+                        without_identity(format!("{alone:?}")),
+                        "{kind:?} {mode:?} {} seed {seed} radius {sense_radius}",
+                        case.name
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A drive's record without its known map's identity and revision (a copy of a map is a new
+/// map), which is all of it that two equal runs may differ in.
+fn without_identity(record: String) -> String {
+    let at = record.find(", id: ").expect("the known map's identity");
+    let end = at + record[at..].find(" }").expect("its end");
+    format!("{}{}", &record[..at], &record[end..])
+}

@@ -12,7 +12,7 @@ use gridnav::error::PlanError;
 use gridnav::figure::Figure;
 use gridnav::plan::online::PlannerPool;
 use gridnav::sim::{
-    DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise,
+    BatchStart, DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, monte_carlo, summarise,
 };
 use gridnav::world::Case;
 use serde_json::{Value, json};
@@ -257,9 +257,11 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     }
     let mut config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
     config.record = a.html.is_some();
+    // Every seed begins alike: the first drive's start (or follow plan) serves them all.
+    let begun = BatchStart::new();
     let one = |pool: &mut PlannerPool, seed: u64| {
         let planner = a.online.pooled(pool, model, heuristic, *problem.grid.spec(), problem.goal);
-        drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
+        begun.drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
     };
     let header = json!({
         "case": case.name,

@@ -15,12 +15,11 @@ pub mod stats;
 
 use crate::control::StudyController;
 use crate::error::{Error, ParseError, Result};
-use crate::plan::online::{OnlinePlannerKind, OnlineRun, PlannerPool};
+use crate::plan::online::{OnlinePlannerKind, PlannerPool};
 use crate::plan::{CostModel, Heuristic};
-use crate::sim::{DriveConfig, DriveMode, DriveRun, NoiseLevels, drive, drive_planned, follow_plan};
+use crate::sim::{BatchStart, DriveConfig, DriveMode, DriveRun, NoiseLevels};
 use crate::world::{Case, World};
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 /// The controllers an experiment can name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -194,8 +193,8 @@ pub struct Plan {
     pub world: World,
     pub groups: Vec<Group>,
     cases: Vec<Case>,
-    /// Each following group's plan, made by its first run for all its seeds (no seed enters it).
-    follow_plans: Vec<OnceLock<OnlineRun>>,
+    /// How each group's drives begin, made by its first run for all its seeds.
+    starts: Vec<BatchStart>,
 }
 
 fn bad(source: &str, field: &str, msg: String) -> Error {
@@ -320,8 +319,8 @@ impl Experiment {
                 }
             }
         }
-        let follow_plans = groups.iter().map(|_| OnceLock::new()).collect();
-        Ok(Plan { experiment: self.clone(), world, groups, cases, follow_plans })
+        let starts = groups.iter().map(|_| BatchStart::new()).collect();
+        Ok(Plan { experiment: self.clone(), world, groups, cases, starts })
     }
 }
 
@@ -414,15 +413,7 @@ impl Plan {
         };
         let planner =
             pool.planner(group.planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
-        let d = match group.mode {
-            DriveMode::Follow => {
-                let plan = self.follow_plans[g].get_or_init(|| follow_plan(&problem, planner, &config));
-                drive_planned(&self.world, &problem, case.start, plan, controller, &config)
-            }
-            DriveMode::PlanWhileDriving => {
-                drive(&self.world, &problem, case.start, planner, controller, &config)
-            }
-        };
+        let d = self.starts[g].drive(&self.world, &problem, case.start, planner, controller, &config);
         Ok(Run::of(index, g, k, seed, &d, config.dt))
     }
 
@@ -756,19 +747,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_following_groups_runs_are_the_drives_drive_makes() {
+    fn a_groups_runs_are_the_drives_drive_makes_alone() {
         let world = crate::world::builtin();
         let experiment = Experiment {
-            name: "follow".into(),
+            name: "begun".into(),
             scenario: None,
             cases: vec!["A3".into(), "B2".into()],
             cells: Vec::new(),
             inflation: None,
             grids: Vec::new(),
-            modes: vec![DriveMode::Follow],
+            modes: vec![DriveMode::Follow, DriveMode::PlanWhileDriving],
             noise: vec![0.2],
             pose_noise: vec![0.0],
-            planners: vec![OnlinePlannerKind::DStarLite],
+            planners: vec![OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan],
             controllers: vec![ControllerKind::Study, ControllerKind::Pursuit],
             heuristic: None,
             max_time_s: None,
@@ -777,7 +768,7 @@ mod tests {
         };
         let plan = experiment.plan(world.clone(), "test").unwrap();
         let runs = plan.run_all().unwrap();
-        assert_eq!(runs.len(), 16);
+        assert_eq!(runs.len(), 64);
         for r in &runs {
             let (group, case) = (&plan.groups[r.group], &plan.cases[r.group]);
             let problem = case.problem(&world).unwrap();
@@ -790,16 +781,18 @@ mod tests {
                 false,
             );
             let config = DriveConfig {
-                mode: DriveMode::Follow,
+                mode: group.mode,
                 noise: NoiseLevels::speeds(group.noise, group.noise),
                 seed: r.seed,
                 ..DriveConfig::default()
             };
-            let d = drive(&world, &problem, case.start, planner, group.controller.build(), &config);
+            // Alone: its own planner, which plans its start itself.
+            let d =
+                crate::sim::drive(&world, &problem, case.start, planner, group.controller.build(), &config);
             assert_eq!(*r, Run::of(r.index, r.group, r.k, r.seed, &d, config.dt), "run {}", r.index);
         }
-        // The seeds of a group differ (the noise is theirs), the plan they follow does not.
+        // The seeds of a group differ (the noise is theirs), how they begin does not.
         assert!(runs[0].time_s != runs[1].time_s || runs[1].time_s != runs[2].time_s);
-        assert_eq!(plan.follow_plans.iter().filter(|p| p.get().is_some()).count(), 4);
+        assert_eq!(plan.starts.iter().filter(|s| s.is_made()).count(), 16);
     }
 }

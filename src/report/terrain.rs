@@ -8,7 +8,7 @@ use crate::geometry::Point;
 use crate::grid::{Bounds, InflationShape};
 use crate::plan::CostModel;
 use crate::plan::online::PlannerPool;
-use crate::sim::{DriveConfig, DriveMode, NoiseLevels, TerrainKnowledge, drive, monte_carlo, summarise};
+use crate::sim::{BatchStart, DriveConfig, DriveMode, NoiseLevels, TerrainKnowledge, monte_carlo, summarise};
 use crate::world::{Case, Region, Terrain, World};
 use serde::Serialize;
 
@@ -78,11 +78,12 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         max_time_s: Some(crate::sim::DEFAULT_MAX_TIME_S),
         ..s.drive
     };
-    let one = |pool: &mut PlannerPool, knowledge: TerrainKnowledge, radius: u32, seed: u64| {
-        let planner =
-            pool.planner(s.online_planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
-        drive(&world, &problem, case.start, planner, s.controller, &config(knowledge, radius, seed))
-    };
+    let one =
+        |pool: &mut PlannerPool, begun: &BatchStart, knowledge: TerrainKnowledge, radius: u32, seed: u64| {
+            let planner =
+                pool.planner(s.online_planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
+            begun.drive(&world, &problem, case.start, planner, s.controller, &config(knowledge, radius, seed))
+        };
     let settings = [
         (TerrainKnowledge::Known, s.sense_radius),
         (TerrainKnowledge::Sensed, 20),
@@ -93,7 +94,9 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
     let rows = settings
         .iter()
         .map(|&(knowledge, radius)| {
-            let drives = monte_carlo(s.seed..s.seed + runs, |pool, seed| one(pool, knowledge, radius, seed));
+            let begun = BatchStart::new();
+            let drives =
+                monte_carlo(s.seed..s.seed + runs, |pool, seed| one(pool, &begun, knowledge, radius, seed));
             let m = summarise(&drives);
             TerrainRow {
                 knowledge: knowledge.name(),
@@ -109,7 +112,7 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         })
         .collect();
     let panel = |knowledge: TerrainKnowledge| {
-        let run = one(&mut PlannerPool::default(), knowledge, s.sense_radius, s.seed);
+        let run = one(&mut PlannerPool::default(), &BatchStart::new(), knowledge, s.sense_radius, s.seed);
         let title = format!(
             "terrain {}: {:.1} s, {:.2} m\n{:.1} s on mud",
             knowledge.name(),

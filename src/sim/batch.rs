@@ -1,9 +1,14 @@
 //! Many drives at once (one per seed, in parallel) and their summary statistics.
 
-use super::DriveRun;
-use crate::plan::online::PlannerPool;
+use super::drive::{Departure, Start, depart, drive_departed, drive_planned, follow_plan};
+use super::{DriveConfig, DriveMode, DriveRun};
+use crate::control::Controller;
+use crate::geometry::Point;
+use crate::plan::online::{OnlinePlanner, OnlineRun, PlannerPool};
+use crate::world::{Problem, World};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::OnceLock;
 
 /// Runs `drive(pool, seed)` for every seed in `seeds`, in parallel, each thread with a pool of
 /// the planners its drives used; results come back in seed order, so a batch is as
@@ -13,6 +18,64 @@ where
     F: Fn(&mut PlannerPool, u64) -> DriveRun + Sync,
 {
     seeds.into_par_iter().map_init(PlannerPool::default, |pool, seed| drive(pool, seed)).collect()
+}
+
+/// How every drive of a batch begins (one problem and configuration, seed and noise aside),
+/// made by the first drive that needs it: a follow drive's whole plan, or the first look and
+/// plan of a drive that plans while driving, with the planner's state after it. The others
+/// drive from it instead of planning their start again, and make the same runs: in the report,
+/// the first plans were half of D* Lite's expansions.
+#[derive(Debug, Clone, Default)]
+pub struct BatchStart(OnceLock<(Start, Begun)>);
+
+#[derive(Debug, Clone)]
+enum Begun {
+    Follow(OnlineRun),
+    Depart(Departure),
+}
+
+impl BatchStart {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// [`drive`](super::drive), begun as the batch's drives begin. Every drive given to one
+    /// `BatchStart` must be on the same true map and with the same kind of planner; one that
+    /// starts elsewhere, senses otherwise or drives in another mode plans its own start.
+    pub fn drive<P: OnlinePlanner, C: Controller>(
+        &self,
+        world: &World,
+        problem: &Problem,
+        start: Point,
+        mut planner: P,
+        controller: C,
+        config: &DriveConfig,
+    ) -> DriveRun {
+        let (made_for, begun) = self.0.get_or_init(|| {
+            let begun = match config.mode {
+                DriveMode::Follow => Begun::Follow(follow_plan(problem, &mut planner, config)),
+                DriveMode::PlanWhileDriving => Begun::Depart(depart(problem, &mut planner, config)),
+            };
+            (Start::of(problem, config), begun)
+        });
+        match (begun, config.mode) {
+            _ if *made_for != Start::of(problem, config) => {
+                super::drive(world, problem, start, planner, controller, config)
+            }
+            (Begun::Follow(plan), DriveMode::Follow) => {
+                drive_planned(world, problem, start, plan, controller, config)
+            }
+            (Begun::Depart(departure), DriveMode::PlanWhileDriving) => {
+                drive_departed(world, problem, start, departure, planner, controller, config)
+            }
+            _ => super::drive(world, problem, start, planner, controller, config),
+        }
+    }
+
+    /// Whether a drive has begun it.
+    pub fn is_made(&self) -> bool {
+        self.0.get().is_some()
+    }
 }
 
 /// Mean and sample standard deviation.

@@ -2,9 +2,14 @@
 
 use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowledge, TrajectoryRow};
 use crate::control::{ControlInput, Controller, motion_model};
+use crate::error::PlanError;
 use crate::geometry::{Point, Pose, Twist};
 use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
-use crate::plan::online::{OnlineConfig, OnlinePlanner, OnlineRun, OnlineSession, run_online_with_prior};
+use crate::plan::Plan;
+use crate::plan::online::sensing::Sensed;
+use crate::plan::online::{
+    OnlineConfig, OnlinePlanner, OnlineRun, OnlineSession, Snapshot, run_online_with_prior,
+};
 use crate::world::{Problem, World};
 
 /// The robot: its pose, the command it is executing, the noise on it, and its record.
@@ -125,15 +130,103 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
             drive_planned(world, problem, start, &follow_plan(problem, planner, config), controller, config)
         }
         DriveMode::PlanWhileDriving => {
-            drive_from(world, problem, start, Planning::WhileDriving(planner), controller, config)
+            drive_from(world, problem, start, Planning::WhileDriving(planner, None), controller, config)
         }
     }
 }
 
+/// How a drive that plans while driving ([`DriveMode::PlanWhileDriving`]) begins, before any
+/// seed enters it: the look around the start cell, the first plan, and the planner's state
+/// after it. A batch of such drives makes it once ([`depart`]) and hands it to each seed's
+/// [`drive_departed`], whose planner takes it on ([`OnlinePlanner::assume`]) instead of
+/// planning the start again.
+#[derive(Debug, Clone)]
+pub(super) struct Departure {
+    known: OccupancyGrid,
+    seen: Sensed,
+    first: Result<Plan, PlanError>,
+    /// `None` for a planner that cannot be copied: each drive then plans its own start.
+    planner: Option<Snapshot>,
+}
+
+/// What the way a drive begins ([`Departure`], [`follow_plan`]) depends on, apart from the true
+/// map: a drive that differs in any of it plans its own start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Start {
+    cell: Cell,
+    plan_from: Cell,
+    goal: Cell,
+    sense_radius: u32,
+    terrain: TerrainKnowledge,
+    record: bool,
+}
+
+impl Start {
+    pub(super) fn of(problem: &Problem, config: &DriveConfig) -> Self {
+        Start {
+            cell: problem.start_cell(),
+            plan_from: problem.start,
+            goal: problem.goal,
+            sense_radius: config.sense_radius,
+            terrain: config.terrain,
+            record: config.record,
+        }
+    }
+}
+
+/// The start of every drive on `problem` that plans while driving under `config` (its seed and
+/// noise aside), planned with `planner`.
+pub(super) fn depart<P: OnlinePlanner>(problem: &Problem, planner: P, config: &DriveConfig) -> Departure {
+    let (session, seen, first) = begin(problem, planner, config, None);
+    Departure { known: session.known().clone(), seen, first, planner: session.planner().snapshot() }
+}
+
+/// A drive that plans while driving, begun from `departure` ([`depart`], for the same problem
+/// and configuration: [`BatchStart`](super::BatchStart) checks): the same run as [`drive`] makes.
+pub(super) fn drive_departed<P: OnlinePlanner, C: Controller>(
+    world: &World,
+    problem: &Problem,
+    start: Point,
+    departure: &Departure,
+    planner: P,
+    controller: C,
+    config: &DriveConfig,
+) -> DriveRun {
+    let config = DriveConfig { mode: DriveMode::PlanWhileDriving, ..*config };
+    drive_from(world, problem, start, Planning::WhileDriving(planner, Some(departure)), controller, &config)
+}
+
+/// A session on what the robot senses, and its first look and plan: taken from `departure`
+/// where the planner can take it on, made here otherwise.
+fn begin<'a, P: OnlinePlanner>(
+    problem: &'a Problem,
+    mut planner: P,
+    config: &DriveConfig,
+    departure: Option<&Departure>,
+) -> (OnlineSession<'a, P>, Sensed, Result<Plan, PlanError>) {
+    let (sensed, prior) = sensed_and_prior(problem, config);
+    if let Some(d) = departure
+        && let Some(snapshot) = &d.planner
+        && planner.assume(snapshot)
+    {
+        let session = OnlineSession::resume(sensed, planner, config.sense_radius, d.known.clone());
+        return (session, d.seen.clone(), d.first.clone());
+    }
+    let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
+    let seen = session.sense(problem.start_cell());
+    let first = session.plan_from(problem.start);
+    (session, seen, first)
+}
+
 /// The plan a follow drive ([`DriveMode::Follow`]) follows: the online run from the start to the
 /// goal on what the robot senses, made before it moves. No seed enters it, so a batch of drives
-/// makes it once and drives each seed along it with [`drive_planned`].
-pub fn follow_plan<P: OnlinePlanner>(problem: &Problem, planner: P, config: &DriveConfig) -> OnlineRun {
+/// makes it once ([`BatchStart`](super::BatchStart)) and drives each seed along it with
+/// [`drive_planned`].
+pub(super) fn follow_plan<P: OnlinePlanner>(
+    problem: &Problem,
+    planner: P,
+    config: &DriveConfig,
+) -> OnlineRun {
     let (sensed, prior) = sensed_and_prior(problem, config);
     let online = OnlineConfig {
         sense_radius: config.sense_radius,
@@ -145,7 +238,7 @@ pub fn follow_plan<P: OnlinePlanner>(problem: &Problem, planner: P, config: &Dri
 
 /// A follow drive along `plan`, made by [`follow_plan`] for the same problem and configuration
 /// (whose mode is taken to be [`DriveMode::Follow`]): the same run as [`drive`] makes.
-pub fn drive_planned<C: Controller>(
+pub(super) fn drive_planned<C: Controller>(
     world: &World,
     problem: &Problem,
     start: Point,
@@ -165,10 +258,10 @@ pub fn drive_planned<C: Controller>(
 }
 
 /// What a drive plans with: a follow drive's plan, made before it moves, or the planner that
-/// plans while it drives.
+/// plans while it drives (and how its drives begin, where a batch made that once).
 enum Planning<'a, P> {
     Made(&'a OnlineRun),
-    WhileDriving(P),
+    WhileDriving(P, Option<&'a Departure>),
 }
 
 /// The map the robot senses, and what it knows of the terrain before it starts.
@@ -226,11 +319,8 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
             let planned = escape_cells.iter().chain(&run.cells).copied().collect();
             (Guide::Follow { waypoints, next: 1, known: run.known.clone() }, planned, target)
         }
-        Planning::WhileDriving(planner) => {
-            let (sensed, prior) = sensed_and_prior(problem, config);
-            let mut session = OnlineSession::with_prior_costs(sensed, planner, config.sense_radius, prior);
-            let seen = session.sense(cell);
-            let first = session.plan_from(problem.start);
+        Planning::WhileDriving(planner, departure) => {
+            let (session, seen, first) = begin(problem, planner, config, departure);
             if config.record {
                 log.push(event(0, cell, seen, first.as_ref().ok()));
             }

@@ -27,9 +27,9 @@ mod batch;
 mod drive;
 mod noise;
 
-pub use batch::{Stat, Summary, monte_carlo, summarise};
+pub use batch::{BatchStart, Stat, Summary, monte_carlo, summarise};
 
-pub use drive::{drive, drive_planned, drive_points, follow_plan, obeys_limits};
+pub use drive::{drive, drive_points, obeys_limits};
 pub use noise::{Noise, NoiseLevels};
 
 use crate::geometry::{Point, Pose, Twist};

@@ -20,7 +20,7 @@
 //! arithmetic can differ in the last bit, which breaks true ties the wrong way and stops the
 //! search while a cell that changes the start's value is still queued.
 
-use super::OnlinePlanner;
+use super::{OnlinePlanner, Snapshot};
 use crate::error::PlanError;
 use crate::grid::{Cell, GridSpec, OccupancyGrid};
 use crate::plan::cost::StepCosts;
@@ -91,13 +91,28 @@ struct Top {
 /// emptied first. A cell's current key is kept with the cell ([`Vertices`]); an entry that does
 /// not match it is stale and dropped when met, so that requeueing a cell, which D* Lite does
 /// about as often as it expands one, is a push.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct OpenQueue {
     open: OpenList,
     /// The rank last popped from `open`: nothing in it ranks lower.
     floor: u64,
     /// Cells ranking below `floor`, smallest key first.
     low: BinaryHeap<Reverse<(Key, u32)>>,
+}
+
+impl Clone for OpenQueue {
+    fn clone(&self) -> Self {
+        let mut copy = OpenQueue::new();
+        copy.clone_from(self);
+        copy
+    }
+
+    /// Into this queue's storage ([`OnlinePlanner::assume`]).
+    fn clone_from(&mut self, source: &Self) {
+        self.open.clone_from(&source.open);
+        self.floor = source.floor;
+        self.low.clone_from(&source.low);
+    }
 }
 
 impl OpenQueue {
@@ -720,6 +735,37 @@ impl OnlinePlanner for DStarLite {
     fn name(&self) -> &'static str {
         "dstar-lite"
     }
+
+    /// A copy whose list of the cells holding a value is complete (found by a pass over the
+    /// records where the planner kept none), so that [`assume`](OnlinePlanner::assume) copies
+    /// those cells only: a drive's start on a large grid reaches a small part of it.
+    fn snapshot(&self) -> Option<Snapshot> {
+        let valued = self.cells.0.iter().enumerate().filter(|(_, r)| **r != [0; 3]).map(|(i, _)| i as u32);
+        Some(Snapshot::of(DStarLite { touched: Some(valued.collect()), ..self.clone() }))
+    }
+
+    fn assume(&mut self, snapshot: &Snapshot) -> bool {
+        let Some(s) = snapshot.get::<DStarLite>() else { return false };
+        if (s.model, s.heuristic, s.spec) != (self.model, self.heuristic, self.spec) {
+            return false;
+        }
+        // Reset: every record zero but the goal's, which the snapshot's list holds.
+        self.retarget(s.goal);
+        let valued = s.touched.as_deref().expect("a snapshot lists the cells holding a value");
+        for &i in valued {
+            self.cells.0[i as usize] = s.cells.0[i as usize];
+        }
+        let touched = self.touched.get_or_insert_with(Vec::new);
+        touched.clear();
+        touched.extend_from_slice(valued);
+        self.open.clone_from(&s.open);
+        self.km = s.km;
+        self.last_start = s.last_start;
+        self.pending.clone_from(&s.pending);
+        self.expanded = s.expanded;
+        self.path.clone_from(&s.path);
+        true
+    }
 }
 
 impl DStarLite {
@@ -903,5 +949,64 @@ mod tests {
             let mut fresh = DStarLite::new(model, Heuristic::Octile, spec, goal);
             assert_eq!(run(&mut kept, goal), run(&mut fresh, goal));
         }
+    }
+
+    /// A planner that takes on a snapshot, whatever it held before (another goal, a search of its
+    /// own), goes on planning exactly as the planner the snapshot was made from; one of another
+    /// cost model refuses it and is left as it was.
+    #[test]
+    fn a_planner_that_assumes_a_snapshot_plans_as_the_original() {
+        let spec = GridSpec::with_size(14, 9, 1.0).unwrap();
+        let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
+        for row in 0..7 {
+            truth.set(Cell::new(6, row), crate::grid::CellState::Occupied);
+        }
+        let model = CostModel::Octile { corner_cutting: false };
+        let (start, goal) = (Cell::new(1, 2), Cell::new(12, 3));
+        // Senses and plans from `at` until the goal: every plan, with its expansions.
+        let go = |p: &mut dyn OnlinePlanner, known: &mut OccupancyGrid, mut at: Cell, goal: Cell| {
+            let mut plans = Vec::new();
+            while at != goal && plans.len() < 100 {
+                let changed = super::super::sensing::sense(&truth, known, at, 1).changed;
+                p.observe(known, &changed);
+                let plan = p.plan_from(known, at).unwrap();
+                at = plan.cells[1];
+                plans.push(plan);
+            }
+            plans
+        };
+        let mut original = DStarLite::new(model, Heuristic::Octile, spec, goal);
+        let mut known = OccupancyGrid::filled(spec, crate::grid::CellState::Unknown);
+        let changed = super::super::sensing::sense(&truth, &mut known, start, 1).changed;
+        original.observe(&known, &changed);
+        let first = original.plan_from(&known, start).unwrap();
+        assert!(first.expanded > 0);
+        let snapshot = original.snapshot().unwrap();
+        let next = first.cells[1];
+        let want = go(&mut original, &mut known.clone(), next, goal);
+
+        let mut copy = DStarLite::new(model, Heuristic::Octile, spec, Cell::new(0, 8));
+        go(
+            &mut copy,
+            &mut OccupancyGrid::filled(spec, crate::grid::CellState::Unknown),
+            Cell::new(13, 0),
+            Cell::new(0, 8),
+        );
+        assert!(copy.assume(&snapshot));
+        assert_eq!(copy.goal, goal);
+        assert_eq!(go(&mut copy, &mut known.clone(), next, goal), want);
+        // Retargeted after a copy, it plans as a new planner.
+        let far = Cell::new(13, 8);
+        copy.retarget(far);
+        let mut fresh = DStarLite::new(model, Heuristic::Octile, spec, far);
+        let blank = || OccupancyGrid::filled(spec, crate::grid::CellState::Unknown);
+        assert_eq!(go(&mut copy, &mut blank(), start, far), go(&mut fresh, &mut blank(), start, far));
+
+        let mut other =
+            DStarLite::new(CostModel::Octile { corner_cutting: true }, Heuristic::Octile, spec, goal);
+        assert!(!other.assume(&snapshot));
+        assert_eq!(other.last_start, None, "left as it was");
+        let replanner = super::super::Replanner::new(crate::plan::AStar::new(model, Heuristic::Octile), goal);
+        assert!(!other.assume(&replanner.snapshot().unwrap()), "another kind's snapshot");
     }
 }

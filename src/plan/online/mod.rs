@@ -34,6 +34,39 @@ pub trait OnlinePlanner {
     /// A plan from `from` to the goal on `known`.
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError>;
     fn name(&self) -> &'static str;
+    /// A copy of the planner's state, for [`assume`](Self::assume); `None` (the default) for a
+    /// planner that cannot be copied.
+    fn snapshot(&self) -> Option<Snapshot> {
+        None
+    }
+    /// Takes on the state `snapshot` was made from, keeping its own storage: it then plans as
+    /// that planner would. A batch of drives that start alike plans their start once and hands
+    /// it to each drive's planner. False, and nothing changed, for a snapshot of another kind of
+    /// planner, cost model, heuristic or grid shape.
+    fn assume(&mut self, _snapshot: &Snapshot) -> bool {
+        false
+    }
+}
+
+/// An online planner's state, as [`OnlinePlanner::snapshot`] made it: opaque, shared between
+/// threads, read only by a planner of the kind that made it.
+#[derive(Clone)]
+pub struct Snapshot(std::sync::Arc<dyn std::any::Any + Send + Sync>);
+
+impl std::fmt::Debug for Snapshot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Snapshot")
+    }
+}
+
+impl Snapshot {
+    fn of<T: std::any::Any + Send + Sync>(state: T) -> Self {
+        Snapshot(std::sync::Arc::new(state))
+    }
+
+    fn get<T: std::any::Any>(&self) -> Option<&T> {
+        self.0.downcast_ref()
+    }
 }
 
 /// A boxed planner, and one lent to a run (or a session) and kept for the next goal, plan as the
@@ -55,6 +88,14 @@ macro_rules! forward_online_planner {
 
             fn name(&self) -> &'static str {
                 (**self).name()
+            }
+
+            fn snapshot(&self) -> Option<Snapshot> {
+                (**self).snapshot()
+            }
+
+            fn assume(&mut self, snapshot: &Snapshot) -> bool {
+                (**self).assume(snapshot)
             }
         }
     )*};
@@ -135,6 +176,12 @@ impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
             s.known.set_priors(prior);
         }
         s
+    }
+
+    /// A session on a map known before: another session's, whose planner's state `planner` has
+    /// taken on ([`OnlinePlanner::assume`]).
+    pub fn resume(truth: &'a OccupancyGrid, planner: P, sense_radius: u32, known: OccupancyGrid) -> Self {
+        OnlineSession { truth, known, planner, sense_radius }
     }
 
     /// Learns one cell's cost (the robot drove over it), and tells the planner if it changed.

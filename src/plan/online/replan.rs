@@ -1,9 +1,9 @@
 //! The study's online planner: A* from scratch on the known map at every step.
 
-use super::OnlinePlanner;
+use super::{OnlinePlanner, Snapshot};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
-use crate::plan::{AStar, Plan, Planner};
+use crate::plan::{AStar, CostModel, Heuristic, Plan, Planner};
 
 /// Replans from scratch each time; its search space is reused, its results are not.
 #[derive(Debug, Clone)]
@@ -32,4 +32,25 @@ impl OnlinePlanner for Replanner {
     fn name(&self) -> &'static str {
         "replan"
     }
+
+    fn snapshot(&self) -> Option<Snapshot> {
+        Some(Snapshot::of(Aim { model: self.astar.model, heuristic: self.astar.heuristic, goal: self.goal }))
+    }
+
+    fn assume(&mut self, snapshot: &Snapshot) -> bool {
+        match snapshot.get::<Aim>() {
+            Some(aim) if (aim.model, aim.heuristic) == (self.astar.model, self.astar.heuristic) => {
+                self.goal = aim.goal;
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// All of a [`Replanner`]'s state that its plans depend on: each searches from scratch.
+struct Aim {
+    model: CostModel,
+    heuristic: Heuristic,
+    goal: Cell,
 }

@@ -25,13 +25,29 @@ pub(crate) struct Open {
 /// The widest span, in ticks, kept in the ring: 16 straight moves.
 const RING_SPAN: u64 = 16 << 32;
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub(crate) struct OpenList {
     ring: ring::Ring,
     radix: radix::Radix,
     use_ring: bool,
     /// Ties with the node being expanded, expanded before anything in the buckets.
     lane: Vec<Open>,
+}
+
+impl Clone for OpenList {
+    fn clone(&self) -> Self {
+        let mut copy = OpenList::default();
+        copy.clone_from(self);
+        copy
+    }
+
+    /// Into this list's storage.
+    fn clone_from(&mut self, source: &Self) {
+        self.ring.clone_from(&source.ring);
+        self.radix.clone_from(&source.radix);
+        self.use_ring = source.use_ring;
+        self.lane.clone_from(&source.lane);
+    }
 }
 
 impl OpenList {
@@ -137,6 +153,44 @@ mod tests {
             assert_eq!(open.pop(), None);
             open.clear(1);
             assert_eq!(open.pop(), None);
+        }
+    }
+
+    /// A list cloned into one that held other keys (in either kind of buckets, far keys and ties
+    /// included) pops what the original pops, entry for entry.
+    #[test]
+    fn a_list_cloned_into_another_pops_as_the_original() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (round, span) in [12_000_000_000u64, 3, 1 << 50, 1 << 20].into_iter().enumerate() {
+            let (mut original, mut other) = (OpenList::default(), OpenList::default());
+            original.clear(span);
+            // The other list, of the other kind, holds keys of its own.
+            other.clear([1 << 50, 12_000_000_000][round % 2]);
+            for k in 0..300 {
+                other.push_heap(Open { f: next() % 1_000_000, index: k });
+            }
+            let mut floor = 0;
+            for step in 0..1500u32 {
+                if next() % 3 > 0 {
+                    let f = floor + (next() % 4) * (next() % 3_000_000_000);
+                    original.push(Open { f, index: step }, floor);
+                } else if let Some(e) = original.pop() {
+                    floor = e.f;
+                }
+            }
+            other.clone_from(&original);
+            let copy = original.clone();
+            let drain = |list: &mut OpenList| std::iter::from_fn(|| list.pop()).collect::<Vec<_>>();
+            let want = drain(&mut original);
+            assert!(want.len() > 100, "round {round}");
+            assert_eq!(drain(&mut other), want, "round {round}");
+            assert_eq!(drain(&mut copy.clone()), want, "round {round}");
         }
     }
 }
