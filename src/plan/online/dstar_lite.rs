@@ -1009,4 +1009,67 @@ mod tests {
         let replanner = super::super::Replanner::new(crate::plan::AStar::new(model, Heuristic::Octile), goal);
         assert!(!other.assume(&replanner.snapshot().unwrap()), "another kind's snapshot");
     }
+
+    /// On random grids and models, a snapshot taken anywhere in a run (after a look, before its
+    /// plan: with changes pending) and taken on by a planner that ran elsewhere gives the rest of
+    /// the run plan for plan, expansions included.
+    #[test]
+    fn a_snapshot_taken_anywhere_in_a_run_continues_it() {
+        use crate::grid::CellState;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let models = [
+            CostModel::Octile { corner_cutting: false },
+            CostModel::Octile { corner_cutting: true },
+            CostModel::Unit { obstacles: crate::plan::Obstacles::Costly },
+            CostModel::Unit { obstacles: crate::plan::Obstacles::Blocked },
+        ];
+        let mut continued = 0;
+        for round in 0..300 {
+            let model = models[round % models.len()];
+            let (cols, rows) = (rng.random_range(4..24), rng.random_range(4..24));
+            let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
+            let mut truth = OccupancyGrid::filled(spec, CellState::Free);
+            let density = rng.random_range(0.0..0.35);
+            for i in 0..spec.len() {
+                if rng.random_bool(density) {
+                    truth.set(spec.cell(i), CellState::Occupied);
+                }
+            }
+            let cell = |rng: &mut rand_chacha::ChaCha8Rng| {
+                Cell::new(rng.random_range(0..cols), rng.random_range(0..rows))
+            };
+            let (start, goal) = (cell(&mut rng), cell(&mut rng));
+            truth.set(start, CellState::Free);
+            truth.set(goal, CellState::Free);
+            let radius = rng.random_range(1..4);
+            let cut = rng.random_range(0..12);
+            // Looks and plans from `at` until the goal, a failure or 200 plans; the snapshot and
+            // known map just before the plan numbered `cut`, if the run gets there.
+            let run = |p: &mut DStarLite, known: &mut OccupancyGrid, mut at: Cell, cut: Option<usize>| {
+                let (mut plans, mut taken) = (Vec::new(), None);
+                while at != p.goal && plans.len() < 200 {
+                    let changed = super::super::sensing::sense(&truth, known, at, radius).changed;
+                    p.observe(known, &changed);
+                    if Some(plans.len()) == cut {
+                        taken = Some((p.snapshot().unwrap(), known.clone(), at));
+                    }
+                    let Ok(plan) = p.plan_from(known, at) else { break };
+                    at = plan.cells[1];
+                    plans.push(plan);
+                }
+                (plans, taken)
+            };
+            let blank = || OccupancyGrid::filled(spec, CellState::Unknown);
+            let mut original = DStarLite::new(model, Heuristic::Octile, spec, goal);
+            let (plans, taken) = run(&mut original, &mut blank(), start, Some(cut));
+            let Some((snapshot, known, at)) = taken else { continue };
+            let mut copy = DStarLite::new(model, Heuristic::Octile, spec, cell(&mut rng));
+            run(&mut copy, &mut blank(), cell(&mut rng), None);
+            assert!(copy.assume(&snapshot));
+            let (rest, _) = run(&mut copy, &mut known.clone(), at, None);
+            assert_eq!(rest, plans[cut..], "round {round} {model:?}");
+            continued += 1;
+        }
+        assert!(continued > 120, "only {continued} runs reached their cut");
+    }
 }
