@@ -91,7 +91,7 @@ struct Top {
 /// emptied first. A cell's current key is kept with the cell ([`Vertices`]); an entry that does
 /// not match it is stale and dropped when met, so that requeueing a cell, which D* Lite does
 /// about as often as it expands one, is a push.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct OpenQueue {
     open: OpenList,
     /// The rank last popped from `open`: nothing in it ranks lower.
@@ -100,22 +100,14 @@ struct OpenQueue {
     low: BinaryHeap<Reverse<(Key, u32)>>,
 }
 
-impl Clone for OpenQueue {
-    fn clone(&self) -> Self {
-        let mut copy = OpenQueue::new();
-        copy.clone_from(self);
-        copy
-    }
-
-    /// Into this queue's storage ([`OnlinePlanner::assume`]).
-    fn clone_from(&mut self, source: &Self) {
-        self.open.clone_from(&source.open);
+impl OpenQueue {
+    /// Becomes a copy of `source` in its own storage ([`OnlinePlanner::assume`]).
+    fn copy_from(&mut self, source: &Self) {
+        self.open.copy_from(&source.open);
         self.floor = source.floor;
         self.low.clone_from(&source.low);
     }
-}
 
-impl OpenQueue {
     fn new() -> Self {
         let mut open = OpenList::default();
         open.clear(u64::MAX);
@@ -758,7 +750,7 @@ impl OnlinePlanner for DStarLite {
         let touched = self.touched.get_or_insert_with(Vec::new);
         touched.clear();
         touched.extend_from_slice(valued);
-        self.open.clone_from(&s.open);
+        self.open.copy_from(&s.open);
         self.km = s.km;
         self.last_start = s.last_start;
         self.pending.clone_from(&s.pending);

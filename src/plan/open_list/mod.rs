@@ -25,7 +25,7 @@ pub(crate) struct Open {
 /// The widest span, in ticks, kept in the ring: 16 straight moves.
 const RING_SPAN: u64 = 16 << 32;
 
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct OpenList {
     ring: ring::Ring,
     radix: radix::Radix,
@@ -34,23 +34,15 @@ pub(crate) struct OpenList {
     lane: Vec<Open>,
 }
 
-impl Clone for OpenList {
-    fn clone(&self) -> Self {
-        let mut copy = OpenList::default();
-        copy.clone_from(self);
-        copy
-    }
-
-    /// Into this list's storage.
-    fn clone_from(&mut self, source: &Self) {
-        self.ring.clone_from(&source.ring);
-        self.radix.clone_from(&source.radix);
+impl OpenList {
+    /// Becomes a copy of `source` in its own storage.
+    pub(crate) fn copy_from(&mut self, source: &Self) {
+        self.ring.copy_from(&source.ring);
+        self.radix.copy_from(&source.radix);
         self.use_ring = source.use_ring;
         self.lane.clone_from(&source.lane);
     }
-}
 
-impl OpenList {
     /// Empties the list for a search whose keys, at any time, lie within `span` of the
     /// smallest one (twice the dearest step, with a consistent heuristic).
     pub(crate) fn clear(&mut self, span: u64) {
@@ -156,10 +148,10 @@ mod tests {
         }
     }
 
-    /// A list cloned into one that held other keys (in either kind of buckets, far keys and ties
-    /// included) pops what the original pops, entry for entry.
+    /// A list copied into one that held other keys (in either kind of buckets, far keys and ties
+    /// included) pops what the original pops, entry for entry, and so does a clone.
     #[test]
-    fn a_list_cloned_into_another_pops_as_the_original() {
+    fn a_list_copied_into_another_pops_as_the_original() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut next = move || {
             state ^= state << 13;
@@ -184,7 +176,7 @@ mod tests {
                     floor = e.f;
                 }
             }
-            other.clone_from(&original);
+            other.copy_from(&original);
             let copy = original.clone();
             let drain = |list: &mut OpenList| std::iter::from_fn(|| list.pop()).collect::<Vec<_>>();
             let want = drain(&mut original);

@@ -10,7 +10,7 @@ use super::Open;
 
 const BUCKETS: usize = 65;
 
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(super) struct Radix {
     /// Bucket `b` holds keys whose highest bit differing from `last` is bit `b - 1`
     /// (bucket 0: equal to `last`). An array, so that a bucket's index needs no bounds check.
@@ -24,29 +24,6 @@ pub(super) struct Radix {
 impl Default for Radix {
     fn default() -> Self {
         Radix { buckets: std::array::from_fn(|_| Vec::new()), filled: 0, last: 0 }
-    }
-}
-
-impl Clone for Radix {
-    fn clone(&self) -> Self {
-        let mut copy = Radix::default();
-        copy.clone_from(self);
-        copy
-    }
-
-    /// Into this heap's buckets, the filled ones only: D* Lite copies a batch's first search
-    /// into each drive's planner ([`OnlinePlanner::assume`](crate::plan::online::OnlinePlanner)).
-    fn clone_from(&mut self, source: &Self) {
-        self.clear();
-        let mut filled = source.filled;
-        while filled != 0 {
-            let b = filled.trailing_zeros() as usize;
-            self.buckets[b].extend_from_slice(&source.buckets[b]);
-            filled &= filled - 1;
-        }
-        self.buckets[BUCKETS - 1].extend_from_slice(&source.buckets[BUCKETS - 1]);
-        self.filled = source.filled;
-        self.last = source.last;
     }
 }
 
@@ -64,6 +41,22 @@ impl Radix {
         }
         self.buckets[BUCKETS - 1].clear();
         self.last = 0;
+    }
+
+    /// Becomes a copy of `source` in its own buckets, copying the filled ones only (a clone
+    /// allocates all 65): D* Lite copies a batch's first search into each drive's planner
+    /// ([`OnlinePlanner::assume`](crate::plan::online::OnlinePlanner)).
+    pub(super) fn copy_from(&mut self, source: &Self) {
+        self.clear();
+        let mut filled = source.filled;
+        while filled != 0 {
+            let b = filled.trailing_zeros() as usize;
+            self.buckets[b].extend_from_slice(&source.buckets[b]);
+            filled &= filled - 1;
+        }
+        self.buckets[BUCKETS - 1].extend_from_slice(&source.buckets[BUCKETS - 1]);
+        self.filled = source.filled;
+        self.last = source.last;
     }
 
     /// Queues `entry`; a key below the last popped is queued as equal to it.

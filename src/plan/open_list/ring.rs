@@ -15,7 +15,7 @@ use super::Open;
 const LOG_RING: u32 = 8;
 const RING: usize = 1 << LOG_RING;
 
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(super) struct Ring {
     /// Bucket `q mod RING` holds the keys `f` with `f >> shift == q`, for `q` from `cur` to
     /// `cur + RING - 1`; the current one (`q == cur`) is sorted, largest first.
@@ -44,33 +44,6 @@ impl Default for Ring {
     }
 }
 
-impl Clone for Ring {
-    fn clone(&self) -> Self {
-        let mut copy = Ring::default();
-        copy.clone_from(self);
-        copy
-    }
-
-    /// Into this ring's buckets, the filled ones only (see the radix heap's).
-    fn clone_from(&mut self, source: &Self) {
-        self.clear(0);
-        for (w, &word) in source.filled.iter().enumerate() {
-            let mut word = word;
-            while word != 0 {
-                let b = w * 64 + word.trailing_zeros() as usize;
-                self.ring[b].extend_from_slice(&source.ring[b]);
-                word &= word - 1;
-            }
-        }
-        self.filled.copy_from_slice(&source.filled);
-        self.shift = source.shift;
-        self.cur = source.cur;
-        self.last = source.last;
-        self.far.clone_from(&source.far);
-        self.far_min = source.far_min;
-    }
-}
-
 impl Ring {
     /// Empties the list for a search whose keys, at any time, lie within `span` of the
     /// smallest one (twice the dearest step, with a consistent heuristic).
@@ -87,6 +60,26 @@ impl Ring {
         self.last = 0;
         self.far.clear();
         self.far_min = u64::MAX;
+    }
+
+    /// Becomes a copy of `source` in its own buckets, copying the filled ones only (see the
+    /// radix heap's).
+    pub(super) fn copy_from(&mut self, source: &Self) {
+        self.clear(0);
+        for (w, &word) in source.filled.iter().enumerate() {
+            let mut word = word;
+            while word != 0 {
+                let b = w * 64 + word.trailing_zeros() as usize;
+                self.ring[b].extend_from_slice(&source.ring[b]);
+                word &= word - 1;
+            }
+        }
+        self.filled.copy_from_slice(&source.filled);
+        self.shift = source.shift;
+        self.cur = source.cur;
+        self.last = source.last;
+        self.far.clone_from(&source.far);
+        self.far_min = source.far_min;
     }
 
     /// Queues `entry`; a key below the last popped is queued as equal to it.
