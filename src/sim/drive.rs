@@ -138,8 +138,8 @@ pub fn drive<P: OnlinePlanner, C: Controller>(
 /// How a drive that plans while driving ([`DriveMode::PlanWhileDriving`]) begins, before any
 /// seed enters it: the look around the start cell, the first plan, and the planner's state
 /// after it. A batch of such drives makes it once ([`depart`]) and hands it to each seed's
-/// [`drive_departed`], whose planner takes it on ([`OnlinePlanner::assume`]) instead of
-/// planning the start again.
+/// [`drive_departed`], whose planner is restored to it ([`OnlinePlanner::restore`]) instead
+/// of planning the start again.
 #[derive(Debug, Clone)]
 pub(super) struct Departure {
     known: OccupancyGrid,
@@ -197,7 +197,7 @@ pub(super) fn drive_departed<P: OnlinePlanner, C: Controller>(
 }
 
 /// A session on what the robot senses, and its first look and plan: taken from `departure`
-/// where the planner can take it on, made here otherwise.
+/// where the planner can be restored to it, made here otherwise.
 fn begin<'a, P: OnlinePlanner>(
     problem: &'a Problem,
     mut planner: P,
@@ -207,7 +207,7 @@ fn begin<'a, P: OnlinePlanner>(
     let (sensed, prior) = sensed_and_prior(problem, config);
     if let Some(d) = departure
         && let Some(snapshot) = &d.planner
-        && planner.assume(snapshot)
+        && planner.restore(snapshot)
     {
         let session = OnlineSession::resume(sensed, planner, config.sense_radius, d.known.clone());
         return (session, d.seen.clone(), d.first.clone());

@@ -101,7 +101,7 @@ struct OpenQueue {
 }
 
 impl OpenQueue {
-    /// Becomes a copy of `source` in its own storage ([`OnlinePlanner::assume`]).
+    /// Becomes a copy of `source` in its own storage ([`OnlinePlanner::restore`]).
     fn copy_from(&mut self, source: &Self) {
         self.open.copy_from(&source.open);
         self.floor = source.floor;
@@ -729,14 +729,14 @@ impl OnlinePlanner for DStarLite {
     }
 
     /// A copy whose list of the cells holding a value is complete (found by a pass over the
-    /// records where the planner kept none), so that [`assume`](OnlinePlanner::assume) copies
+    /// records where the planner kept none), so that [`restore`](OnlinePlanner::restore) copies
     /// those cells only: a drive's start on a large grid reaches a small part of it.
     fn snapshot(&self) -> Option<Snapshot> {
         let valued = self.cells.0.iter().enumerate().filter(|(_, r)| **r != [0; 3]).map(|(i, _)| i as u32);
         Some(Snapshot::of(DStarLite { touched: Some(valued.collect()), ..self.clone() }))
     }
 
-    fn assume(&mut self, snapshot: &Snapshot) -> bool {
+    fn restore(&mut self, snapshot: &Snapshot) -> bool {
         let Some(s) = snapshot.get::<DStarLite>() else { return false };
         if (s.model, s.heuristic, s.spec) != (self.model, self.heuristic, self.spec) {
             return false;
@@ -943,11 +943,11 @@ mod tests {
         }
     }
 
-    /// A planner that takes on a snapshot, whatever it held before (another goal, a search of its
+    /// A planner restored from a snapshot, whatever it held before (another goal, a search of its
     /// own), goes on planning exactly as the planner the snapshot was made from; one of another
     /// cost model refuses it and is left as it was.
     #[test]
-    fn a_planner_that_assumes_a_snapshot_plans_as_the_original() {
+    fn a_planner_restored_from_a_snapshot_plans_as_the_original() {
         let spec = GridSpec::with_size(14, 9, 1.0).unwrap();
         let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
         for row in 0..7 {
@@ -984,7 +984,7 @@ mod tests {
             Cell::new(13, 0),
             Cell::new(0, 8),
         );
-        assert!(copy.assume(&snapshot));
+        assert!(copy.restore(&snapshot));
         assert_eq!(copy.goal, goal);
         assert_eq!(go(&mut copy, &mut known.clone(), next, goal), want);
         // Retargeted after a copy, it plans as a new planner.
@@ -996,14 +996,14 @@ mod tests {
 
         let mut other =
             DStarLite::new(CostModel::Octile { corner_cutting: true }, Heuristic::Octile, spec, goal);
-        assert!(!other.assume(&snapshot));
+        assert!(!other.restore(&snapshot));
         assert_eq!(other.last_start, None, "left as it was");
         let replanner = super::super::Replanner::new(crate::plan::AStar::new(model, Heuristic::Octile), goal);
-        assert!(!other.assume(&replanner.snapshot().unwrap()), "another kind's snapshot");
+        assert!(!other.restore(&replanner.snapshot().unwrap()), "another kind's snapshot");
     }
 
     /// On random grids and models, a snapshot taken anywhere in a run (after a look, before its
-    /// plan: with changes pending) and taken on by a planner that ran elsewhere gives the rest of
+    /// plan: with changes pending) and restored into a planner that ran elsewhere gives the rest of
     /// the run plan for plan, expansions included.
     #[test]
     fn a_snapshot_taken_anywhere_in_a_run_continues_it() {
@@ -1057,7 +1057,7 @@ mod tests {
             let Some((snapshot, known, at)) = taken else { continue };
             let mut copy = DStarLite::new(model, Heuristic::Octile, spec, cell(&mut rng));
             run(&mut copy, &mut blank(), cell(&mut rng), None);
-            assert!(copy.assume(&snapshot));
+            assert!(copy.restore(&snapshot));
             let (rest, _) = run(&mut copy, &mut known.clone(), at, None);
             assert_eq!(rest, plans[cut..], "round {round} {model:?}");
             continued += 1;

@@ -34,16 +34,16 @@ pub trait OnlinePlanner {
     /// A plan from `from` to the goal on `known`.
     fn plan_from(&mut self, known: &OccupancyGrid, from: Cell) -> Result<Plan, PlanError>;
     fn name(&self) -> &'static str;
-    /// A copy of the planner's state, for [`assume`](Self::assume); `None` (the default) for a
+    /// A copy of the planner's state, for [`restore`](Self::restore); `None` (the default) for a
     /// planner that cannot be copied.
     fn snapshot(&self) -> Option<Snapshot> {
         None
     }
-    /// Takes on the state `snapshot` was made from, keeping its own storage: it then plans as
+    /// Becomes the planner `snapshot` was made from, keeping its own storage: it then plans as
     /// that planner would. A batch of drives that start alike plans their start once and hands
     /// it to each drive's planner. False, and nothing changed, for a snapshot of another kind of
     /// planner, cost model, heuristic or grid shape.
-    fn assume(&mut self, _snapshot: &Snapshot) -> bool {
+    fn restore(&mut self, _snapshot: &Snapshot) -> bool {
         false
     }
 }
@@ -94,8 +94,8 @@ macro_rules! forward_online_planner {
                 (**self).snapshot()
             }
 
-            fn assume(&mut self, snapshot: &Snapshot) -> bool {
-                (**self).assume(snapshot)
+            fn restore(&mut self, snapshot: &Snapshot) -> bool {
+                (**self).restore(snapshot)
             }
         }
     )*};
@@ -178,8 +178,8 @@ impl<'a, P: OnlinePlanner> OnlineSession<'a, P> {
         s
     }
 
-    /// A session on a map known before: another session's, whose planner's state `planner` has
-    /// taken on ([`OnlinePlanner::assume`]).
+    /// A session on a map known before: another session's, whose planner's state `planner` was
+    /// restored to ([`OnlinePlanner::restore`]).
     pub fn resume(truth: &'a OccupancyGrid, planner: P, sense_radius: u32, known: OccupancyGrid) -> Self {
         OnlineSession { truth, known, planner, sense_radius }
     }

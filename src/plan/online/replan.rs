@@ -37,7 +37,7 @@ impl OnlinePlanner for Replanner {
         Some(Snapshot::of(Aim { model: self.astar.model, heuristic: self.astar.heuristic, goal: self.goal }))
     }
 
-    fn assume(&mut self, snapshot: &Snapshot) -> bool {
+    fn restore(&mut self, snapshot: &Snapshot) -> bool {
         match snapshot.get::<Aim>() {
             Some(aim) if (aim.model, aim.heuristic) == (self.astar.model, self.astar.heuristic) => {
                 self.goal = aim.goal;

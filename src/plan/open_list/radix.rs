@@ -45,7 +45,7 @@ impl Radix {
 
     /// Becomes a copy of `source` in its own buckets, copying the filled ones only (a clone
     /// allocates all 65): D* Lite copies a batch's first search into each drive's planner
-    /// ([`OnlinePlanner::assume`](crate::plan::online::OnlinePlanner)).
+    /// ([`OnlinePlanner::restore`](crate::plan::online::OnlinePlanner)).
     pub(super) fn copy_from(&mut self, source: &Self) {
         self.clear();
         let mut filled = source.filled;
