@@ -12,7 +12,7 @@ use gridnav::error::PlanError;
 use gridnav::figure::Figure;
 use gridnav::plan::online::PlannerPool;
 use gridnav::sim::{
-    BatchStart, DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, monte_carlo, summarise,
+    BatchStart, DriveConfig, DriveFailure, DriveMode, DriveRun, NoiseLevels, drive, monte_carlo, summarise,
 };
 use gridnav::world::Case;
 use serde_json::{Value, json};
@@ -257,11 +257,14 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
     }
     let mut config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
     config.record = a.html.is_some();
-    // Every seed begins alike: the first drive's start (or follow plan) serves them all.
-    let begun = BatchStart::new();
-    let one = |pool: &mut PlannerPool, seed: u64| {
+    // A batch's seeds begin alike: its first drive's start (or follow plan) serves them all.
+    let one = |pool: &mut PlannerPool, seed: u64, batch: Option<&BatchStart>| {
         let planner = a.online.pooled(pool, model, heuristic, *problem.grid.spec(), problem.goal);
-        begun.drive(&world, &problem, case.start, planner, controller, &DriveConfig { seed, ..config })
+        let config = DriveConfig { seed, ..config };
+        match batch {
+            Some(begun) => begun.drive(&world, &problem, case.start, planner, controller, &config),
+            None => drive(&world, &problem, case.start, planner, controller, &config),
+        }
     };
     let header = json!({
         "case": case.name,
@@ -286,7 +289,8 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         if n == 0 {
             return Err(usage("--runs must be at least 1"));
         }
-        let runs = monte_carlo(config.seed..config.seed + n, one);
+        let begun = BatchStart::new();
+        let runs = monte_carlo(config.seed..config.seed + n, |pool, seed| one(pool, seed, Some(&begun)));
         let summary = summarise(&runs);
         if a.output.json {
             let mut out = header;
@@ -300,7 +304,7 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let run = one(&mut PlannerPool::default(), config.seed);
+    let run = one(&mut PlannerPool::default(), config.seed, None);
     if let Some(DriveFailure::NoPath { reason: e @ PlanError::Disagreement { .. }, .. }) = &run.failure {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
     }

@@ -8,7 +8,9 @@ use crate::geometry::Point;
 use crate::grid::{Bounds, InflationShape};
 use crate::plan::CostModel;
 use crate::plan::online::PlannerPool;
-use crate::sim::{BatchStart, DriveConfig, DriveMode, NoiseLevels, TerrainKnowledge, monte_carlo, summarise};
+use crate::sim::{
+    BatchStart, DriveConfig, DriveMode, NoiseLevels, TerrainKnowledge, drive, monte_carlo, summarise,
+};
 use crate::world::{Case, Region, Terrain, World};
 use serde::Serialize;
 
@@ -78,12 +80,16 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         max_time_s: Some(crate::sim::DEFAULT_MAX_TIME_S),
         ..s.drive
     };
-    let one =
-        |pool: &mut PlannerPool, begun: &BatchStart, knowledge: TerrainKnowledge, radius: u32, seed: u64| {
-            let planner =
-                pool.planner(s.online_planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
-            begun.drive(&world, &problem, case.start, planner, s.controller, &config(knowledge, radius, seed))
-        };
+    // A batch's seeds begin alike: its first drive's start serves them all.
+    let one = |pool: &mut PlannerPool, batch: Option<&BatchStart>, knowledge, radius, seed| {
+        let planner =
+            pool.planner(s.online_planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
+        let config = config(knowledge, radius, seed);
+        match batch {
+            Some(begun) => begun.drive(&world, &problem, case.start, planner, s.controller, &config),
+            None => drive(&world, &problem, case.start, planner, s.controller, &config),
+        }
+    };
     let settings = [
         (TerrainKnowledge::Known, s.sense_radius),
         (TerrainKnowledge::Sensed, 20),
@@ -95,8 +101,9 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         .iter()
         .map(|&(knowledge, radius)| {
             let begun = BatchStart::new();
-            let drives =
-                monte_carlo(s.seed..s.seed + runs, |pool, seed| one(pool, &begun, knowledge, radius, seed));
+            let drives = monte_carlo(s.seed..s.seed + runs, |pool, seed| {
+                one(pool, Some(&begun), knowledge, radius, seed)
+            });
             let m = summarise(&drives);
             TerrainRow {
                 knowledge: knowledge.name(),
@@ -112,7 +119,7 @@ pub fn terrain_study(base: &World, s: &StudySettings, runs: u64) -> Result<(Terr
         })
         .collect();
     let panel = |knowledge: TerrainKnowledge| {
-        let run = one(&mut PlannerPool::default(), &BatchStart::new(), knowledge, s.sense_radius, s.seed);
+        let run = one(&mut PlannerPool::default(), None, knowledge, s.sense_radius, s.seed);
         let title = format!(
             "terrain {}: {:.1} s, {:.2} m\n{:.1} s on mud",
             knowledge.name(),

@@ -575,6 +575,22 @@ impl DStarLite {
     }
 }
 
+/// A [`DStarLite`]'s state in a [`Snapshot`]: its cells holding a value, by index, and all
+/// else but its scratch.
+struct Saved {
+    model: CostModel,
+    heuristic: Heuristic,
+    spec: GridSpec,
+    goal: Cell,
+    valued: Vec<(u32, [u64; 3])>,
+    open: OpenQueue,
+    km: u64,
+    last_start: Option<Cell>,
+    pending: Vec<Cell>,
+    expanded: usize,
+    path: Vec<Cell>,
+}
+
 /// A cell around a change ([`around_changes`]).
 const AROUND: u8 = 1;
 /// A cell whose `rhs` a look's new obstacles may change ([`around_changes`],
@@ -728,28 +744,39 @@ impl OnlinePlanner for DStarLite {
         "dstar-lite"
     }
 
-    /// A copy whose list of the cells holding a value is complete (found by a pass over the
-    /// records where the planner kept none), so that [`restore`](OnlinePlanner::restore) copies
-    /// those cells only: a drive's start on a large grid reaches a small part of it.
+    /// The records of the cells holding a value (found by a pass over them all) and the rest
+    /// of the state: a drive's start on a large grid reaches a small part of it.
     fn snapshot(&self) -> Option<Snapshot> {
-        let valued = self.cells.0.iter().enumerate().filter(|(_, r)| **r != [0; 3]).map(|(i, _)| i as u32);
-        Some(Snapshot::of(DStarLite { touched: Some(valued.collect()), ..self.clone() }))
+        let valued =
+            self.cells.0.iter().enumerate().filter(|(_, r)| **r != [0; 3]).map(|(i, r)| (i as u32, *r));
+        Some(Snapshot::of(Saved {
+            model: self.model,
+            heuristic: self.heuristic,
+            spec: self.spec,
+            goal: self.goal,
+            valued: valued.collect(),
+            open: self.open.clone(),
+            km: self.km,
+            last_start: self.last_start,
+            pending: self.pending.clone(),
+            expanded: self.expanded,
+            path: self.path.clone(),
+        }))
     }
 
     fn restore(&mut self, snapshot: &Snapshot) -> bool {
-        let Some(s) = snapshot.get::<DStarLite>() else { return false };
+        let Some(s) = snapshot.get::<Saved>() else { return false };
         if (s.model, s.heuristic, s.spec) != (self.model, self.heuristic, self.spec) {
             return false;
         }
-        // Reset: every record zero but the goal's, which the snapshot's list holds.
+        // Reset: every record zero but the goal's, which the snapshot holds too.
         self.retarget(s.goal);
-        let valued = s.touched.as_deref().expect("a snapshot lists the cells holding a value");
-        for &i in valued {
-            self.cells.0[i as usize] = s.cells.0[i as usize];
-        }
         let touched = self.touched.get_or_insert_with(Vec::new);
         touched.clear();
-        touched.extend_from_slice(valued);
+        for &(i, record) in &s.valued {
+            self.cells.0[i as usize] = record;
+            touched.push(i);
+        }
         self.open.copy_from(&s.open);
         self.km = s.km;
         self.last_start = s.last_start;
