@@ -875,6 +875,21 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// A free grid `cols` x `rows` of 1 m cells with a wall in column `col` over `rows_walled`.
+    fn walled(
+        cols: u32,
+        rows: u32,
+        col: u32,
+        rows_walled: std::ops::Range<u32>,
+    ) -> (GridSpec, OccupancyGrid) {
+        let spec = GridSpec::with_size(cols, rows, 1.0).unwrap();
+        let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
+        for row in rows_walled {
+            truth.set(Cell::new(col, row), crate::grid::CellState::Occupied);
+        }
+        (spec, truth)
+    }
+
     /// A new record is all zero bytes (what the allocator hands out as untouched pages) and
     /// reads as no value, not queued; each field keeps what is stored, and clearing forgets it.
     #[test]
@@ -930,11 +945,7 @@ mod tests {
     /// planner's either way.
     #[test]
     fn retargeting_resets_the_listed_cells_or_all_of_them() {
-        let spec = GridSpec::with_size(9, 7, 1.0).unwrap();
-        let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
-        for row in 1..6 {
-            truth.set(Cell::new(4, row), crate::grid::CellState::Occupied);
-        }
+        let (spec, truth) = walled(9, 7, 4, 1..6);
         let model = CostModel::Octile { corner_cutting: false };
         let run = |p: &mut DStarLite, goal: Cell| {
             let mut known = OccupancyGrid::filled(spec, crate::grid::CellState::Unknown);
@@ -975,11 +986,7 @@ mod tests {
     /// cost model refuses it and is left as it was.
     #[test]
     fn a_planner_restored_from_a_snapshot_plans_as_the_original() {
-        let spec = GridSpec::with_size(14, 9, 1.0).unwrap();
-        let mut truth = OccupancyGrid::filled(spec, crate::grid::CellState::Free);
-        for row in 0..7 {
-            truth.set(Cell::new(6, row), crate::grid::CellState::Occupied);
-        }
+        let (spec, truth) = walled(14, 9, 6, 0..7);
         let model = CostModel::Octile { corner_cutting: false };
         let (start, goal) = (Cell::new(1, 2), Cell::new(12, 3));
         // Senses and plans from `at` until the goal: every plan, with its expansions.

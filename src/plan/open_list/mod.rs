@@ -93,6 +93,16 @@ mod tests {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
 
+    /// A small seeded generator (xorshift64) for the random sequences.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     #[test]
     fn pops_in_key_order_when_pushes_never_go_below_the_last_pop() {
         let mut open = OpenList::default();
@@ -114,13 +124,7 @@ mod tests {
     /// Random monotone pushes and pops, large keys and ties included, against a binary heap.
     #[test]
     fn agrees_with_a_binary_heap_on_monotone_sequences() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         for round in 0..50 {
             let (mut open, mut reference) = (OpenList::default(), BinaryHeap::new());
             // Spans too small for the steps too, which the far keys must absorb; the last one
@@ -128,7 +132,7 @@ mod tests {
             open.clear([12_000_000_000, 1 << 20, 3, 1 << 50][round % 4]);
             let mut floor = next() >> (round % 3 * 20);
             for step in 0..2000u32 {
-                if next() % 3 > 0 {
+                if !next().is_multiple_of(3) {
                     // Steps like A*'s: a few straight or diagonal moves of 2^32 ticks, or none.
                     let f = floor + (next() % 4) * (next() % 3_000_000_000);
                     open.push_heap(Open { f, index: step });
@@ -152,13 +156,7 @@ mod tests {
     /// included) pops what the original pops, entry for entry, and so does a clone.
     #[test]
     fn a_list_copied_into_another_pops_as_the_original() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         for (round, span) in [12_000_000_000u64, 3, 1 << 50, 1 << 20].into_iter().enumerate() {
             let (mut original, mut other) = (OpenList::default(), OpenList::default());
             original.clear(span);
@@ -169,7 +167,7 @@ mod tests {
             }
             let mut floor = 0;
             for step in 0..1500u32 {
-                if next() % 3 > 0 {
+                if !next().is_multiple_of(3) {
                     let f = floor + (next() % 4) * (next() % 3_000_000_000);
                     original.push(Open { f, index: step }, floor);
                 } else if let Some(e) = original.pop() {
