@@ -40,8 +40,9 @@ impl BatchStart {
     }
 
     /// [`drive`](super::drive), begun as the batch's drives begin. Every drive given to one
-    /// `BatchStart` must be on the same true map and with the same kind of planner; one that
-    /// starts elsewhere, senses otherwise or drives in another mode plans its own start.
+    /// `BatchStart` must be on the same true map, with planners of the same kind, cost model and
+    /// heuristic (a follow plan is reused as made); one that starts elsewhere, senses otherwise
+    /// or drives in another mode plans its own start.
     pub fn drive<P: OnlinePlanner, C: Controller>(
         &self,
         world: &World,
