@@ -277,7 +277,9 @@ impl CostModel {
             | CostModel::Octile { corner_cutting: true }
             | CostModel::Costmap { corner_cutting: true, .. } => free,
             CostModel::Octile { corner_cutting: false }
-            | CostModel::Costmap { corner_cutting: false, .. } => free & (0x0f | corners_clear(free) << 4),
+            | CostModel::Costmap { corner_cutting: false, .. } => {
+                NO_CORNER_CUTTING[free as usize & 0xff] as u32
+            }
         }
     }
 
@@ -547,10 +549,22 @@ pub fn move_offsets(cols: usize) -> [isize; 8] {
     [1, c, -1, -c, c + 1, c - 1, -c - 1, -c + 1]
 }
 
+/// The moves allowed without corner cutting, for each mask of free neighbours: one load where
+/// the rule's bit arithmetic took about 20 instructions an expansion.
+static NO_CORNER_CUTTING: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut free = 0;
+    while free < 256 {
+        table[free] = (free as u32 & (0x0f | corners_clear(free as u32) << 4)) as u8;
+        free += 1;
+    }
+    table
+};
+
 /// Bit `k - 4` for each diagonal `k` whose two straight moves beside it are in `free`
 /// (NE: E N, NW: W N, SW: W S, SE: E S): the moves a diagonal without corner cutting needs.
 #[inline(always)]
-fn corners_clear(free: u32) -> u32 {
+const fn corners_clear(free: u32) -> u32 {
     let (fe, fn_, fw, fs) = (free & 1, free >> 1 & 1, free >> 2 & 1, free >> 3 & 1);
     (fe & fn_) | (fw & fn_) << 1 | (fw & fs) << 2 | (fe & fs) << 3
 }
