@@ -82,6 +82,30 @@ impl SearchSpace {
         n.g | unreached.wrapping_neg()
     }
 
+    /// Which of the eight moves out of the cell at `i`, away from the grid's edges, reach their
+    /// neighbour for less than its `g` (bit `k` of [`MOVES`]), where `straight` and `diagonal`
+    /// are the costs through it: the 3 x 3 block of records read as three rows, with no branch.
+    #[inline(always)]
+    pub(crate) fn improved_around(&self, i: usize, cols: usize, straight: u64, diagonal: u64) -> u32 {
+        let (south, here, north) = super::cost::three_rows(&self.nodes, i, cols);
+        let generation = self.generation | 1;
+        // Bit `k` when `next` is below the node's g (infinite when not reached): a select, not
+        // a branch, which the cluttered maps would mispredict.
+        let below = |n: &Node, next: u64, k: u32| {
+            let g = std::hint::select_unpredictable(n.stamp | 1 == generation, n.g, u64::MAX);
+            ((next < g) as u32) << k
+        };
+        // In the order of MOVES: E N W S, NE NW SW SE.
+        below(&here[2], straight, 0)
+            | below(&north[1], straight, 1)
+            | below(&here[0], straight, 2)
+            | below(&south[1], straight, 3)
+            | below(&north[2], diagonal, 4)
+            | below(&north[0], diagonal, 5)
+            | below(&south[0], diagonal, 6)
+            | below(&south[2], diagonal, 7)
+    }
+
     /// Records a cheaper way to a cell; it is open again if it was expanded.
     #[inline]
     pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
@@ -125,6 +149,14 @@ impl Planner for AStar {
         let (space, heuristic) = (&mut self.space, self.heuristic);
         super::cost::per_move_rule!(self.model, |model| search(model, heuristic, space, grid, start, goal))
     }
+}
+
+/// Whether a mask has more than two bits set: its lowest cleared twice (no popcount on the
+/// baseline x86-64).
+#[inline(always)]
+fn more_than_two(mask: u32) -> bool {
+    let once = mask & mask.wrapping_sub(1);
+    once & once.wrapping_sub(1) != 0
 }
 
 /// A* from `start` to `goal` under `model`: inlined into each of [`AStar::plan`]'s arms.
@@ -174,12 +206,31 @@ fn search(
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
         let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
-        // One turn per allowed move. Reading all eight nodes and masking the moves not allowed
-        // (one branch per move) mispredicted twice as many branches (cachegrind) and took
-        // 1.2-1.4 x the time on the cluttered 512 x 512 maps. Where a move's cost is its
-        // direction's, its neighbour and cost come from `k`, and the neighbour arrays are never
-        // built (maze512-1-0 -6 % instructions, den312d -1.3 %).
-        for k in moves.allowed_moves() {
+        // Which moves improve their neighbour's g. Where each move's cost is its direction's,
+        // more than two moves are allowed and all eight neighbours are on the grid, that is read
+        // from the 3 x 3 block of records at once, without a branch; otherwise it is a branch per
+        // allowed move, which the cluttered maps mispredict (random512-40-0: 4.6 mispredicted
+        // branches an expansion in cachegrind, 3.7 with the block, for 32 more instructions).
+        // Alternating runs, best of 5-7 each: 0.85-0.97 of the time on 14 of the 15 Moving AI
+        // maps, the same on maze512-1-0, whose corridors allow two moves (where every cell
+        // read the block, that map took 1.04-1.07 x; reading all eight nodes with a branch per
+        // move, as tried before, mispredicted twice as many branches).
+        let steps = (model.direction_step(ticks, 0), model.direction_step(ticks, 4));
+        let improving = if let (Some(straight), Some(diagonal)) = steps
+            && more_than_two(moves.allowed)
+            && super::cost::interior(cols as usize, spec.rows() as usize, col as usize, row as usize)
+        {
+            let (straight, diagonal) = (g.saturating_add(straight), g.saturating_add(diagonal));
+            moves.allowed & space.improved_around(i, cols as usize, straight, diagonal)
+        } else {
+            moves.allowed
+        };
+        let mut left = improving;
+        while left != 0 {
+            let k = left.trailing_zeros() as usize;
+            left &= left - 1;
+            // Where a move's cost is its direction's, its neighbour and cost come from `k`, and
+            // the neighbour arrays are never built (maze512-1-0 -6 % instructions).
             let (j, step) = match model.direction_step(ticks, k) {
                 Some(step) => (i.wrapping_add_signed(offsets[k]), step),
                 None => (moves.to[k], moves.cost[k]),
@@ -187,6 +238,7 @@ fn search(
             let (dc, dr, _) = MOVES[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
             let g_next = g.saturating_add(step);
+            // Always true for a move the block found improving; the test is the other path's.
             if g_next < space.g(j) {
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));

@@ -530,7 +530,7 @@ fn around(grid: &OccupancyGrid, index: usize, col: usize, row: usize) -> (u32, [
 /// The rows below, at and above the cell at `index` (away from the edges), three cells each, from
 /// the column before it: one bounds check a row, instead of one a neighbour.
 #[inline(always)]
-fn three_rows<T>(cells: &[T], index: usize, cols: usize) -> (&[T], &[T], &[T]) {
+pub(crate) fn three_rows<T>(cells: &[T], index: usize, cols: usize) -> (&[T], &[T], &[T]) {
     (&cells[index - cols - 1..][..3], &cells[index - 1..][..3], &cells[index + cols - 1..][..3])
 }
 
@@ -538,7 +538,7 @@ fn three_rows<T>(cells: &[T], index: usize, cols: usize) -> (&[T], &[T], &[T]) {
 /// neighbours on it: column and row both from 1 to their count less 2, tested as one unsigned
 /// compare each.
 #[inline(always)]
-fn interior(cols: usize, rows: usize, col: usize, row: usize) -> bool {
+pub(crate) fn interior(cols: usize, rows: usize, col: usize, row: usize) -> bool {
     col.wrapping_sub(1) < cols.saturating_sub(2) && row.wrapping_sub(1) < rows.saturating_sub(2)
 }
 
