@@ -211,10 +211,11 @@ fn search(
         // from the 3 x 3 block of records at once, without a branch; otherwise it is a branch per
         // allowed move, which the cluttered maps mispredict (random512-40-0: 4.6 mispredicted
         // branches an expansion in cachegrind, 3.7 with the block, for 32 more instructions).
-        // Alternating runs, best of 5-7 each: 0.85-0.97 of the time on 14 of the 15 Moving AI
-        // maps, the same on maze512-1-0, whose corridors allow two moves (where every cell
-        // read the block, that map took 1.04-1.07 x; reading all eight nodes with a branch per
-        // move, as tried before, mispredicted twice as many branches).
+        // Alternating runs, best of 5-7 each: 0.83-0.97 of the time on 14 of the 15 Moving AI
+        // maps, 0.97-1.00 on maze512-1-0, whose corridors allow two moves (where every cell read
+        // the block, that map took 1.04-1.07 x; reading all eight nodes with a branch per move,
+        // as tried before, mispredicted twice as many branches). Straight moves are 0-3 and
+        // diagonals 4-7, so moves 0 and 4 give the two directions' costs.
         let steps = (model.direction_step(ticks, 0), model.direction_step(ticks, 4));
         let improving = if let (Some(straight), Some(diagonal)) = steps
             && more_than_two(moves.allowed)
