@@ -59,9 +59,10 @@ fn to_rgb(mut data: Vec<u8>) -> Vec<u8> {
 /// The pixels as a PNG. They are opaque (drawn on white), so it is written as RGB (premultiplied
 /// and straight colours are then the same). Each row is filtered against the row above (`Up`)
 /// and deflated at zlib's level 1: over the report's ten figures, against fdeflate's fast mode
-/// with adaptive filters, that took 0.89 of the encoding time and wrote half the bytes (1.73
-/// against 3.32 MB), best of three each; fast mode with `Up` alone was quicker still but wrote
-/// 9.8 MB, and adaptive filters at level 1 took 1.4 x the time for 5 % fewer bytes.
+/// with adaptive filters, that took 0.80-0.89 of the encoding time (though more instructions:
+/// flate2 zero-fills its output buffer on every write) and wrote half the bytes (1.73 against
+/// 3.32 MB); fast mode with `Up` alone was quicker still but wrote 9.8 MB, and adaptive filters
+/// at level 1 took 1.4 x the time for 5 % fewer bytes.
 fn encode(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
