@@ -73,9 +73,17 @@ pub enum PlanError {
     NoPath,
     #[error("online planning stopped after {0} steps without reaching the goal")]
     StepLimit(usize),
-    /// `--verify` found a plan whose cost differs from A* from scratch: a bug, reported loudly.
-    #[error("verification failed at cell ({}, {}): {planner} planned cost {planner_cost:?}, A* from scratch {astar_cost:?}", .cell.col, .cell.row)]
-    Disagreement { cell: Cell, planner: &'static str, planner_cost: Option<f64>, astar_cost: Option<f64> },
+    /// `--verify` found a plan whose cost, or length among the least-cost plans, differs from A*
+    /// from scratch: a bug, reported loudly.
+    #[error("verification failed at cell ({}, {}): {planner} planned cost {planner_cost:?} length {planner_length_m:?} m, A* from scratch cost {astar_cost:?} length {astar_length_m:?} m", .cell.col, .cell.row)]
+    Disagreement {
+        cell: Cell,
+        planner: &'static str,
+        planner_cost: Option<f64>,
+        astar_cost: Option<f64>,
+        planner_length_m: Option<f64>,
+        astar_length_m: Option<f64>,
+    },
 }
 
 /// A start or goal a robot cannot stand on: bad input, not a planner's failure.

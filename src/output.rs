@@ -5,6 +5,35 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
+/// A file name's stem made from `name` (a case's, which a scenario may spell any way): ASCII
+/// letters, digits, `-` and `_` kept, every other character `_`, so that no name can reach
+/// outside its folder, hide as a dot file or carry markup into a page; an empty name is `_`.
+pub fn safe_stem(name: &str) -> String {
+    let stem: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .collect();
+    if stem.is_empty() { "_".into() } else { stem }
+}
+
+/// [`safe_stem`] of each name, in order, made unique (case-insensitively, for file systems that
+/// fold case): a stem already given gets `-2`, `-3`, ... after it.
+pub fn unique_stems<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut taken = std::collections::HashSet::new();
+    names
+        .into_iter()
+        .map(|name| {
+            let base = safe_stem(name);
+            let stem = std::iter::once(base.clone())
+                .chain((2..).map(|k| format!("{base}-{k}")))
+                .find(|s| !taken.contains(&s.to_ascii_lowercase()))
+                .expect("an unused suffix");
+            taken.insert(stem.to_ascii_lowercase());
+            stem
+        })
+        .collect()
+}
+
 /// Writes `bytes` to `path` atomically (rename within the same directory).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |source| Error::Write { path: path.to_path_buf(), error: source };
@@ -94,6 +123,16 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn case_names_become_safe_unique_file_stems() {
+        let names = ["B1", "B1<img src=x>", "../../x/B1", "B1_img_src_x_", "", "b1", ".hidden"];
+        let stems = unique_stems(names);
+        assert_eq!(stems, ["B1", "B1_img_src_x_", "______x_B1", "B1_img_src_x_-2", "_", "b1-2", "_hidden"]);
+        for s in &stems {
+            assert!(s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'), "{s}");
+        }
+    }
 
     #[test]
     fn writes_and_leaves_no_temporary_file() {

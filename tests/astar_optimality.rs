@@ -1,9 +1,10 @@
 //! A* gives the same cost as an independent Dijkstra on random grids (with graded costs), for
-//! every cost model and every heuristic admissible for it.
+//! every cost model and every heuristic admissible for it, and among the least-cost paths one
+//! of least length.
 
 mod common;
 
-use common::{MODELS, reference_cost, same_cost};
+use common::{MODELS, reference_cost, reference_plan, same_cost, same_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
 use gridnav::plan::{AStar, Heuristic, Jps, Planner, Precompute, path_cost};
 use proptest::prelude::*;
@@ -44,13 +45,18 @@ proptest! {
     #[test]
     fn astar_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
         for model in MODELS {
-            let reference = reference_cost(&grid, model, start, goal);
+            let reference = reference_plan(&grid, model, start, goal);
             for h in Heuristic::ALL.into_iter().filter(|h| h.is_admissible_for(&model)) {
                 let result = AStar::new(model, h).plan(&grid, start, goal);
                 match (reference, result) {
                     (None, Err(_)) => {}
-                    (Some(best), Ok(plan)) => {
+                    (Some((best, shortest)), Ok(plan)) => {
                         prop_assert!(same_cost(plan.cost, best), "{model:?} {h:?}: {} vs {best}\n{grid}", plan.cost);
+                        let length = plan.length_m(grid.spec());
+                        prop_assert!(
+                            same_length(length, shortest),
+                            "{model:?} {h:?}: length {length} vs {shortest}\n{grid}"
+                        );
                         prop_assert_eq!(plan.cells.first(), Some(&start));
                         prop_assert_eq!(plan.cells.last(), Some(&goal));
                         // The path is connected, legal, and costs what the plan says.
@@ -89,13 +95,14 @@ proptest! {
     #[test]
     fn jps_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
         let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
-        let reference = reference_cost(&grid, model, start, goal);
+        let reference = reference_plan(&grid, model, start, goal);
         for precompute in [Precompute::Never, Precompute::Always] {
             let result = Jps::with_precompute(precompute).plan(&grid, start, goal);
             match (reference, result) {
                 (None, Err(_)) => {}
-                (Some(best), Ok(plan)) => {
+                (Some((best, shortest)), Ok(plan)) => {
                     prop_assert!(same_cost(plan.cost, best), "{precompute:?}: {} vs {best}\n{grid}", plan.cost);
+                    prop_assert!(same_length(plan.length_m(grid.spec()), shortest), "{precompute:?}: length\n{grid}");
                     let walked = path_cost(&model, &grid, &plan.cells);
                     prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{walked:?} {:?}", plan.cells);
                     prop_assert_eq!(plan.cells.first(), Some(&start));

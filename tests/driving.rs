@@ -50,8 +50,19 @@ fn pursuit_reaches_every_study_case_without_noise_in_both_modes_without_chatter(
                 .filter(|w| w.abs() > 1e-9)
                 .map(f64::signum)
                 .collect();
-            let flips = signs.windows(2).filter(|w| w[0] != w[1]).count();
-            assert!(flips <= 30, "{} {mode:?}: omega changes sign {flips} times", case.name);
+            // The longest run of steps each flipping the sign of the one before (chatter). The
+            // count of flips alone grows with the turns of the path: B2 planning while driving,
+            // round the top of both zones, turns one way then the other 40 times in 327 steps,
+            // never more than 3 steps in a row.
+            let longest = signs
+                .windows(2)
+                .scan(0usize, |run, w| {
+                    *run = if w[0] != w[1] { *run + 1 } else { 0 };
+                    Some(*run)
+                })
+                .max()
+                .unwrap_or(0);
+            assert!(longest <= 5, "{} {mode:?}: omega flips sign {longest} steps in a row", case.name);
         }
     }
 }

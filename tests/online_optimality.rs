@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{MODELS, reference_cost, same_cost};
+use common::{MODELS, reference_cost, reference_plan, same_cost, same_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
 use gridnav::plan::online::{DStarLite, OnlineConfig, OnlinePlanner, Replanner, run_online};
 use gridnav::plan::{AStar, Heuristic};
@@ -63,7 +63,7 @@ proptest! {
                 _ => Box::new(DStarLite::new(model, h, *truth.spec(), goal)),
             };
             // A prior above the truth's costs makes sensing lower them: D* Lite repairs both ways.
-            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, ..OnlineConfig::for_grid(&truth) };
+            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, record_plans: true, ..OnlineConfig::for_grid(&truth) };
             let run = run_online(&truth, start, goal, planner, config);
             let reachable = reference_cost(&truth, model, start, goal).is_some();
             prop_assert_eq!(run.reached(), reachable, "{} {:?} {:?} start {:?} goal {:?} cells {:?}\n{}", planner_name, model, run.failure, start, goal, run.cells, truth);
@@ -73,10 +73,18 @@ proptest! {
             for (k, step) in run.steps.iter().enumerate() {
                 prop_assert_eq!(step.cell, run.cells[k]);
                 let known = known_after(&truth, &run.cells[..=k], radius, prior);
-                let best = reference_cost(&known, model, step.cell, goal);
+                let best = reference_plan(&known, model, step.cell, goal);
                 prop_assert!(
-                    best.is_some_and(|b| same_cost(b, step.plan_cost)),
+                    best.is_some_and(|(b, _)| same_cost(b, step.plan_cost)),
                     "{} {:?} step {}: plan_cost {} vs optimal {:?}", planner_name, model, k, step.plan_cost, best
+                );
+                // Among the plans of least cost, one of least length.
+                let length = gridnav::plan::Plan { cells: step.plan.clone(), cost: step.plan_cost, expanded: 0 }
+                    .length_m(truth.spec());
+                let shortest = best.map_or(f64::NAN, |(_, l)| l);
+                prop_assert!(
+                    same_length(length, shortest),
+                    "{} {:?} step {}: length {} vs shortest {}\n{}", planner_name, model, k, length, shortest, known
                 );
             }
             // Consecutive cells are neighbours.
@@ -144,10 +152,14 @@ proptest! {
             let cells = std::iter::once(start).chain(hops.iter().map(|&(c, r)| Cell::new(c % spec.cols(), r % spec.rows())));
             for at in cells {
                 session.sense(at);
-                let d = session.plan_from(at).map(|p| p.cost);
-                let a = astar.plan(session.known(), at, goal).map(|p| p.cost);
+                let length = |p: gridnav::plan::Plan| (p.cost, p.length_m(&spec));
+                let d = session.plan_from(at).map(length);
+                let a = astar.plan(session.known(), at, goal).map(length);
                 match (&d, &a) {
-                    (Ok(x), Ok(y)) => prop_assert!(same_cost(*x, *y), "{model:?} from {at:?} (obstacle: {}): {x} vs {y}", truth.is_obstacle(at)),
+                    (Ok(x), Ok(y)) => prop_assert!(
+                        same_cost(x.0, y.0) && same_length(x.1, y.1),
+                        "{model:?} from {at:?} (obstacle: {}): {x:?} vs {y:?}", truth.is_obstacle(at)
+                    ),
                     _ => prop_assert_eq!(d.is_ok(), a.is_ok(), "{:?} from {:?}: {:?} vs {:?}", model, at, d, a),
                 }
             }
@@ -172,7 +184,7 @@ proptest! {
             .collect();
         for model in MODELS {
             let h = Heuristic::tightest(&model);
-            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, ..OnlineConfig::for_grid(&truth) };
+            let config = OnlineConfig { sense_radius: radius, prior_cost: prior, record_plans: true, ..OnlineConfig::for_grid(&truth) };
             let mut kept: [Box<dyn OnlinePlanner>; 2] = [
                 Box::new(Replanner::new(AStar::new(model, h), goal)),
                 Box::new(DStarLite::new(model, h, spec, goal)),

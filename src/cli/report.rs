@@ -56,6 +56,12 @@ pub fn run(a: ReportArgs) -> Result<ExitCode> {
         settings.seed
     );
     let progress = |msg: &str| eprintln!("gridnav: {msg}");
+    for case in world.cases.iter().filter(|c| !c.name.starts_with(['A', 'B'])) {
+        progress(&format!(
+            "case {:?} is in neither set A nor set B (the cases whose names start with A or B): the study leaves it out",
+            case.name
+        ));
+    }
     let written = write_study(&world, settings, &a.out, &progress)?;
     eprintln!(
         "gridnav: wrote {} files into {}; open {}",

@@ -349,7 +349,8 @@ impl PurePursuit {
     }
 
     /// The distance from the robot to the nearest known obstacle cell's boundary, if one lies
-    /// within `within` metres.
+    /// within `within` metres. The cells beyond the map's edge count as obstacles: leaving the
+    /// map is a failure, so the edge is a wall.
     fn obstacle_distance(&self, input: &ControlInput, within: f64) -> Option<f64> {
         let known = input.known?;
         let spec = known.spec();
@@ -361,11 +362,10 @@ impl PurePursuit {
         let mut best = f64::INFINITY;
         for j in (cj - reach)..=(cj + reach) {
             for i in (ci - reach)..=(ci + reach) {
-                if i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64 {
-                    continue;
-                }
-                let c = crate::grid::Cell::new(i as u32, j as u32);
-                if !known.is_obstacle(c) || (i, j) == (ci, cj) {
+                let outside = i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64;
+                if (i, j) == (ci, cj)
+                    || !(outside || known.is_obstacle(crate::grid::Cell::new(i as u32, j as u32)))
+                {
                     continue;
                 }
                 // Distance from p to the cell's square.

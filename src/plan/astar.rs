@@ -170,11 +170,9 @@ fn search(
     goal: Cell,
 ) -> Result<Plan, PlanError> {
     let spec = *grid.spec();
-    let ticks = model.step_ticks();
-    let h = |c: Cell| {
-        heuristic.ticks(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), ticks.straight, ticks.diagonal)
-    };
-    space.begin(spec.len(), model.dearest_step_ticks());
+    let ticks = model.step_ticks(&spec);
+    let h = |c: Cell| heuristic.ticks(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), &ticks);
+    space.begin(spec.len(), model.dearest_step_ticks(&spec));
     let start_i = spec.index(start);
     let goal_i = spec.index(goal);
     space.set(start_i, 0, u32::MAX);
@@ -201,7 +199,7 @@ fn search(
             for (slot, at) in cells.iter_mut().rev().zip(chain(i)) {
                 *slot = spec.cell(at);
             }
-            return Ok(Plan { cells, cost: g as f64 * model.tick_value(&spec), expanded });
+            return Ok(Plan { cells, cost: model.cost_of_ticks(g, &spec), expanded });
         }
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
@@ -243,12 +241,7 @@ fn search(
             if g_next < space.g(j) {
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                let h = heuristic.ticks(
-                    c.abs_diff(goal.col),
-                    r.abs_diff(goal.row),
-                    ticks.straight,
-                    ticks.diagonal,
-                );
+                let h = heuristic.ticks(c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
                 space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
             }
         }

@@ -103,15 +103,70 @@ impl Neighbours<u64> {
 }
 
 /// What each kind of move costs: straight and diagonal between free cells, entering an
-/// obstacle where the model allows it, and (costmap model) what each unit of the entered cell's
-/// cost adds. `T` is `f64` for path costs in metres or moves, integer ticks for the planners.
+/// obstacle straight or diagonally where the model allows it, and (costmap model) what each unit
+/// of the entered cell's cost adds. `T` is `f64` for path costs in metres or moves, integer
+/// ticks for the planners, whose straight and diagonal costs also carry the move's length in
+/// their low digits where the model's cost does not already grow with it ([`LengthTicks`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepCosts<T = f64> {
     pub straight: T,
     pub diagonal: T,
     pub obstacle: T,
+    pub obstacle_diagonal: T,
     pub per_cost_straight: T,
     pub per_cost_diagonal: T,
+    /// The secondary cost inside each move's ticks (zero in floats, and where there is none).
+    pub length: LengthTicks,
+}
+
+/// The length of a straight and of a diagonal move, in the units of the secondary cost that
+/// the unit model's ticks carry below [`TICKS`]: among plans of the same number of moves (and
+/// obstacle entries) the planners then return one of least length in metres, with the cost
+/// itself, a whole number of [`TICKS`], unchanged. The pair is the finest convergent of sqrt 2
+/// (`diagonal / straight`) whose longest simple path on the grid stays below one tick of
+/// cost, so that no length can outweigh a move: 3363/2378 (within 6.3e-8 of sqrt 2) up to
+/// 1.28 M cells, 1393/985 (3.6e-7) up to 3.08 M, coarser beyond. Lengths closer than that
+/// error times the number of diagonals are ties, broken by the search order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LengthTicks {
+    pub straight: u64,
+    pub diagonal: u64,
+}
+
+impl LengthTicks {
+    /// None: the model's cost is the length already, or grows with it.
+    pub const NONE: LengthTicks = LengthTicks { straight: 0, diagonal: 0 };
+
+    /// The finest pair for a grid of `cells` cells.
+    pub fn for_cells(cells: usize) -> LengthTicks {
+        // Convergents of sqrt 2, finest first.
+        const PAIRS: [(u64, u64); 10] = [
+            (2378, 3363),
+            (985, 1393),
+            (408, 577),
+            (169, 239),
+            (70, 99),
+            (29, 41),
+            (12, 17),
+            (5, 7),
+            (2, 3),
+            (1, 1),
+        ];
+        let longest = cells.saturating_sub(1) as u64;
+        PAIRS
+            .iter()
+            .find(|&&(_, d)| longest.saturating_mul(d) < TICKS)
+            .map_or(LengthTicks::NONE, |&(straight, diagonal)| LengthTicks { straight, diagonal })
+    }
+
+    /// The octile distance in these units: the least length of any path `dx` columns and `dy`
+    /// rows long, an exact sum of move lengths, hence a consistent estimate of the secondary
+    /// cost.
+    #[inline(always)]
+    pub fn octile(self, dx: u32, dy: u32) -> u64 {
+        let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
+        (big - small) * self.straight + small * self.diagonal
+    }
 }
 
 /// What a move cost is made of: ticks or floats.
@@ -126,21 +181,36 @@ impl Step for f64 {}
 pub const TICKS: u64 = 1 << 32;
 
 impl CostModel {
-    /// Move costs in ticks.
-    pub fn step_ticks(&self) -> StepCosts<u64> {
-        let diagonal = match self {
-            CostModel::Unit { .. } => TICKS,
+    /// Move costs in ticks on `spec`'s grid. Under the unit model each also carries its length
+    /// ([`LengthTicks`]), so that a search on them returns, among the plans of least cost, one
+    /// of least length; the octile model's cost is its length, and the costmap's grows with it.
+    pub fn step_ticks(&self, spec: &GridSpec) -> StepCosts<u64> {
+        let (diagonal, length) = match self {
+            CostModel::Unit { .. } => (TICKS, LengthTicks::for_cells(spec.len())),
             CostModel::Octile { .. } | CostModel::Costmap { .. } => {
-                (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64
+                ((std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64, LengthTicks::NONE)
             }
         };
         let per = |base: u64| (base as f64 * self.penalty() / 252.0).round() as u64;
+        let obstacle = OBSTACLE_COST as u64 * TICKS;
         StepCosts {
-            straight: TICKS,
-            diagonal,
-            obstacle: OBSTACLE_COST as u64 * TICKS,
+            straight: TICKS + length.straight,
+            diagonal: diagonal + length.diagonal,
+            obstacle: obstacle + length.straight,
+            obstacle_diagonal: obstacle + length.diagonal,
             per_cost_straight: per(TICKS),
             per_cost_diagonal: per(diagonal),
+            length,
+        }
+    }
+
+    /// A path's cost from its ticks on `spec`'s grid, without the length they carry: moves
+    /// (unit model) or metres.
+    pub fn cost_of_ticks(&self, ticks: u64, spec: &GridSpec) -> f64 {
+        match self {
+            // A least-cost path's length stays below one tick of cost (`LengthTicks`).
+            CostModel::Unit { .. } => (ticks / TICKS) as f64,
+            _ => ticks as f64 * self.tick_value(spec),
         }
     }
 
@@ -153,9 +223,9 @@ impl CostModel {
     }
 
     /// The dearest single move in ticks (entering an obstacle, where that is allowed).
-    pub fn dearest_step_ticks(&self) -> u64 {
-        let ticks = self.step_ticks();
-        let obstacle = if self.blocks() { 0 } else { ticks.obstacle };
+    pub fn dearest_step_ticks(&self, spec: &GridSpec) -> u64 {
+        let ticks = self.step_ticks(spec);
+        let obstacle = if self.blocks() { 0 } else { ticks.obstacle_diagonal };
         let graded = ticks.diagonal + crate::grid::cost::MAX_GRADED as u64 * ticks.per_cost_diagonal;
         ticks.straight.max(ticks.diagonal).max(obstacle).max(graded)
     }
@@ -171,8 +241,10 @@ impl CostModel {
                 straight: 1.0,
                 diagonal: 1.0,
                 obstacle: OBSTACLE_COST,
+                obstacle_diagonal: OBSTACLE_COST,
                 per_cost_straight: 0.0,
                 per_cost_diagonal: 0.0,
+                length: LengthTicks::NONE,
             },
             CostModel::Octile { .. } | CostModel::Costmap { .. } => {
                 let r = spec.cell_m();
@@ -182,8 +254,10 @@ impl CostModel {
                     straight: r,
                     diagonal: d,
                     obstacle: f64::INFINITY,
+                    obstacle_diagonal: f64::INFINITY,
                     per_cost_straight: r * p,
                     per_cost_diagonal: d * p,
+                    length: LengthTicks::NONE,
                 }
             }
         }
@@ -237,7 +311,9 @@ impl CostModel {
         match *self {
             CostModel::Unit { obstacles } => match (blocked(to), obstacles) {
                 (false, _) => Some(base),
-                (true, Obstacles::Costly) => Some(steps.obstacle),
+                (true, Obstacles::Costly) => {
+                    Some(if diagonal { steps.obstacle_diagonal } else { steps.obstacle })
+                }
                 (true, Obstacles::Blocked) => None,
             },
             CostModel::Octile { corner_cutting } | CostModel::Costmap { corner_cutting, .. } => {
@@ -289,7 +365,8 @@ impl CostModel {
     fn base_step<T: Step>(&self, steps: StepCosts<T>, k: usize, blocked: u32) -> T {
         let costly = matches!(self, CostModel::Unit { obstacles: Obstacles::Costly });
         match (costly && blocked >> k & 1 == 1, k < 4) {
-            (true, _) => steps.obstacle,
+            (true, true) => steps.obstacle,
+            (true, false) => steps.obstacle_diagonal,
             (false, true) => steps.straight,
             (false, false) => steps.diagonal,
         }
@@ -431,7 +508,7 @@ impl CostModel {
         };
         let (mut straight, mut diagonal) = match self {
             CostModel::Unit { obstacles: Obstacles::Costly } if here_blocked => {
-                (steps.obstacle, steps.obstacle)
+                (steps.obstacle, steps.obstacle_diagonal)
             }
             _ => (steps.straight, steps.diagonal),
         };
@@ -622,7 +699,7 @@ mod tests {
         let back = path_cost(&model, &grid, &[Cell::new(1, 0), Cell::new(0, 0)]).unwrap();
         assert!((back - 0.5).abs() < 1e-12);
         // The same move in ticks, within a tick per unit of cost.
-        let t = model.step_ticks();
+        let t = model.step_ticks(&spec);
         let ticks = model.move_cost(&grid, t, Cell::new(0, 0), Cell::new(1, 0), false).unwrap();
         assert!((ticks as f64 / TICKS as f64 - 2.0).abs() < 1e-9);
     }
@@ -651,7 +728,7 @@ mod tests {
                 }
             }
             for model in models {
-                let steps = model.step_ticks();
+                let steps = model.step_ticks(&spec);
                 for i in 0..spec.len() {
                     let c = spec.cell(i);
                     // Each move's cost, out of the cell or (`into`) into it, by `move_cost`.

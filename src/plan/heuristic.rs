@@ -20,7 +20,7 @@
 //! the unit model a diagonal costs 1 but the octile and Euclidean distances charge it `sqrt 2`, so
 //! they overestimate and A* may return a longer path.
 
-use super::cost::CostModel;
+use super::cost::{CostModel, StepCosts};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::SQRT_2;
 
@@ -65,20 +65,24 @@ impl Heuristic {
         }
     }
 
-    /// The estimate in ticks, for moves costing `straight` and `diagonal` ticks. Chebyshev and
-    /// octile are exact sums of move ticks, so they stay consistent in integers; the others are
-    /// rounded down.
+    /// The estimate in ticks, for moves costing `steps`: the heuristic's own estimate of the
+    /// cost, plus the octile distance for the length that the ticks carry (if any), each
+    /// consistent for its part, so their sum is too. Chebyshev and octile are exact sums of move
+    /// ticks, so they stay consistent in integers; the others are rounded down.
     #[inline]
-    pub fn ticks(self, dx: u32, dy: u32, straight: u64, diagonal: u64) -> u64 {
+    pub fn ticks(self, dx: u32, dy: u32, steps: &StepCosts<u64>) -> u64 {
+        let length = steps.length;
+        let (straight, diagonal) = (steps.straight - length.straight, steps.diagonal - length.diagonal);
         let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
-        match self {
+        let cost = match self {
             Heuristic::Chebyshev => big * straight,
             Heuristic::Octile => (big - small) * straight + small * diagonal,
             Heuristic::Zero => 0,
             // Non-negative, so the cast's truncation is the floor (without a call to libm's
             // `floor`, which the baseline x86-64 target has no instruction for).
             h => (h.moves(dx, dy) * straight as f64) as u64,
-        }
+        };
+        cost + length.octile(dx, dy)
     }
 
     /// Whether h never overestimates (and, for all of these, is consistent) under `model`.

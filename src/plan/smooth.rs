@@ -99,7 +99,7 @@ pub fn round_corners(grid: &OccupancyGrid, cells: &[Cell]) -> Vec<Cell> {
 }
 
 /// The kept cells as waypoints, each but the last moved off its cell centre away from the
-/// obstacle cells around it (the sum of the unit vectors from their centres), by `margin` of a
+/// obstacle cells around it and from the map's edge (the sum of the unit vectors from their centres), by `margin` of a
 /// cell. A path that turns round an obstacle's corner runs exactly through the corner point
 /// between cell centres; moved so, it passes the corner at a distance, and a path along a wall
 /// of the zone runs further from it. The last point (the goal) stays; a moved point goes back to
@@ -115,10 +115,9 @@ pub fn waypoints(grid: &OccupancyGrid, kept: &[Cell], margin: f64) -> Vec<Point>
         let (mut ux, mut uy) = (0.0, 0.0);
         for (dc, dr, _) in crate::plan::MOVES {
             let (i, j) = (cell.col as i64 + dc as i64, cell.row as i64 + dr as i64);
-            if i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64 {
-                continue;
-            }
-            if grid.is_obstacle(Cell::new(i as u32, j as u32)) {
+            // Beyond the map's edge counts as an obstacle: leaving the map is a failure.
+            let outside = i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64;
+            if outside || grid.is_obstacle(Cell::new(i as u32, j as u32)) {
                 let n = ((dc * dc + dr * dr) as f64).sqrt();
                 ux -= dc as f64 / n;
                 uy -= dr as f64 / n;
@@ -193,23 +192,34 @@ mod tests {
 
     #[test]
     fn a_turn_round_a_corner_moves_off_the_corner_point() {
-        // An obstacle at (1, 1); the path (0, 0) -> (2, 1) -> (1, 2)... around its east side.
-        let spec = GridSpec::with_size(4, 4, 1.0).unwrap();
+        // An obstacle at (2, 2); the path (2, 1) -> (3, 2) -> (2, 3) around its east side, a cell
+        // away from the map's edges.
+        let spec = GridSpec::with_size(5, 5, 1.0).unwrap();
         let mut grid = OccupancyGrid::filled(spec, CellState::Free);
-        grid.set(Cell::new(1, 1), CellState::Occupied);
-        let kept = [Cell::new(1, 0), Cell::new(2, 1), Cell::new(1, 2)];
+        grid.set(Cell::new(2, 2), CellState::Occupied);
+        let kept = [Cell::new(2, 1), Cell::new(3, 2), Cell::new(2, 3)];
         let w = waypoints(&grid, &kept, 0.3);
         assert_eq!(w[2], spec.cell_to_world(kept[2]), "the goal stays");
         // The middle one moved east, away from the obstacle, by 0.3 of a cell.
-        assert!((w[1].x - 2.8).abs() < 1e-12 && (w[1].y - 1.5).abs() < 1e-12, "{:?}", w[1]);
-        // Through the cell centres the path touches the obstacle's corner (2, 1); now it clears it.
-        let corner = Point::new(2.0, 1.0);
+        assert!((w[1].x - 3.8).abs() < 1e-12 && (w[1].y - 2.5).abs() < 1e-12, "{:?}", w[1]);
+        // Through the cell centres the path touches the obstacle's corner (3, 2); now it clears it.
+        let corner = Point::new(3.0, 2.0);
         let dist = |a: Point, b: Point| {
             let (dx, dy) = (b.x - a.x, b.y - a.y);
             ((corner.x - a.x) * dy - (corner.y - a.y) * dx).abs() / dx.hypot(dy)
         };
         assert!(dist(w[0], w[1]) > 0.15, "{}", dist(w[0], w[1]));
         assert!(dist(spec.cell_to_world(kept[0]), spec.cell_to_world(kept[1])) < 1e-12);
+    }
+
+    #[test]
+    fn a_path_along_the_map_edge_moves_off_it() {
+        // Along the bottom row of an open map: the middle waypoints move up, away from the edge.
+        let spec = GridSpec::with_size(5, 3, 1.0).unwrap();
+        let grid = OccupancyGrid::filled(spec, CellState::Free);
+        let kept = [Cell::new(0, 1), Cell::new(2, 0), Cell::new(4, 1)];
+        let w = waypoints(&grid, &kept, 0.3);
+        assert!((w[1].x - 2.5).abs() < 1e-12 && (w[1].y - 0.8).abs() < 1e-12, "{:?}", w[1]);
     }
 
     #[test]

@@ -107,7 +107,13 @@ fn set_b(
         rows.push(DriveRow::of(question, case, "fine", &run));
         let what =
             format!("{}: {} on set B, {}, seed {}", case.name, mode.name(), noise_text(&noise), s.seed);
-        replays.push(replay(world, &problem, &run, format!("{question}-{}", case.name), what));
+        replays.push(replay(
+            world,
+            &problem,
+            &run,
+            format!("{question}-{}", world.case_file_stem(&case.name)),
+            what,
+        ));
     }
     Ok((panels, rows, replays))
 }
@@ -202,7 +208,13 @@ fn q11(world: &World, s: &StudySettings) -> Result<(Figure, Vec<DriveRow>, Vec<s
                 noise_text(&s.drive_noise),
                 s.seed
             );
-            replays.push(replay(world, problem, run, format!("q11-{}-{grid}", case.name), what));
+            replays.push(replay(
+                world,
+                problem,
+                run,
+                format!("q11-{}-{grid}", world.case_file_stem(&case.name)),
+                what,
+            ));
         }
     }
     let figure = Figure::new(

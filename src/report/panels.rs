@@ -100,9 +100,12 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
         case.name, run.replans, run.min_clearance_m, run.time_in_occupied_s
     );
     let planned: Vec<_> = run.planned.iter().map(|&c| spec.cell_to_world(c)).collect();
+    let planner = crate::plan::online::planner_title(run.planner);
     let (label, style) = match run.mode {
-        DriveMode::Follow => ("path planned first (online A*, perfect motion)", PathStyle::Planned),
-        DriveMode::PlanWhileDriving => ("first plan (nothing known)", PathStyle::FirstPlan),
+        DriveMode::Follow => (format!("path planned first ({planner}, perfect motion)"), PathStyle::Planned),
+        DriveMode::PlanWhileDriving => {
+            (format!("first plan of {planner} (nothing known)"), PathStyle::FirstPlan)
+        }
     };
     // On fine grids the whole map would make the steps a pixel apart: zoom on the run.
     let view = (spec.cell_m() < 0.5).then(|| {

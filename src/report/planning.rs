@@ -225,7 +225,7 @@ pub fn planning(world: &World, settings: StudySettings) -> Result<Planning> {
             );
             let page =
                 crate::figure::replay::Replay::of_online(world, &r.problem, &r.online, title).to_html();
-            (format!("{q}-{}.html", r.case.name), page.into_bytes())
+            (format!("{q}-{}.html", world.case_file_stem(&r.case.name)), page.into_bytes())
         })
         .collect();
     Ok(Planning { figures, rows, heuristics: heuristic_rows(world)?, replays })

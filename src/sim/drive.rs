@@ -1,5 +1,6 @@
 //! The drive loop shared by both modes, and the controller alone on a list of points (Q8).
 
+use super::waypoint::passed;
 use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowledge, TrajectoryRow};
 use crate::control::{ControlInput, Controller, motion_model};
 use crate::error::PlanError;
@@ -300,6 +301,10 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
 
     let terrain = problem.terrain.as_deref();
     let learns_by_driving = terrain.is_some() && config.terrain == TerrainKnowledge::Driven;
+    let planner = match &planning {
+        Planning::Made(run) => run.planner,
+        Planning::WhileDriving(p, _) => p.name(),
+    };
     let (mut guide, planned, mut target) = match planning {
         Planning::Made(run) => {
             if config.record {
@@ -413,7 +418,9 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
         cell = now;
         match &mut guide {
             Guide::Follow { waypoints, next, .. } => {
-                while *next + 1 < waypoints.len() && p.distance(waypoints[*next]) < reach {
+                while *next + 1 < waypoints.len()
+                    && passed(p, waypoints.get(*next - 1).copied(), waypoints[*next], reach)
+                {
                     *next += 1;
                 }
                 if let Some(&w) = waypoints.get(*next) {
@@ -423,7 +430,11 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
             Guide::Plan { session, goal, replanned_here, escape, next_escape, path } => {
                 let escaping = *next_escape < escape.len();
                 if escaping {
-                    while *next_escape < escape.len() && p.distance(escape[*next_escape]) < reach {
+                    while *next_escape < escape.len() {
+                        let from = next_escape.checked_sub(1).map(|k| escape[k]);
+                        if !passed(p, from, escape[*next_escape], reach) {
+                            break;
+                        }
                         *next_escape += 1;
                     }
                     if let Some(&w) = escape.get(*next_escape) {
@@ -435,7 +446,9 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
                     session.learn(cell, truth.cost(cell));
                 }
                 if !escaping || escaped_now {
-                    let reached = p.distance(target) < reach && !*replanned_here;
+                    // The plan's first waypoint is the centre of the cell it was made from.
+                    let from = (path.len() > 1 && path[1] == target).then(|| path[0]);
+                    let reached = passed(p, from, target, reach) && !*replanned_here;
                     if (entered || reached || escaped_now) && cell != *goal {
                         let seen = session.sense(cell);
                         let made = session.plan_from(cell);
@@ -483,6 +496,7 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
     };
     DriveRun {
         mode: config.mode,
+        planner,
         known,
         start: start_pose,
         trajectory: robot.trajectory,
@@ -543,8 +557,8 @@ pub fn drive_points<C: Controller>(
     };
     let start = start_pose(first, rest.first().copied().unwrap_or(first), config.theta0);
     let mut robot = Robot::new(controller, config, start);
-    for &target in rest {
-        while robot.pose.position().distance(target) >= reach_m {
+    for (k, &target) in rest.iter().enumerate() {
+        while !passed(robot.pose.position(), Some(points[k]), target, reach_m) {
             if robot.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
                 return (start, robot.trajectory, false);
             }

@@ -26,11 +26,13 @@
 mod batch;
 mod drive;
 mod noise;
+mod waypoint;
 
 pub use batch::{BatchStart, Stat, Summary, monte_carlo, summarise};
 
 pub use drive::{drive, drive_points, obeys_limits};
 pub use noise::{Noise, NoiseLevels};
+pub use waypoint::passed;
 
 use crate::geometry::{Point, Pose, Twist};
 use crate::grid::Cell;
@@ -94,11 +96,17 @@ pub struct DriveConfig {
     /// Simulated time before giving up, s; `None`: the larger of [`DEFAULT_MAX_TIME_S`] and
     /// [`TIME_PER_METRE_S`] per metre of the first plan (escape included).
     pub max_time_s: Option<f64>,
-    /// A waypoint counts as reached inside this radius, as a fraction of the cell size...
+    /// A waypoint counts as reached inside this radius, as a fraction of the cell size (or
+    /// passed once the robot crosses the line through it perpendicular to the path,
+    /// [`passed`])... Three quarters of a cell: at half a cell the study controller, which
+    /// cannot slow for a turn, reached the fine grid's right-angle corners of a follow path
+    /// too late to turn within them and curled round (A1 and A2 on the 0.1 m grid turned 9.5
+    /// and 8.7 rad for paths that turn 3.9, at zero noise); from 0.65 none of the 36
+    /// zero-noise drives of the study's cases turns more than pi beyond its path.
     pub waypoint_radius_cells: f64,
     /// ...but never inside less than this, m: on maps of 3-5 cm cells half a cell is a circle
     /// smaller than the study controller's turns (v0 / omega_max = 6 cm), which it then orbits.
-    /// 0.05 m is the study's own radius on its 0.1 m grid, so the study's drives are unchanged.
+    /// 0.05 m is half a cell of the study's 0.1 m grid.
     pub min_waypoint_radius_m: f64,
     /// Heading at the start, rad; `None`: facing the first waypoint.
     pub theta0: Option<f64>,
@@ -132,7 +140,7 @@ impl Default for DriveConfig {
             mode: DriveMode::PlanWhileDriving,
             dt: 0.1,
             max_time_s: None,
-            waypoint_radius_cells: 0.5,
+            waypoint_radius_cells: 0.75,
             min_waypoint_radius_m: 0.05,
             theta0: None,
             noise: NoiseLevels::default(),
@@ -178,6 +186,8 @@ pub enum DriveFailure {
 #[derive(Debug, Clone)]
 pub struct DriveRun {
     pub mode: DriveMode,
+    /// The online planner's [`OnlinePlanner::name`](crate::plan::online::OnlinePlanner::name).
+    pub planner: &'static str,
     pub start: Pose,
     pub trajectory: Vec<TrajectoryRow>,
     /// The path planned before driving (follow mode), or the first plan (plan-while-driving).

@@ -101,6 +101,16 @@ impl World {
         self.cases.iter().find(|c| c.name.eq_ignore_ascii_case(name))
     }
 
+    /// A case's name as a file name's stem: safe on every file system and unique among the
+    /// world's cases ([`unique_stems`](crate::output::unique_stems)).
+    pub fn case_file_stem(&self, name: &str) -> String {
+        let stems = crate::output::unique_stems(self.cases.iter().map(|c| c.name.as_str()));
+        self.cases
+            .iter()
+            .position(|c| c.name == name)
+            .map_or_else(|| crate::output::safe_stem(name), |k| stems[k].clone())
+    }
+
     /// What a figure's caption says the world is: its landmarks' source, or the map file.
     pub fn citation(&self) -> String {
         if self.landmarks.is_empty() && self.cases.is_empty() {

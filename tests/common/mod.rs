@@ -1,5 +1,7 @@
 //! An independent reference for the tests: the `pathfinding` crate's Dijkstra over a plain
-//! `Vec<bool>` of blocked cells, with its own statement of the move rules.
+//! `Vec<bool>` of blocked cells, with its own statement of the move rules, and the shortest in
+//! metres of the least-cost paths, found by the same Dijkstra on (cost, length) pairs whose
+//! lengths are compared exactly.
 
 #![allow(dead_code)]
 
@@ -12,6 +14,75 @@ pub const SCALE: f64 = 1e9;
 
 /// The optimal cost from `start` to `goal` per SPEC's move rules, or `None` when unreachable.
 pub fn reference_cost(grid: &OccupancyGrid, model: CostModel, start: Cell, goal: Cell) -> Option<f64> {
+    reference_plan(grid, model, start, goal).map(|(cost, _)| cost)
+}
+
+/// A path's cost, then its length as `straight + diagonal sqrt 2` moves, ordered
+/// lexicographically with the lengths compared exactly (`a + b sqrt 2` against `c + d sqrt 2`
+/// by the signs and squares of the differences): a least-cost path of least length is the
+/// least of these.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Lex {
+    pub cost: u64,
+    pub straight: u64,
+    pub diagonal: u64,
+}
+
+impl Lex {
+    /// The length in cells.
+    pub fn length_cells(&self) -> f64 {
+        self.straight as f64 + self.diagonal as f64 * std::f64::consts::SQRT_2
+    }
+}
+
+impl std::ops::Add for Lex {
+    type Output = Lex;
+    fn add(self, o: Lex) -> Lex {
+        Lex {
+            cost: self.cost + o.cost,
+            straight: self.straight + o.straight,
+            diagonal: self.diagonal + o.diagonal,
+        }
+    }
+}
+
+impl pathfinding::num_traits::Zero for Lex {
+    fn zero() -> Lex {
+        Lex { cost: 0, straight: 0, diagonal: 0 }
+    }
+    fn is_zero(&self) -> bool {
+        *self == Lex::zero()
+    }
+}
+
+impl Ord for Lex {
+    fn cmp(&self, o: &Lex) -> std::cmp::Ordering {
+        use std::cmp::Ordering::*;
+        self.cost.cmp(&o.cost).then_with(|| {
+            // a + b sqrt 2 against c + d sqrt 2: x = a - c against y sqrt 2, y = d - b.
+            let x = self.straight as i128 - o.straight as i128;
+            let y = o.diagonal as i128 - self.diagonal as i128;
+            match (x.signum(), y.signum()) {
+                (0, 0) => Equal,
+                (sx, sy) if sx <= 0 && sy >= 0 => Less,
+                (sx, sy) if sx >= 0 && sy <= 0 => Greater,
+                // Both positive: x < y sqrt 2 when x^2 < 2 y^2; both negative, the other way.
+                (1, _) => (x * x).cmp(&(2 * y * y)),
+                _ => (2 * y * y).cmp(&(x * x)),
+            }
+        })
+    }
+}
+
+impl PartialOrd for Lex {
+    fn partial_cmp(&self, o: &Lex) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// The optimal cost from `start` to `goal` and, among the paths of that cost, the least length
+/// in metres, or `None` when unreachable.
+pub fn reference_plan(grid: &OccupancyGrid, model: CostModel, start: Cell, goal: Cell) -> Option<(f64, f64)> {
     let spec = *grid.spec();
     let (cols, rows) = (spec.cols() as i64, spec.rows() as i64);
     let blocked: Vec<bool> = (0..spec.len()).map(|i| grid.at(i).is_obstacle()).collect();
@@ -59,7 +130,8 @@ pub fn reference_cost(grid: &OccupancyGrid, model: CostModel, start: Cell, goal:
                     }
                 };
                 if let Some(cost) = cost {
-                    out.push(((nc, nr), cost));
+                    let (straight, diagonal) = if diagonal { (0, 1) } else { (1, 0) };
+                    out.push(((nc, nr), Lex { cost, straight, diagonal }));
                 }
             }
         }
@@ -67,7 +139,12 @@ pub fn reference_cost(grid: &OccupancyGrid, model: CostModel, start: Cell, goal:
     };
     let goal = (goal.col as i64, goal.row as i64);
     pathfinding::prelude::dijkstra(&(start.col as i64, start.row as i64), successors, |&n| n == goal)
-        .map(|(_, cost)| cost as f64 / SCALE)
+        .map(|(_, best)| (best.cost as f64 / SCALE, best.length_cells() * r))
+}
+
+/// Lengths in metres agree to within the rounding of a sum of moves.
+pub fn same_length(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(1.0)
 }
 
 /// Costs agree to within floating-point rounding of a long sum.

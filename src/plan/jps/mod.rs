@@ -301,7 +301,7 @@ impl Planner for Jps {
     fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
         let spec = *grid.spec();
         let model = super::CostModel::Octile { corner_cutting: false };
-        let ticks = model.step_ticks();
+        let ticks = model.step_ticks(&spec);
         if start == goal {
             return Ok(Plan { cells: vec![start], cost: 0.0, expanded: 0 });
         }
@@ -315,7 +315,7 @@ impl Planner for Jps {
         let blocked_start = (!bits.rows.free(s_xy.0, s_xy.1)).then_some(s_xy);
         let walk = Walk { bits, table: self.table.as_ref(), blocked_start, goal: g_xy };
         // The octile distance: the exact cost of a straight or diagonal run, and the heuristic.
-        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(dx, dy, ticks.straight, ticks.diagonal);
+        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(dx, dy, &ticks);
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
@@ -334,7 +334,7 @@ impl Planner for Jps {
             }
             let g = space.g(ui);
             if ui == goal_i {
-                let cost = g as f64 * model.tick_value(&spec);
+                let cost = model.cost_of_ticks(g, &spec);
                 return Ok(Plan { cells: unfold(space, &spec, goal_i), cost, expanded });
             }
             expanded += 1;

@@ -275,8 +275,6 @@ pub struct DStarLite {
     heuristic: Heuristic,
     spec: GridSpec,
     ticks: StepCosts<u64>,
-    /// Metres (octile) or moves (unit) per tick.
-    unit: f64,
     goal: Cell,
     cells: Vertices,
     /// The inconsistent cells, by key.
@@ -304,14 +302,12 @@ impl DStarLite {
     /// not be shortest.
     pub fn new(model: CostModel, heuristic: Heuristic, spec: GridSpec, goal: Cell) -> Self {
         let n = spec.len();
-        let ticks = model.step_ticks();
-        let unit = model.tick_value(&spec);
+        let ticks = model.step_ticks(&spec);
         let mut d = DStarLite {
             model,
             heuristic,
             spec,
             ticks,
-            unit,
             goal,
             cells: Vertices::new(n),
             open: OpenQueue::new(),
@@ -351,12 +347,7 @@ impl DStarLite {
     }
 
     fn h(&self, a: Cell, b: Cell) -> u64 {
-        self.heuristic.ticks(
-            a.col.abs_diff(b.col),
-            a.row.abs_diff(b.row),
-            self.ticks.straight,
-            self.ticks.diagonal,
-        )
+        self.heuristic.ticks(a.col.abs_diff(b.col), a.row.abs_diff(b.row), &self.ticks)
     }
 
     /// The key of cell `i` at column `col`, row `row` (passed in: dividing an index by the
@@ -373,8 +364,7 @@ impl DStarLite {
         let h = self.heuristic.ticks(
             (col as u32).abs_diff(start.col),
             (row as u32).abs_diff(start.row),
-            self.ticks.straight,
-            self.ticks.diagonal,
+            &self.ticks,
         );
         m.saturating_add(h).saturating_add(self.km).min(K1_MAX)
     }
@@ -866,7 +856,7 @@ impl DStarLite {
             return Err(PlanError::NoPath);
         }
         let cells = self.extract(model, known, from, !changed && expanded == 0).ok_or(PlanError::NoPath)?;
-        Ok(Plan { cells, cost: ticks as f64 * self.unit, expanded })
+        Ok(Plan { cells, cost: self.model.cost_of_ticks(ticks, &self.spec), expanded })
     }
 }
 

@@ -140,6 +140,24 @@ impl OnlinePlannerKind {
             OnlinePlannerKind::DStarLite => "dstar-lite",
         }
     }
+
+    /// The planner as a figure's legend names it.
+    pub fn title(self) -> &'static str {
+        match self {
+            OnlinePlannerKind::Replan => "A* replanned from scratch",
+            OnlinePlannerKind::DStarLite => "D* Lite",
+        }
+    }
+
+    /// The kind whose [`name`](Self::name) (an [`OnlinePlanner::name`]) this is.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [OnlinePlannerKind::Replan, OnlinePlannerKind::DStarLite].into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// A planner's name ([`OnlinePlanner::name`]) as a figure's legend gives it.
+pub fn planner_title(name: &str) -> &str {
+    OnlinePlannerKind::from_name(name).map_or(name, |k| k.title())
 }
 
 /// The known map, the true one it is sensed from, and the planner that uses it.
@@ -254,6 +272,8 @@ pub struct OnlineRun {
     pub entered_occupied: usize,
     /// Why the run stopped short of the goal, if it did.
     pub failure: Option<PlanError>,
+    /// The planner's [`OnlinePlanner::name`].
+    pub planner: &'static str,
 }
 
 impl OnlineRun {
@@ -330,6 +350,7 @@ pub fn run_online_with_prior<P: OnlinePlanner>(
     config: OnlineConfig,
     prior: Option<&[u8]>,
 ) -> OnlineRun {
+    let name = planner.name();
     let mut session = OnlineSession::with_prior(truth, planner, config.sense_radius, config.prior_cost);
     if let Some(prior) = prior {
         session.known.set_priors(prior);
@@ -364,5 +385,5 @@ pub fn run_online_with_prior<P: OnlinePlanner>(
         }
         cells.push(at);
     };
-    OnlineRun { cells, steps, known: session.known, entered_occupied, failure }
+    OnlineRun { cells, steps, known: session.known, entered_occupied, failure, planner: name }
 }
