@@ -1,6 +1,7 @@
 //! Drives a robot engineer would trust, at zero noise: every drive reaches its goal, its heading
-//! turns at most pi more than the path it follows (the plan when following, the cells crossed
-//! when planning while driving), and its trajectory never crosses itself. On the study's
+//! turns at most pi more than the path it follows (when following, the waypoints it steers
+//! through: the plan's cell centres, or pursuit's thinned path; when planning while driving, the
+//! cells crossed), and its trajectory never crosses itself. On the study's
 //! eighteen groups (its six cases on their own grids, set A on the 0.1 m grid with 0.3 m
 //! inflation, both modes) with both controllers, and on random worlds.
 
@@ -21,10 +22,14 @@ fn turned(headings: impl IntoIterator<Item = f64>) -> f64 {
     h.windows(2).map(|w| angle_diff(w[1], w[0]).abs()).sum()
 }
 
-/// How much a path of cells turns: the sum of the turns between its moves.
+/// How much a polyline turns: the sum of the turns between its segments.
+fn points_turn(points: &[Point]) -> f64 {
+    turned(points.windows(2).filter(|w| w[0] != w[1]).map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x)))
+}
+
+/// How much a path of cells turns, through their centres.
 fn path_turn(spec: &GridSpec, cells: &[Cell]) -> f64 {
-    let points: Vec<Point> = cells.iter().map(|&c| spec.cell_to_world(c)).collect();
-    turned(points.windows(2).map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x)))
+    points_turn(&cells.iter().map(|&c| spec.cell_to_world(c)).collect::<Vec<_>>())
 }
 
 /// Whether two segments cross at a point inside both (touching ends do not count).
@@ -60,11 +65,12 @@ fn trustworthy(run: &DriveRun, spec: &GridSpec) -> Result<(), String> {
         return Err(format!("did not reach the goal: {:?}", run.failure));
     }
     let heading = turned(std::iter::once(run.start.theta).chain(run.trajectory.iter().map(|r| r.pose.theta)));
-    let followed = match run.mode {
-        DriveMode::Follow => &run.planned,
-        DriveMode::PlanWhileDriving => &run.cells,
+    // The path a follow drive steers along is its waypoints: the plan's cell centres for the
+    // study's controller, the thinned path with its corners rounded for pursuit.
+    let path = match run.mode {
+        DriveMode::Follow => points_turn(&run.waypoints),
+        DriveMode::PlanWhileDriving => path_turn(spec, &run.cells),
     };
-    let path = path_turn(spec, followed);
     if heading > path + std::f64::consts::PI {
         return Err(format!("heading turned {heading:.2} rad for a path that turns {path:.2}"));
     }

@@ -490,9 +490,9 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
     }
 
     let dt = config.dt;
-    let known = match guide {
-        Guide::Follow { known, .. } => known,
-        Guide::Plan { session, .. } => session.into_known(),
+    let (known, waypoints) = match guide {
+        Guide::Follow { known, waypoints, .. } => (known, waypoints),
+        Guide::Plan { session, .. } => (session.into_known(), Vec::new()),
     };
     DriveRun {
         mode: config.mode,
@@ -501,6 +501,7 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
         start: start_pose,
         trajectory: robot.trajectory,
         planned,
+        waypoints,
         cells,
         failure,
         max_time_s,

@@ -98,15 +98,17 @@ pub struct DriveConfig {
     pub max_time_s: Option<f64>,
     /// A waypoint counts as reached inside this radius, as a fraction of the cell size (or
     /// passed once the robot crosses the line through it perpendicular to the path,
-    /// [`passed`])... Three quarters of a cell: at half a cell the study controller, which
-    /// cannot slow for a turn, reached the fine grid's right-angle corners of a follow path
-    /// too late to turn within them and curled round (A1 and A2 on the 0.1 m grid turned 9.5
-    /// and 8.7 rad for paths that turn 3.9, at zero noise); from 0.65 none of the 36
-    /// zero-noise drives of the study's cases turns more than pi beyond its path.
+    /// [`passed`])...
     pub waypoint_radius_cells: f64,
     /// ...but never inside less than this, m: on maps of 3-5 cm cells half a cell is a circle
-    /// smaller than the study controller's turns (v0 / omega_max = 6 cm), which it then orbits.
-    /// 0.05 m is half a cell of the study's 0.1 m grid.
+    /// smaller than the study controller's turns (v0 / omega_max = 6 cm), which it then orbits;
+    /// and on the study's 0.1 m grid half a cell, 5 cm, left it no room for the lag of its
+    /// turn rate behind the acceleration limit: it reached the right-angle corners of a follow
+    /// path too late to turn within them and curled round (at zero noise, A1 and A2 at 0.1 m
+    /// turned 9.5 and 8.7 rad for waypoints that turn 4.2 and 4.7, B2 13.5 for 7.1). From 6 cm
+    /// none of the 36 zero-noise drives of the study's groups turns more than pi beyond its
+    /// path; 7.5 cm leaves a margin. Half a cell on the 1 m grid is unchanged: 0.75 of a cell
+    /// there cut the corners through landmark cells two to four times as long.
     pub min_waypoint_radius_m: f64,
     /// Heading at the start, rad; `None`: facing the first waypoint.
     pub theta0: Option<f64>,
@@ -140,8 +142,8 @@ impl Default for DriveConfig {
             mode: DriveMode::PlanWhileDriving,
             dt: 0.1,
             max_time_s: None,
-            waypoint_radius_cells: 0.75,
-            min_waypoint_radius_m: 0.05,
+            waypoint_radius_cells: 0.5,
+            min_waypoint_radius_m: 0.075,
             theta0: None,
             noise: NoiseLevels::default(),
             seed: 0,
@@ -192,6 +194,10 @@ pub struct DriveRun {
     pub trajectory: Vec<TrajectoryRow>,
     /// The path planned before driving (follow mode), or the first plan (plan-while-driving).
     pub planned: Vec<Cell>,
+    /// The points a follow drive steers through, its start first: the centre of every cell of
+    /// the plan, or the thinned path a controller that wants one follows (pursuit). Empty when
+    /// planning while driving, whose waypoints change with every plan.
+    pub waypoints: Vec<crate::geometry::Point>,
     /// The cells the robot passed through, in order, without repeats in a row.
     pub cells: Vec<Cell>,
     /// The map known at the end (follow: after the planning run).
