@@ -102,25 +102,12 @@ fn drive_case(
     (drive(world, &problem, case.start, planner, controller, &config), spec)
 }
 
-/// The study's six cases on their own grids and set A on set B's grid.
-fn study_groups(world: &World) -> Vec<Case> {
-    let fine = world.cases.iter().find(|c| c.name.starts_with('B')).unwrap().clone();
-    let set_a_fine = world.cases.iter().filter(|c| c.name.starts_with('A')).map(|c| Case {
-        name: format!("{} fine", c.name),
-        cell_m: fine.cell_m,
-        inflation_m: fine.inflation_m,
-        shape: fine.shape,
-        ..c.clone()
-    });
-    world.cases.iter().cloned().chain(set_a_fine).collect()
-}
-
 #[test]
 fn every_study_drive_at_zero_noise_reaches_without_looping_or_crossing_itself() {
     let world = gridnav::world::builtin();
     let mut failures = Vec::new();
     let mut drives = 0;
-    for case in study_groups(&world) {
+    for case in common::study_case_grids(&world) {
         for mode in [DriveMode::Follow, DriveMode::PlanWhileDriving] {
             for controller in controllers() {
                 let (run, spec) = drive_case(&world, &case, mode, controller);

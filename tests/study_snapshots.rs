@@ -11,21 +11,9 @@ use gridnav::grid::Cell;
 use gridnav::plan::online::{DStarLite, OnlineConfig, OnlinePlanner, Replanner, run_online};
 use gridnav::plan::{AStar, CostModel, Heuristic, Plan, Planner};
 use gridnav::sim::{DriveConfig, DriveMode, NoiseLevels, drive};
-use gridnav::world::{Case, World};
 use std::fmt::Write;
 
-/// The study's six cases on their own grids, then set A on set B's grid ("A1 fine").
-fn case_grids(world: &World) -> Vec<Case> {
-    let fine = world.cases.iter().find(|c| c.name.starts_with('B')).unwrap().clone();
-    let set_a_fine = world.cases.iter().filter(|c| c.name.starts_with('A')).map(|c| Case {
-        name: format!("{} fine", c.name),
-        cell_m: fine.cell_m,
-        inflation_m: fine.inflation_m,
-        shape: fine.shape,
-        ..c.clone()
-    });
-    world.cases.iter().cloned().chain(set_a_fine).collect()
-}
+mod common;
 
 fn cells(cells: &[Cell]) -> String {
     cells.iter().map(|c| format!("{},{}", c.col, c.row)).collect::<Vec<_>>().join(" ")
@@ -46,7 +34,7 @@ fn the_study_plans() {
     let world = gridnav::world::builtin();
     let model = CostModel::default();
     let mut out = String::new();
-    for case in case_grids(&world) {
+    for case in common::study_case_grids(&world) {
         let problem = case.problem(&world).unwrap();
         let (spec, start, goal) = (*problem.grid.spec(), problem.start_cell(), problem.goal);
         for h in [Heuristic::Study, Heuristic::Chebyshev, Heuristic::Zero] {
@@ -89,7 +77,7 @@ fn the_study_drives() {
         [AnyController::Study(StudyController::default()), AnyController::Pursuit(PurePursuit::default())];
     let noisy = NoiseLevels { v: 0.2, omega: 0.2, ..NoiseLevels::default() };
     let mut out = String::new();
-    for case in case_grids(&world) {
+    for case in common::study_case_grids(&world) {
         let problem = case.problem(&world).unwrap();
         let spec = *problem.grid.spec();
         for mode in [DriveMode::Follow, DriveMode::PlanWhileDriving] {

@@ -250,13 +250,14 @@ pub fn driving(world: &World, s: StudySettings) -> Result<Driving> {
         )
     };
     let (q9_panels, mut runs, _) = set_b(world, &s, "q9", DriveMode::Follow, s.follow_noise)?;
+    let planner = s.online_planner.title();
     let q9 = Figure::new(
-        format!("Q9: following the online A* path, set B ({})", noise_text(&s.follow_noise)),
+        format!("Q9: following the path planned online ({planner}), set B ({})", noise_text(&s.follow_noise)),
         q9_panels,
     )
-    .with_caption(cite(
-        "Path planned first with online A* under perfect motion, then driven; views zoomed on each run",
-    ));
+    .with_caption(cite(&format!(
+        "Path planned first online ({planner}) under perfect motion, then driven; views zoomed on each run"
+    )));
     let (q10_panels, q10_runs, mut replays) =
         set_b(world, &s, "q10", DriveMode::PlanWhileDriving, s.drive_noise)?;
     runs.extend(q10_runs);

@@ -180,7 +180,7 @@ zero       h(n) = 0                      (Dijkstra)</pre>\
     h.push_str(&figure("q3", "A* paths of set A"));
     let _ = write!(
         h,
-        "<h2>Q4. Online A*</h2><p>The robot starts knowing no obstacle (unknown cells count as free). At each step it senses the cells within {} cell(s) of its own in the true map, replans from its cell to the goal on what it knows, and moves one cell. Q5 and Q7 replan from scratch, as the study does; gridnav's default online planner, D* Lite, makes plans of the same cost at every step with far less work (<code>gridnav bench online</code>).</p>",
+        "<h2>Q4. Online A*</h2><p>The robot starts knowing no obstacle (unknown cells count as free). At each step it senses the cells within {} cell(s) of its own in the true map, replans from its cell to the goal on what it knows, and moves one cell. Q5 and Q7 replan from scratch, as the study does; gridnav's default online planner, D* Lite, makes the same plans at every step (of the same cost, and the shortest of the least-cost ones) with far less work (<code>gridnav bench online</code>).</p>",
         s.sense_radius
     );
     h.push_str("<h2>Q5. Online A* on set A</h2>");
@@ -279,8 +279,10 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
     ];
     let _ = write!(
         h,
-        "<h2>Q9. Following the planned path with noise</h2><p>Set B: the path planned first by online A* under perfect motion, then driven with noise of standard deviation {} m/s on v and {} rad/s on ω added to what is executed. The robot's position and a heading tick are drawn at every step.</p>",
-        s.follow_noise.v, s.follow_noise.omega
+        "<h2>Q9. Following the planned path with noise</h2><p>Set B: the path planned first online ({}, sensing as it goes) under perfect motion, then driven with noise of standard deviation {} m/s on v and {} rad/s on ω added to what is executed. The robot's position and a heading tick are drawn at every step.</p>",
+        s.online_planner.title(),
+        s.follow_noise.v,
+        s.follow_noise.omega
     );
     h.push_str(&figure("q9", "set B driven along the planned paths"));
     h.push_str(&table(&dhead, drive_rows("q9")));

@@ -7,6 +7,7 @@
 
 use gridnav::grid::{Cell, OccupancyGrid};
 use gridnav::plan::{CostModel, Obstacles};
+use gridnav::world::{Case, World};
 
 /// Integer costs so that the peer is exact: a straight move is `SCALE`, a diagonal
 /// `round(SCALE sqrt 2)`.
@@ -195,4 +196,18 @@ pub fn snapshot(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
         .collect();
     v.sort();
     v
+}
+
+/// The study's six cases on their own grids, then set A on set B's grid and inflation ("A1
+/// fine"): the nine case-grids of the study's drive groups.
+pub fn study_case_grids(world: &World) -> Vec<Case> {
+    let fine = world.cases.iter().find(|c| c.name.starts_with('B')).unwrap().clone();
+    let set_a_fine = world.cases.iter().filter(|c| c.name.starts_with('A')).map(|c| Case {
+        name: format!("{} fine", c.name),
+        cell_m: fine.cell_m,
+        inflation_m: fine.inflation_m,
+        shape: fine.shape,
+        ..c.clone()
+    });
+    world.cases.iter().cloned().chain(set_a_fine).collect()
 }
