@@ -21,7 +21,7 @@
 //! - [`eval`]: Monte Carlo experiments with confidence intervals, resumable and sharded;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
 //! - [`report`]: the whole study as figures, tables and an HTML page;
-//! - [`bench`](mod@bench): the benchmarks behind `gridnav bench`.
+//! - `bench` (feature `bench`, on by default): the benchmarks behind `gridnav bench`.
 //!
 //! ```
 //! use gridnav::plan::{AStar, CostModel, Heuristic, Planner};
@@ -35,6 +35,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod control;
 pub mod error;
