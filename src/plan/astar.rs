@@ -171,7 +171,7 @@ fn search(
 ) -> Result<Plan, PlanError> {
     let spec = *grid.spec();
     let ticks = model.step_ticks(&spec);
-    let h = |c: Cell| heuristic.ticks(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), &ticks);
+    let h = |c: Cell| heuristic.ticks(&model, c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), &ticks);
     space.begin(spec.len(), model.dearest_step_ticks(&spec));
     let start_i = spec.index(start);
     let goal_i = spec.index(goal);
@@ -241,7 +241,7 @@ fn search(
             if g_next < space.g(j) {
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                let h = heuristic.ticks(c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
+                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
                 space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
             }
         }

@@ -184,6 +184,7 @@ impl CostModel {
     /// Move costs in ticks on `spec`'s grid. Under the unit model each also carries its length
     /// ([`LengthTicks`]), so that a search on them returns, among the plans of least cost, one
     /// of least length; the octile model's cost is its length, and the costmap's grows with it.
+    #[inline(always)]
     pub fn step_ticks(&self, spec: &GridSpec) -> StepCosts<u64> {
         let (diagonal, length) = match self {
             CostModel::Unit { .. } => (TICKS, LengthTicks::for_cells(spec.len())),

@@ -65,13 +65,17 @@ impl Heuristic {
         }
     }
 
-    /// The estimate in ticks, for moves costing `steps`: the heuristic's own estimate of the
-    /// cost, plus the octile distance for the length that the ticks carry (if any), each
-    /// consistent for its part, so their sum is too. Chebyshev and octile are exact sums of move
-    /// ticks, so they stay consistent in integers; the others are rounded down.
-    #[inline]
-    pub fn ticks(self, dx: u32, dy: u32, steps: &StepCosts<u64>) -> u64 {
-        let length = steps.length;
+    /// The estimate in ticks under `model`, for moves costing `steps`
+    /// ([`CostModel::step_ticks`]): the heuristic's own estimate of the cost, plus the octile
+    /// distance for the length that the unit model's ticks carry, each consistent for its part,
+    /// so their sum is too. Chebyshev and octile are exact sums of move ticks, so they stay
+    /// consistent in integers; the others are rounded down. (The model is read, not the ticks,
+    /// to know whether there is a length: where a search holds it as a constant, the octile
+    /// model's estimate then costs what it did before the unit model carried lengths.)
+    #[inline(always)]
+    pub fn ticks(self, model: &CostModel, dx: u32, dy: u32, steps: &StepCosts<u64>) -> u64 {
+        let carries = matches!(model, CostModel::Unit { .. });
+        let length = if carries { steps.length } else { super::cost::LengthTicks::NONE };
         let (straight, diagonal) = (steps.straight - length.straight, steps.diagonal - length.diagonal);
         let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
         let cost = match self {
@@ -82,7 +86,7 @@ impl Heuristic {
             // `floor`, which the baseline x86-64 target has no instruction for).
             h => (h.moves(dx, dy) * straight as f64) as u64,
         };
-        cost + length.octile(dx, dy)
+        if carries { cost + length.octile(dx, dy) } else { cost }
     }
 
     /// Whether h never overestimates (and, for all of these, is consistent) under `model`.

@@ -315,7 +315,7 @@ impl Planner for Jps {
         let blocked_start = (!bits.rows.free(s_xy.0, s_xy.1)).then_some(s_xy);
         let walk = Walk { bits, table: self.table.as_ref(), blocked_start, goal: g_xy };
         // The octile distance: the exact cost of a straight or diagonal run, and the heuristic.
-        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(dx, dy, &ticks);
+        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(&model, dx, dy, &ticks);
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;

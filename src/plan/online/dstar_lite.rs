@@ -347,7 +347,7 @@ impl DStarLite {
     }
 
     fn h(&self, a: Cell, b: Cell) -> u64 {
-        self.heuristic.ticks(a.col.abs_diff(b.col), a.row.abs_diff(b.row), &self.ticks)
+        self.heuristic.ticks(&self.model, a.col.abs_diff(b.col), a.row.abs_diff(b.row), &self.ticks)
     }
 
     /// The key of cell `i` at column `col`, row `row` (passed in: dividing an index by the
@@ -362,6 +362,7 @@ impl DStarLite {
     fn k1(&self, i: usize, col: usize, row: usize, start: Cell) -> u64 {
         let m = self.cells.g(i).min(self.cells.rhs(i));
         let h = self.heuristic.ticks(
+            &self.model,
             (col as u32).abs_diff(start.col),
             (row as u32).abs_diff(start.row),
             &self.ticks,
