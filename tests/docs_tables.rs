@@ -1,5 +1,5 @@
-//! The README's tables of deterministic results are the output of the commands printed beside
-//! them: each sits between `<!-- generated: NAME -->` and `<!-- end generated -->`, and this test
+//! The tables of deterministic results in the README and the guide (`docs/`) are the output of
+//! the commands printed beside them: each sits between `<!-- generated: NAME -->` and `<!-- end generated -->`, and this test
 //! runs the commands with the built binary, formats what they write, and fails on any
 //! difference. `scripts/docs` writes the tables instead (`GRIDNAV_DOCS=write`).
 
@@ -203,28 +203,63 @@ fn regenerate(text: &str) -> String {
     out
 }
 
+/// The README and every page of the guide in `docs/`.
+fn pages() -> Vec<std::path::PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    pages.sort();
+    pages.insert(0, root.join("README.md"));
+    pages
+}
+
 #[test]
-fn the_readme_tables_are_what_their_commands_print() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
-    let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.contains(BEGIN), "no generated tables in {}", path.display());
-    let fresh = regenerate(&text);
+fn the_docs_tables_are_what_their_commands_print() {
+    let write = std::env::var("GRIDNAV_DOCS").as_deref() == Ok("write");
+    let mut found = 0;
+    for path in pages() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        if !text.contains(BEGIN) {
+            continue;
+        }
+        found += 1;
+        let fresh = regenerate(&text);
+        if write {
+            std::fs::write(&path, &fresh).unwrap();
+            continue;
+        }
+        if fresh != text {
+            let old: Vec<&str> = text.lines().collect();
+            let new: Vec<&str> = fresh.lines().collect();
+            let first = old.iter().zip(&new).position(|(a, b)| a != b).unwrap_or(old.len().min(new.len()));
+            panic!(
+                "{}'s generated tables differ from what their commands give now (line {}):\n- {}\n+ {}\n\
+                 Look at what moved, say why in the commit, then run scripts/docs.",
+                path.display(),
+                first + 1,
+                old.get(first).unwrap_or(&""),
+                new.get(first).unwrap_or(&"")
+            );
+        }
+    }
+    assert!(found > 0, "no generated tables in the README or docs/");
+}
+
+/// docs/cli.md is what the command says of its flags (`gridnav help-markdown`, from the same
+/// definitions as `--help`), so the reference and the help cannot differ.
+#[test]
+fn the_cli_reference_is_the_commands_own() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cli.md");
+    let fresh = gridnav(&["help-markdown"]);
     if std::env::var("GRIDNAV_DOCS").as_deref() == Ok("write") {
         std::fs::write(&path, &fresh).unwrap();
         return;
     }
-    if fresh != text {
-        let old: Vec<&str> = text.lines().collect();
-        let new: Vec<&str> = fresh.lines().collect();
-        let first = old.iter().zip(&new).position(|(a, b)| a != b).unwrap_or(old.len().min(new.len()));
-        panic!(
-            "README.md's generated tables differ from what their commands give now (line {}):\n- {}\n+ {}\n\
-             Look at what moved, say why in the commit, then run scripts/docs.",
-            first + 1,
-            old.get(first).unwrap_or(&""),
-            new.get(first).unwrap_or(&"")
-        );
-    }
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(text == fresh, "docs/cli.md differs from `gridnav help-markdown`: run scripts/docs");
 }
 
 #[test]

@@ -48,6 +48,9 @@ enum Command {
     /// Benchmarks, side by side in one process.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Every flag of every command as Markdown (docs/cli.md is this, written by scripts/docs).
+    #[command(hide = true)]
+    HelpMarkdown,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
@@ -59,6 +62,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Command::Report(a) => report::run(a),
         Command::Compare(a) => report::compare(a),
         Command::Bench(c) => bench::run(c),
+        Command::HelpMarkdown => {
+            let options =
+                clap_markdown::MarkdownOptions::new().show_footer(false).show_table_of_contents(true);
+            print!("{}", clap_markdown::help_markdown_custom::<Args>(&options));
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 

@@ -1,0 +1,130 @@
+//! The example commands of the README and of the guide's index run: each `gridnav ...` line of
+//! their `sh` blocks (with its `\` continuations, and the `R=` and `M=` folders they set) is run
+//! with the built binary in a fresh folder, and must exit 0; one that prints JSON must print JSON.
+//! Commands that read ../shared (Nav2's and Moving AI's maps) say plainly that they did not run
+//! where it is absent, and fail in CI, which has it.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The commands of a page's `sh` blocks, joined across `\`, with the variables set before them.
+fn commands(text: &str) -> Vec<(Vec<(String, String)>, String)> {
+    let mut out = Vec::new();
+    let mut vars: Vec<(String, String)> = Vec::new();
+    let mut in_sh = false;
+    let mut pending = String::new();
+    for line in text.lines() {
+        if line.starts_with("```") {
+            in_sh = !in_sh && line.trim() == "```sh";
+            continue;
+        }
+        if !in_sh {
+            continue;
+        }
+        let code = line.split("  #").next().unwrap_or("").trim_end();
+        let code = code.trim_start();
+        if !pending.is_empty() {
+            pending.push(' ');
+            pending.push_str(code.trim_end_matches('\\').trim());
+            if !code.ends_with('\\') {
+                out.push((vars.clone(), std::mem::take(&mut pending)));
+            }
+            continue;
+        }
+        if let Some((name, value)) =
+            code.split_once('=').filter(|(n, _)| n.chars().all(|c| c.is_ascii_uppercase()))
+        {
+            vars.retain(|(n, _)| n != name);
+            vars.push((name.to_string(), value.split_whitespace().next().unwrap_or("").to_string()));
+        } else if code.starts_with("gridnav ") {
+            if code.ends_with('\\') {
+                pending = code.trim_end_matches('\\').trim().to_string();
+            } else {
+                out.push((vars.clone(), code.to_string()));
+            }
+        }
+    }
+    out
+}
+
+/// The words of a command line, its variables expanded, `../shared` and `scenarios/` resolved
+/// from the repository.
+fn words(vars: &[(String, String)], line: &str, root: &Path) -> Vec<String> {
+    let mut line = line.to_string();
+    for (name, value) in vars {
+        line = line.replace(&format!("${name}"), value);
+    }
+    line.split_whitespace()
+        .skip(1)
+        .map(|w| {
+            let w = w.replace("../shared", &root.join("../shared").to_string_lossy());
+            if w.starts_with("scenarios/") { root.join(&w).to_string_lossy().into_owned() } else { w }
+        })
+        .collect()
+}
+
+fn run_page(page: &str) -> usize {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join(page)).unwrap();
+    let shared = root.join("../shared").exists();
+    let mut ran = 0;
+    for (k, (vars, line)) in commands(&text).into_iter().enumerate() {
+        let mut args = words(&vars, &line, root);
+        for a in &mut args {
+            // A file the user downloads from the dataset; ../shared holds one.
+            if a == "ds1_Landmark_Groundtruth.dat" {
+                *a = root
+                    .join("../shared/data/ds1/ds1_Landmark_Groundtruth.dat")
+                    .to_string_lossy()
+                    .into_owned();
+            }
+        }
+        let needs_shared = args.iter().any(|a| a.contains("../shared"));
+        if needs_shared && !shared {
+            assert!(std::env::var("CI").is_err(), "{page}: ../shared is missing in CI: {line}");
+            eprintln!("{page}: not run, ../shared is absent: {line}");
+            continue;
+        }
+        let tag = page.replace(['/', '.'], "_");
+        let dir: PathBuf =
+            std::env::temp_dir().join(format!("gridnav-example-{}-{tag}-{k}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_gridnav")).args(&args).current_dir(&dir).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{page}: `{line}` exited {:?}:\n{}",
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if args.iter().any(|a| a == "--json") {
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                serde_json::from_str::<serde_json::Value>(&text).is_ok(),
+                "{page}: `{line}` printed no JSON"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        ran += 1;
+    }
+    ran
+}
+
+#[test]
+fn the_readme_examples_run() {
+    assert!(run_page("README.md") >= 6);
+}
+
+#[test]
+fn the_guide_index_examples_run() {
+    assert!(run_page("docs/README.md") >= 6);
+}
+
+#[test]
+fn commands_are_read_across_continuations_with_their_folders() {
+    let text = "```sh\nR=../x  # a folder\ngridnav plan --case A1 \\\n    --json   # a comment\n```\n```python\ngridnav no\n```\n";
+    let c = commands(text);
+    assert_eq!(c.len(), 1);
+    assert_eq!(c[0].1, "gridnav plan --case A1 --json");
+    assert_eq!(c[0].0, [("R".to_string(), "../x".to_string())]);
+}
