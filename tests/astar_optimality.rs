@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{MODELS, reference_cost, reference_plan, same_cost, same_length};
+use common::{MODELS, reference_cost, reference_plan, same_cost, same_length, ties_by_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
 use gridnav::plan::{AStar, Heuristic, Jps, Planner, Precompute, path_cost};
 use proptest::prelude::*;
@@ -54,7 +54,7 @@ proptest! {
                         prop_assert!(same_cost(plan.cost, best), "{model:?} {h:?}: {} vs {best}\n{grid}", plan.cost);
                         let length = plan.length_m(grid.spec());
                         prop_assert!(
-                            same_length(length, shortest),
+                            !ties_by_length(model) || same_length(length, shortest),
                             "{model:?} {h:?}: length {length} vs {shortest}\n{grid}"
                         );
                         prop_assert_eq!(plan.cells.first(), Some(&start));

@@ -1,8 +1,10 @@
-//! The example commands of the README and of the guide's index run: each `gridnav ...` line of
-//! their `sh` blocks (with its `\` continuations, and the `R=` and `M=` folders they set) is run
-//! with the built binary in a fresh folder, and must exit 0; one that prints JSON must print JSON.
-//! Commands that read ../shared (Nav2's and Moving AI's maps) say plainly that they did not run
-//! where it is absent, and fail in CI, which has it.
+//! The example commands of the README and of every page of the guide run: each `gridnav ...` line
+//! of their `sh` blocks (with its `\` continuations, and the `R=` and `M=` folders they set) is
+//! run with the built binary in a fresh folder, and must exit 0; one that prints JSON must print
+//! JSON. A bare Moving AI map name (`arena.map`) is read from ../shared/bench/movingai. Commands
+//! that read ../shared say plainly that they did not run where it is absent, and fail in CI, which
+//! has it. Not run, and said so: the benchmarks (`gridnav bench`, timings of minutes) and lines
+//! that need a cluster's variables (`${SLURM_...}`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -79,6 +81,15 @@ fn run_page(page: &str) -> usize {
                     .into_owned();
             }
         }
+        if line.starts_with("gridnav bench") || line.contains("${") {
+            eprintln!("{page}: not run (a benchmark, or a cluster's variables): {line}");
+            continue;
+        }
+        for a in &mut args {
+            if a.ends_with(".map") && !a.contains('/') {
+                *a = root.join("../shared/bench/movingai").join(&*a).to_string_lossy().into_owned();
+            }
+        }
         let needs_shared = args.iter().any(|a| a.contains("../shared"));
         if needs_shared && !shared {
             assert!(std::env::var("CI").is_err(), "{page}: ../shared is missing in CI: {line}");
@@ -89,7 +100,8 @@ fn run_page(page: &str) -> usize {
         let dir: PathBuf =
             std::env::temp_dir().join(format!("gridnav-example-{}-{tag}-{k}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        // A command that writes one of the guide's figures writes into docs/ there.
+        std::fs::create_dir_all(dir.join("docs")).unwrap();
         let out = Command::new(env!("CARGO_BIN_EXE_gridnav")).args(&args).current_dir(&dir).output().unwrap();
         assert!(
             out.status.success(),
@@ -118,6 +130,19 @@ fn the_readme_examples_run() {
 #[test]
 fn the_guide_index_examples_run() {
     assert!(run_page("docs/README.md") >= 6);
+}
+
+#[test]
+fn the_guide_pages_examples_run() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs");
+    let mut pages: Vec<String> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".md") && n != "README.md")
+        .collect();
+    pages.sort();
+    let ran: usize = pages.iter().map(|p| run_page(&format!("docs/{p}"))).sum();
+    assert!(ran >= 5, "{ran} commands ran");
 }
 
 #[test]

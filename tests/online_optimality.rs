@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{MODELS, reference_cost, reference_plan, same_cost, same_length};
+use common::{MODELS, reference_cost, reference_plan, same_cost, same_length, ties_by_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
 use gridnav::plan::online::{DStarLite, OnlineConfig, OnlinePlanner, Replanner, run_online};
 use gridnav::plan::{AStar, Heuristic};
@@ -83,7 +83,7 @@ proptest! {
                     .length_m(truth.spec());
                 let shortest = best.map_or(f64::NAN, |(_, l)| l);
                 prop_assert!(
-                    same_length(length, shortest),
+                    !ties_by_length(model) || same_length(length, shortest),
                     "{} {:?} step {}: length {} vs shortest {}\n{}", planner_name, model, k, length, shortest, known
                 );
             }
@@ -282,6 +282,48 @@ fn dstar_lite_keeps_a_cell_whose_class_flips_at_the_same_k1() {
                 }
                 _ => assert_eq!(d.is_ok(), a.is_ok(), "from {at:?}: {d:?} against {a:?}"),
             }
+        }
+    }
+}
+
+/// Found by the property test above once it compared lengths: after plans that found no path,
+/// D* Lite handed back its last path unchecked (nothing changed since the failed plan), made on
+/// the map known at the start; planning from an obstacle cell under the octile model without
+/// corner cutting, its first move was a diagonal past a corner sensed blocked since, shorter
+/// than any legal path, while its cost was the legal plan's.
+#[test]
+fn dstar_lite_from_an_obstacle_cell_plans_no_diagonal_past_a_blocked_corner() {
+    use gridnav::plan::Planner;
+    use gridnav::plan::online::OnlineSession;
+    let spec = GridSpec::with_size(5, 9, 0.5).unwrap();
+    let mut costs = vec![254u8; 45];
+    for (i, c) in [(19, 0), (24, 145), (42, 6), (43, 97), (44, 0)] {
+        costs[i] = c;
+    }
+    let truth = OccupancyGrid::from_costs(spec, costs).unwrap();
+    let (start, goal) = (Cell::new(4, 8), Cell::new(4, 3));
+    let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
+    let h = Heuristic::tightest(&model);
+    let mut session = OnlineSession::with_prior(&truth, DStarLite::new(model, h, spec, goal), 2, 60);
+    let mut astar = AStar::new(model, h);
+    let hops = [(16, 3), (18, 2), (0, 2), (3, 8), (17, 12), (2, 8), (8, 9), (3, 4)];
+    for at in std::iter::once(start).chain(hops.iter().map(|&(c, r)| Cell::new(c % 5, r % 9))) {
+        session.sense(at);
+        let d = session.plan_from(at);
+        let a = astar.plan(session.known(), at, goal);
+        if let (Ok(d), Ok(a)) = (&d, &a) {
+            let walked = gridnav::plan::path_cost(&model, session.known(), &d.cells);
+            assert!(
+                walked.is_some_and(|c| same_cost(c, d.cost)),
+                "from {at:?}: {:?} walks {walked:?}",
+                d.cells
+            );
+            assert!(
+                same_cost(d.cost, a.cost) && same_length(d.length_m(&spec), a.length_m(&spec)),
+                "from {at:?}"
+            );
+        } else {
+            assert_eq!(d.is_ok(), a.is_ok(), "from {at:?}");
         }
     }
 }

@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{MODELS, reference_cost, same_cost};
+use common::{MODELS, reference_plan, same_cost, same_length, ties_by_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
 use gridnav::plan::Heuristic;
 use gridnav::plan::online::{DStarLite, OnlinePlanner, OnlineSession};
@@ -57,7 +57,8 @@ fn random_cell(rng: &mut ChaCha8Rng, spec: &GridSpec) -> Cell {
     Cell::new(rng.random_range(0..spec.cols()), rng.random_range(0..spec.rows()))
 }
 
-/// The plan's cost against the reference on the map the session knows now.
+/// The plan's cost, its length among the least-cost plans, and its cells' walk against the
+/// reference on the map the session knows now.
 fn check<P: OnlinePlanner>(
     session: &mut OnlineSession<'_, P>,
     at: Cell,
@@ -66,19 +67,25 @@ fn check<P: OnlinePlanner>(
     seed: u64,
 ) -> Option<Vec<Cell>> {
     let plan = session.plan_from(at);
-    let want = reference_cost(session.known(), w.model, at, goal);
+    let want = reference_plan(session.known(), w.model, at, goal);
     let spec = w.truth.spec();
     match (&plan, want) {
-        (Ok(p), Some(c)) => assert!(
-            same_cost(p.cost, c),
-            "seed {seed}, {:?}, {}x{}, prior {}, radius {}, from {at:?} to {goal:?}: {} against the reference's {c}",
-            w.model,
-            spec.cols(),
-            spec.rows(),
-            w.prior,
-            w.radius,
-            p.cost
-        ),
+        (Ok(p), Some((c, length))) => {
+            let walked = gridnav::plan::path_cost(&w.model, session.known(), &p.cells);
+            assert!(
+                same_cost(p.cost, c)
+                    && (!ties_by_length(w.model) || same_length(p.length_m(spec), length))
+                    && walked.is_some_and(|x| same_cost(x, c)),
+                "seed {seed}, {:?}, {}x{}, prior {}, radius {}, from {at:?} to {goal:?}: cost {} length {} (walked {walked:?}) against the reference's {c} and {length}",
+                w.model,
+                spec.cols(),
+                spec.rows(),
+                w.prior,
+                w.radius,
+                p.cost,
+                p.length_m(spec)
+            )
+        }
         (Err(_), None) => {}
         _ => panic!("seed {seed}, {:?}, from {at:?} to {goal:?}: {:?} against {want:?}", w.model, plan),
     }

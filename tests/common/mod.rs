@@ -143,6 +143,17 @@ pub fn reference_plan(grid: &OccupancyGrid, model: CostModel, start: Cell, goal:
         .map(|(_, best)| (best.cost as f64 / SCALE, best.length_cells() * r))
 }
 
+/// Whether gridnav and the reference both break ties of cost by length exactly under `model`:
+/// the unit model's costs count moves (exact integers in both) and the octile model's cost is
+/// the length itself. The costmap model's costs are rounded differently in each (ticks of 2^-32
+/// of a cell, and 1e-9 here), and two plans of equal cost in exact arithmetic (a detour through
+/// free cells against a shorter way through cells of cost 126 at penalty 2, say) are then told
+/// apart by rounding: the soak test met one (seed 16783, 2.62 m against the reference's 4.04 m
+/// at the same cost, gridnav's the shorter).
+pub fn ties_by_length(model: CostModel) -> bool {
+    !matches!(model, CostModel::Costmap { .. })
+}
+
 /// Lengths in metres agree to within the rounding of a sum of moves.
 pub fn same_length(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(1.0)

@@ -854,6 +854,11 @@ impl DStarLite {
         // successor's cost-to-goal plus the step, is then exact.
         let ticks = self.cells.rhs(self.spec.index(from));
         if ticks == INF {
+            // The last path was made on a map this call's changes may have altered: the next
+            // plan, even one with nothing new to repair, must check it again (kept unchecked, a
+            // robot pushed into an obstacle cell after two failed plans was handed a diagonal
+            // past a corner that had since been sensed blocked).
+            self.path.clear();
             return Err(PlanError::NoPath);
         }
         let cells = self.extract(model, known, from, !changed && expanded == 0).ok_or(PlanError::NoPath)?;
