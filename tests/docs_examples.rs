@@ -1,7 +1,7 @@
 //! The example commands of the README and of every page of the guide run: each `gridnav ...` line
 //! of their `sh` blocks (with its `\` continuations, and the `R=` and `M=` folders they set) is
 //! run with the built binary in a fresh folder, and must exit 0; one that prints JSON must print
-//! JSON. A bare Moving AI map name (`arena.map`) is read from ../shared/bench/movingai. Commands
+//! JSON; and what each prints is pinned as a snapshot (`tests/snapshots/docs_examples__*`). A bare Moving AI map name (`arena.map`) is read from ../shared/bench/movingai. Commands
 //! that read ../shared say plainly that they did not run where it is absent, and fail in CI, which
 //! has it. Not run, and said so: the benchmarks (`gridnav bench`, timings of minutes) and lines
 //! that need a cluster's variables (`${SLURM_...}`).
@@ -109,13 +109,19 @@ fn run_page(page: &str) -> usize {
             out.status.code(),
             String::from_utf8_lossy(&out.stderr)
         );
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
         if args.iter().any(|a| a == "--json") {
-            let text = String::from_utf8_lossy(&out.stdout);
             assert!(
                 serde_json::from_str::<serde_json::Value>(&text).is_ok(),
                 "{page}: `{line}` printed no JSON"
             );
         }
+        // What it prints is deterministic (no example here times anything): pinned, with the
+        // machine's folders taken out, and reviewed like code when it moves.
+        let text = text.replace(&*root.to_string_lossy(), "<repo>").replace(&*dir.to_string_lossy(), "<dir>");
+        insta::with_settings!({ description => line.clone(), omit_expression => true }, {
+            insta::assert_snapshot!(format!("{tag}-{k}"), text);
+        });
         let _ = std::fs::remove_dir_all(&dir);
         ran += 1;
     }

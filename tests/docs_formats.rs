@@ -53,7 +53,9 @@ fn every_field_the_commands_write_is_in_docs_formats() {
         fields.extend(text.lines().next().unwrap().split(',').map(str::to_string));
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let page = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/formats.md")).unwrap();
+    let page =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/formats.md"))
+            .unwrap();
     let missing: Vec<&String> = fields.iter().filter(|f| !page.contains(&format!("`{f}`"))).collect();
     assert!(fields.len() > 80, "{} fields", fields.len());
     assert!(missing.is_empty(), "docs/formats.md does not name {missing:?}");
