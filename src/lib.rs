@@ -17,6 +17,7 @@
 //!     ([`plan::smooth`]);
 //! - [`control`]: the unicycle motion model, the study's acceleration-limited P-controller and
 //!   regulated pure pursuit (Macenski et al. 2023);
+//! - [`estimate`]: the pose from odometry and sightings of landmarks (dead reckoning, an EKF);
 //! - [`sim`]: drives (follow a path, or plan while driving) with seeded noise, and batches;
 //! - [`eval`]: Monte Carlo experiments with confidence intervals, resumable and sharded;
 //! - [`figure`]: figures as layers, written as SVG and rendered to PNG;
@@ -39,6 +40,7 @@
 pub mod bench;
 pub mod control;
 pub mod error;
+pub mod estimate;
 pub mod eval;
 pub mod figure;
 pub mod geometry;

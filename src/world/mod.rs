@@ -10,6 +10,7 @@
 //! start and goal cells, the way out for a start parked inside the zone, and the distance field.
 
 pub mod movingai;
+pub mod mrclam_log;
 pub mod ros_map;
 pub mod scenario;
 pub mod utias;

@@ -1,0 +1,113 @@
+//! Estimators: the robot's pose from its odometry and the landmarks it sees, when it does not
+//! know it.
+//!
+//! An [`Estimator`] predicts with the odometry it is given (the speeds the robot commanded) and
+//! updates on a range-and-bearing sighting of a known landmark; it never sees the true pose. The
+//! algorithms follow Thrun, Burgard & Fox, Probabilistic Robotics (2005):
+//!
+//! - [`DeadReckoning`]: the velocity motion model alone (its covariance grows without bound);
+//! - [`Ekf`]: EKF localisation with known correspondences (Table 7.2), angles wrapped in the
+//!   innovation, sightings gated by their normalised innovation squared.
+//!
+//! ```
+//! use gridnav::estimate::{Ekf, Estimator, MotionNoise, RangeBearing, SensorNoise};
+//! use gridnav::geometry::{Point, Pose, Twist};
+//! let mut ekf = Ekf::new(Pose::new(0.0, 0.0, 0.0), [0.01, 0.01, 0.01], MotionNoise::speeds(0.02, 0.02), SensorNoise::default());
+//! ekf.predict(Twist::new(0.2, 0.0), 0.1);
+//! let seen = ekf.update(RangeBearing { range: 1.98, bearing: 0.0 }, Point::new(2.0, 0.0));
+//! assert!(seen.accepted);
+//! assert!(ekf.covariance()[0][0] < 0.01);
+//! ```
+
+mod dead_reckoning;
+mod ekf;
+mod linalg;
+
+pub use dead_reckoning::DeadReckoning;
+pub use ekf::Ekf;
+
+use crate::geometry::{Point, Pose, Twist, angle_diff};
+
+/// A sighting: range (m) and bearing (rad, counter-clockwise from the heading).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeBearing {
+    pub range: f64,
+    pub bearing: f64,
+}
+
+impl RangeBearing {
+    /// What a robot at `pose` sees of `landmark`, without noise.
+    pub fn of(pose: Pose, landmark: Point) -> RangeBearing {
+        let (dx, dy) = (landmark.x - pose.x, landmark.y - pose.y);
+        RangeBearing { range: dx.hypot(dy), bearing: angle_diff(dy.atan2(dx), pose.theta) }
+    }
+}
+
+/// The noise of the executed speeds, as the estimator believes it: standard deviations of
+/// additive noise (the study's model: `--noise-v`, `--noise-w`), plus Probabilistic Robotics'
+/// terms proportional to the speeds (`alpha`: v's variance grows by `alpha[0] v^2 + alpha[1]
+/// omega^2`, omega's by `alpha[2] v^2 + alpha[3] omega^2`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotionNoise {
+    pub sd_v: f64,
+    pub sd_omega: f64,
+    pub alpha: [f64; 4],
+}
+
+impl MotionNoise {
+    /// Additive noise only.
+    pub fn speeds(sd_v: f64, sd_omega: f64) -> Self {
+        MotionNoise { sd_v, sd_omega, alpha: [0.0; 4] }
+    }
+
+    /// The covariance of the executed (v, omega) for a command `u`.
+    pub fn covariance(&self, u: Twist) -> [f64; 2] {
+        let (v2, w2) = (u.v * u.v, u.omega * u.omega);
+        let a = self.alpha;
+        [self.sd_v * self.sd_v + a[0] * v2 + a[1] * w2, self.sd_omega * self.sd_omega + a[2] * v2 + a[3] * w2]
+    }
+}
+
+/// The noise of a sighting: standard deviations of range (m) and bearing (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorNoise {
+    pub sd_range: f64,
+    pub sd_bearing: f64,
+}
+
+impl Default for SensorNoise {
+    /// 5 cm and 0.02 rad (about a degree).
+    fn default() -> Self {
+        SensorNoise { sd_range: 0.05, sd_bearing: 0.02 }
+    }
+}
+
+/// What an update made of a sighting.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Update {
+    /// The normalised innovation squared (chi-square with 2 degrees of freedom when the filter
+    /// is consistent), where the estimator has one.
+    pub nis: Option<f64>,
+    /// False when the sighting was rejected as an outlier.
+    pub accepted: bool,
+}
+
+/// Estimates the pose from odometry and sightings.
+pub trait Estimator {
+    /// Moves the estimate by the odometry `u` held for `dt` seconds.
+    fn predict(&mut self, u: Twist, dt: f64);
+    /// Corrects it by a sighting `z` of the landmark at `landmark`.
+    fn update(&mut self, z: RangeBearing, landmark: Point) -> Update;
+    fn pose(&self) -> Pose;
+    /// The covariance of (x, y, theta).
+    fn covariance(&self) -> [[f64; 3]; 3];
+    fn name(&self) -> &'static str;
+}
+
+/// The normalised estimation error squared of `estimate` (with covariance `p`) against `truth`:
+/// chi-square with 3 degrees of freedom when the estimator is consistent (Bar-Shalom, Li &
+/// Kirubarajan 2001, 5.4).
+pub fn nees(truth: Pose, estimate: Pose, p: &[[f64; 3]; 3]) -> f64 {
+    let e = [truth.x - estimate.x, truth.y - estimate.y, angle_diff(truth.theta, estimate.theta)];
+    linalg::quadratic_form_inv3(p, e)
+}

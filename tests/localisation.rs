@@ -1,0 +1,136 @@
+//! The estimators against the truth in simulation: the EKF is consistent (its NEES, averaged over
+//! seeds at each step, lies in the two-sided 95 % chi-square band for 3 degrees of freedom at 90 %
+//! of the steps or more, Bar-Shalom's test) when it knows the noise, and the same test fails when
+//! it believes the odometry ten times better than it is; dead reckoning drifts where the EKF does
+//! not. And the real ds1 logs parse, with the other robots' sightings counted, not used.
+
+use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, RangeBearing, SensorNoise, nees};
+use gridnav::geometry::{Point, Pose, Twist};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+const DT: f64 = 0.1;
+const STEPS: usize = 300;
+
+/// The study's noise on the executed speeds (Q9) and a camera like ds1's.
+const SD_V: f64 = 0.02;
+const SD_W: f64 = 0.02;
+const SENSOR: SensorNoise = SensorNoise { sd_range: 0.05, sd_bearing: 0.02 };
+
+/// What the robot could see from `pose` (ds1's band and field of view: 0.5-7.5 m, +-0.54 rad).
+fn visible(pose: Pose, landmark: Point) -> Option<RangeBearing> {
+    let z = RangeBearing::of(pose, landmark);
+    (z.range >= 0.5 && z.range <= 7.5 && z.bearing.abs() <= 0.54).then_some(z)
+}
+
+/// One seed's drive round the study's world: the NEES of `make`'s estimator at every step, and
+/// its final position error.
+fn drive<E: Estimator>(seed: u64, make: impl Fn(Pose) -> E) -> (Vec<f64>, f64) {
+    let world = gridnav::world::builtin();
+    let landmarks = world.landmark_points();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let gauss = |rng: &mut ChaCha8Rng, sd: f64| Normal::new(0.0, sd).unwrap().sample(rng);
+    let mut truth = Pose::new(1.5, -1.0, 0.3);
+    // The filter starts where it believes, drawn from its own initial covariance.
+    let start = Pose::new(
+        truth.x + gauss(&mut rng, 0.02),
+        truth.y + gauss(&mut rng, 0.02),
+        truth.theta + gauss(&mut rng, 0.02),
+    );
+    let mut estimator = make(start);
+    let mut out = Vec::with_capacity(STEPS);
+    for step in 0..STEPS {
+        // A slow loop, turning one way then the other.
+        let u = Twist::new(0.25, if (step / 100) % 2 == 0 { 0.2 } else { -0.15 });
+        let executed = Twist::new(u.v + gauss(&mut rng, SD_V), u.omega + gauss(&mut rng, SD_W));
+        truth = gridnav::control::motion_model::step(truth, executed, DT);
+        estimator.predict(u, DT);
+        for &m in &landmarks {
+            if let Some(z) = visible(truth, m)
+                && rng.random::<f64>() < 0.3
+            {
+                let seen = RangeBearing {
+                    range: z.range + gauss(&mut rng, SENSOR.sd_range),
+                    bearing: z.bearing + gauss(&mut rng, SENSOR.sd_bearing),
+                };
+                estimator.update(seen, m);
+            }
+        }
+        out.push(nees(truth, estimator.pose(), &estimator.covariance()));
+    }
+    let error = truth.position().distance(estimator.pose().position());
+    (out, error)
+}
+
+/// The share of steps whose NEES, averaged over `seeds`, lies in the two-sided 95 % band.
+fn share_in_band<E: Estimator>(seeds: u64, make: impl Fn(Pose) -> E + Copy) -> (f64, f64) {
+    let runs: Vec<(Vec<f64>, f64)> = (0..seeds).map(|s| drive(s, make)).collect();
+    let n = seeds as f64;
+    let chi = ChiSquared::new(3.0 * n).unwrap();
+    let (lo, hi) = (chi.inverse_cdf(0.025) / n, chi.inverse_cdf(0.975) / n);
+    let inside = (0..STEPS)
+        .filter(|&k| {
+            let mean = runs.iter().map(|(e, _)| e[k]).sum::<f64>() / n;
+            (lo..=hi).contains(&mean)
+        })
+        .count();
+    let rmse = (runs.iter().map(|(_, e)| e * e).sum::<f64>() / n).sqrt();
+    (inside as f64 / STEPS as f64, rmse)
+}
+
+#[test]
+fn the_ekf_is_consistent_when_it_knows_the_noise() {
+    let ekf = |start| Ekf::new(start, [0.02; 3], MotionNoise::speeds(SD_V, SD_W), SENSOR);
+    let (share, rmse) = share_in_band(200, ekf);
+    assert!(share >= 0.9, "mean NEES in the 95 % band at {:.1} % of the steps", 100.0 * share);
+    assert!(rmse < 0.1, "final position RMSE {rmse:.3} m");
+}
+
+#[test]
+fn the_consistency_test_fails_on_a_wrong_noise_model() {
+    // Believing the odometry ten times better than it is: overconfident, the NEES far above 3.
+    let ekf = |start| Ekf::new(start, [0.02; 3], MotionNoise::speeds(SD_V / 10.0, SD_W / 10.0), SENSOR);
+    let (share, _) = share_in_band(200, ekf);
+    assert!(share < 0.5, "mean NEES in the band at {:.1} % of the steps", 100.0 * share);
+}
+
+#[test]
+fn dead_reckoning_drifts_where_the_ekf_does_not() {
+    let (_, dead) =
+        share_in_band(20, |start| DeadReckoning::new(start, [0.02; 3], MotionNoise::speeds(SD_V, SD_W)));
+    let (_, ekf) =
+        share_in_band(20, |start| Ekf::new(start, [0.02; 3], MotionNoise::speeds(SD_V, SD_W), SENSOR));
+    assert!(dead > 3.0 * ekf, "dead reckoning {dead:.3} m against the EKF's {ekf:.3} m");
+}
+
+#[test]
+fn the_ds1_logs_parse_with_other_robots_counted_not_used() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ds1");
+    if !dir.exists() {
+        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
+        eprintln!("skipped: {} is absent (the data lives in ../shared, not in the repo)", dir.display());
+        return;
+    }
+    let landmarks = gridnav::world::utias::load(&dir.join("ds1_Landmark_Groundtruth.dat")).unwrap();
+    let log = gridnav::world::mrclam_log::Log::load(
+        &dir.join("ds1_Control.dat"),
+        &dir.join("ds1_Measurement.dat"),
+        &dir.join("ds1_Barcodes.dat"),
+        &landmarks,
+    )
+    .unwrap();
+    let total = log.sightings.len() + log.robot_sightings + log.unknown_sightings;
+    assert_eq!(total, 6167, "every sighting row is used or counted");
+    assert!(
+        log.robot_sightings > 0 && log.sightings.len() > 5000,
+        "{} landmark, {} robot",
+        log.sightings.len(),
+        log.robot_sightings
+    );
+    let span = log.odometry.last().unwrap().t - log.odometry[0].t;
+    assert!((1200.0..1500.0).contains(&span), "about 23 minutes of odometry: {span} s");
+    // The camera's band and field of view, as SOURCES.md gives them.
+    assert!(log.sightings.iter().all(|s| s.range > 0.9 && s.range < 7.7 && s.bearing.abs() < 0.55));
+}
