@@ -14,8 +14,7 @@ pub struct DeadReckoning {
 
 impl DeadReckoning {
     pub fn new(start: Pose, sd: [f64; 3], motion: MotionNoise) -> Self {
-        let cov = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { sd[i] * sd[i] } else { 0.0 }));
-        DeadReckoning { mean: start, cov, motion }
+        DeadReckoning { mean: start, cov: super::linalg::diagonal(sd), motion }
     }
 }
 

@@ -24,8 +24,7 @@ pub struct Ekf {
 impl Ekf {
     /// A filter at `start` with the given standard deviations of x, y and theta.
     pub fn new(start: Pose, sd: [f64; 3], motion: MotionNoise, sensor: SensorNoise) -> Self {
-        let cov = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { sd[i] * sd[i] } else { 0.0 }));
-        Ekf { mean: start, cov, motion, sensor, gate: GATE_NIS }
+        Ekf { mean: start, cov: super::linalg::diagonal(sd), motion, sensor, gate: GATE_NIS }
     }
 }
 

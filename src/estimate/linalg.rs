@@ -2,6 +2,11 @@
 
 pub type M3 = [[f64; 3]; 3];
 
+/// The covariance of independent errors with standard deviations `sd`.
+pub fn diagonal(sd: [f64; 3]) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| if i == j { sd[i] * sd[i] } else { 0.0 }))
+}
+
 pub fn mul3(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
 }

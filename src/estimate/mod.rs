@@ -24,7 +24,7 @@ mod ekf;
 mod linalg;
 
 pub use dead_reckoning::DeadReckoning;
-pub use ekf::Ekf;
+pub use ekf::{Ekf, GATE_NIS};
 
 use crate::geometry::{Point, Pose, Twist, angle_diff};
 
