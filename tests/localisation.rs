@@ -134,3 +134,77 @@ fn the_ds1_logs_parse_with_other_robots_counted_not_used() {
     // The camera's band and field of view, as SOURCES.md gives them.
     assert!(log.sightings.iter().all(|s| s.range > 0.9 && s.range < 7.7 && s.bearing.abs() < 0.55));
 }
+
+fn ds1(file: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ds1").join(file)
+}
+
+fn localize(extra: &[&str], out: &std::path::Path) -> std::process::Output {
+    let (o, m, b) = (ds1("ds1_Control.dat"), ds1("ds1_Measurement.dat"), ds1("ds1_Barcodes.dat"));
+    std::process::Command::new(env!("CARGO_BIN_EXE_gridnav"))
+        .args(["localize", "--odometry", o.to_str().unwrap(), "--measurements", m.to_str().unwrap()])
+        .args(["--barcodes", b.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// The EKF over the whole real log keeps its innovations consistent and ends metres from where
+/// dead reckoning from the same start does; both write their four files.
+#[test]
+fn the_ekf_follows_the_real_log_where_dead_reckoning_drifts() {
+    if !ds1("ds1_Control.dat").exists() {
+        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
+        eprintln!("skipped: ../shared/data/ds1 is absent");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("gridnav-localize-{}", std::process::id()));
+    let read = |sub: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(sub).join("localize.json")).unwrap()).unwrap()
+    };
+    for (sub, estimator) in [("ekf", "ekf"), ("odo", "odometry")] {
+        let out = localize(&["--estimator", estimator], &dir.join(sub));
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        for f in ["trajectory.csv", "localize.json", "localize.svg", "localize.png"] {
+            assert!(dir.join(sub).join(f).exists(), "{sub}/{f}");
+        }
+    }
+    let (ekf, odo) = (read("ekf"), read("odo"));
+    let share = ekf["nis_within_95"].as_f64().unwrap();
+    assert!((0.9..=0.99).contains(&share), "NIS inside its 95 % bound for {share}");
+    assert_eq!(ekf["start_source"], "fitted to the sightings before the robot first moves");
+    let end = |v: &serde_json::Value| (v["end"][0].as_f64().unwrap(), v["end"][1].as_f64().unwrap());
+    let ((ex, ey), (ox, oy)) = (end(&ekf), end(&odo));
+    assert!((ex - ox).hypot(ey - oy) > 3.0, "dead reckoning ends at ({ox}, {oy}), the EKF at ({ex}, {ey})");
+    let rows = std::fs::read_to_string(dir.join("ekf/trajectory.csv")).unwrap().lines().count();
+    assert_eq!(rows, 1 + ekf["odometry_rows"].as_u64().unwrap() as usize);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_malformed_log_line_names_its_file_line_and_field_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("gridnav-localize-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let odometry = dir.join("odo.dat");
+    std::fs::write(&odometry, "# t v w\n1.0 0.1 0.0\n0.9 0.1 0.0\n").unwrap();
+    let sightings = dir.join("m.dat");
+    std::fs::write(&sightings, "1.0 63 2.0 0.1\n").unwrap();
+    let barcodes = dir.join("b.dat");
+    std::fs::write(&barcodes, "6 63\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gridnav"))
+        .args([
+            "localize",
+            "--odometry",
+            odometry.to_str().unwrap(),
+            "--measurements",
+            sightings.to_str().unwrap(),
+        ])
+        .args(["--barcodes", barcodes.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("odo.dat:3: field `time`: time goes backwards"), "{err}");
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -4,6 +4,7 @@
 mod bench;
 mod drive;
 mod eval;
+mod localize;
 mod map;
 mod plan;
 mod report;
@@ -45,6 +46,9 @@ enum Command {
     Report(report::ReportArgs),
     /// The coarse-versus-fine comparison (Q11) over many seeds, as a table.
     Compare(report::CompareArgs),
+    /// An estimator (EKF, or dead reckoning) over a recorded MRCLAM log of odometry and
+    /// landmark sightings: the trajectory, its innovation statistics and a figure.
+    Localize(localize::LocalizeArgs),
     /// Benchmarks, side by side in one process.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -61,6 +65,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Command::Eval(a) => eval::run(a),
         Command::Report(a) => report::run(a),
         Command::Compare(a) => report::compare(a),
+        Command::Localize(a) => localize::run(a),
         Command::Bench(c) => bench::run(c),
         Command::HelpMarkdown => {
             let options =
@@ -132,7 +137,7 @@ pub fn parse_penalty(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_positive(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_positive(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a positive number, got `{s}`")),

@@ -22,6 +22,7 @@
 mod dead_reckoning;
 mod ekf;
 mod linalg;
+pub mod log;
 
 pub use dead_reckoning::DeadReckoning;
 pub use ekf::{Ekf, GATE_NIS};

@@ -14,7 +14,9 @@ pub mod robustness;
 pub mod terrain;
 
 pub use driving::{ComparisonRow, DriveRow, Driving, comparison_csv, driving, grid_comparison};
-pub use panels::{drive_panel, offline_panel, online_panel, trajectory_layer};
+pub use panels::{
+    SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, offline_panel, online_panel, trajectory_layer,
+};
 pub use planning::{CaseRun, HeuristicRow, Planning, PlanningRow, first_online_plan, planning, run_case};
 pub use robustness::Robustness;
 

@@ -1,0 +1,157 @@
+//! An estimator run over a recorded log: each odometry row's speeds held until the next row, each
+//! sighting applied at its time; and the start pose a log does not give, fitted to the sightings
+//! made while the robot stood still.
+
+use super::{Estimator, RangeBearing, SensorNoise};
+use crate::geometry::{Point, Pose, Twist, angle_diff};
+use crate::grid::Bounds;
+use crate::world::mrclam_log::{LandmarkSighting, Log};
+
+/// The estimate after an odometry row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogRow {
+    /// Seconds since the log's first odometry row.
+    pub t: f64,
+    pub pose: Pose,
+    pub covariance: [[f64; 3]; 3],
+}
+
+/// An estimator's run over a log, and what its updates said of the sightings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRun {
+    pub rows: Vec<LogRow>,
+    /// The normalised innovation squared of every sighting the estimator measured it for.
+    pub nis: Vec<f64>,
+    /// Sightings rejected as outliers.
+    pub rejected: usize,
+}
+
+impl LogRun {
+    /// The share of the sightings' NIS inside the 95 % chi-square bound for 2 degrees of freedom
+    /// (5.991): about 0.95 for a consistent filter.
+    pub fn nis_within_95(&self) -> f64 {
+        let inside = self.nis.iter().filter(|&&x| x <= CHI2_2_95).count();
+        inside as f64 / self.nis.len().max(1) as f64
+    }
+}
+
+/// The 95 % point of chi-square with 2 degrees of freedom.
+pub const CHI2_2_95: f64 = 5.991464547107979;
+
+/// Runs `estimator` over `log` from its first odometry row.
+pub fn run_log<E: Estimator>(log: &Log, estimator: &mut E) -> LogRun {
+    let t0 = log.odometry.first().map_or(0.0, |o| o.t);
+    let mut rows = Vec::with_capacity(log.odometry.len());
+    let (mut nis, mut rejected) = (Vec::new(), 0);
+    let mut sightings = log.sightings.iter().peekable();
+    // Sightings before the first odometry row find the robot where it starts.
+    let mut now = t0;
+    for (k, o) in log.odometry.iter().enumerate() {
+        let u = Twist::new(o.v, o.omega);
+        let until = log.odometry.get(k + 1).map_or(o.t, |next| next.t);
+        while let Some(s) = sightings.next_if(|s| s.t < until || k + 1 == log.odometry.len()) {
+            if s.t > now {
+                estimator.predict(u, s.t - now);
+                now = s.t;
+            }
+            let seen = estimator.update(RangeBearing { range: s.range, bearing: s.bearing }, s.at);
+            nis.extend(seen.nis);
+            rejected += usize::from(!seen.accepted && seen.nis.is_some());
+        }
+        if until > now {
+            estimator.predict(u, until - now);
+            now = until;
+        }
+        rows.push(LogRow { t: now - t0, pose: estimator.pose(), covariance: estimator.covariance() });
+    }
+    LogRun { rows, nis, rejected }
+}
+
+/// The sightings made before the robot first moves, at most `window_s` seconds of them.
+pub fn standing_sightings(log: &Log, window_s: f64) -> Vec<LandmarkSighting> {
+    let t0 = log.odometry.first().map_or(0.0, |o| o.t);
+    let moves = log.odometry.iter().find(|o| o.v != 0.0 || o.omega != 0.0).map_or(f64::INFINITY, |o| o.t);
+    log.sightings.iter().filter(|s| s.t < moves && s.t < t0 + window_s).copied().collect()
+}
+
+/// The pose within `bounds` that best explains `sightings` made from one place: the least sum of
+/// squared normalised residuals, each capped at 9 (three standard deviations) so that a wrong
+/// sighting cannot pull the fit: a grid search over positions (5 cm), each with the heading that
+/// best explains the bearings, refined twice at a tenth of the step (1 degree, then a tenth). `None` without sightings.
+pub fn fit_start(sightings: &[LandmarkSighting], sensor: SensorNoise, bounds: Bounds) -> Option<Pose> {
+    if sightings.is_empty() {
+        return None;
+    }
+    let cost = |p: Pose| -> f64 {
+        sightings
+            .iter()
+            .map(|s| {
+                let z = RangeBearing::of(p, s.at);
+                let r = (s.range - z.range) / sensor.sd_range;
+                let b = angle_diff(s.bearing, z.bearing) / sensor.sd_bearing;
+                (r * r + b * b).min(9.0)
+            })
+            .sum()
+    };
+    // From a position, the heading that best explains the bearings is their circular mean.
+    let heading = |x: f64, y: f64| {
+        let (mut s, mut c) = (0.0, 0.0);
+        for o in sightings {
+            let a = (o.at.y - y).atan2(o.at.x - x) - o.bearing;
+            s += a.sin();
+            c += a.cos();
+        }
+        s.atan2(c)
+    };
+    let mut best = (f64::INFINITY, Pose::new(bounds.xmin, bounds.ymin, 0.0));
+    let (mut step, mut turn) = (0.05, 1f64.to_radians());
+    let (nx, ny) = (((bounds.xmax - bounds.xmin) / step) as i64, ((bounds.ymax - bounds.ymin) / step) as i64);
+    for i in 0..=nx {
+        for j in 0..=ny {
+            let (x, y) = (bounds.xmin + i as f64 * step, bounds.ymin + j as f64 * step);
+            let p = Pose::new(x, y, heading(x, y));
+            let c = cost(p);
+            if c < best.0 {
+                best = (c, p);
+            }
+        }
+    }
+    for _ in 0..2 {
+        let centre = best.1;
+        for i in -10..=10 {
+            for j in -10..=10 {
+                for k in -10..=10 {
+                    let p = Pose::new(
+                        centre.x + i as f64 * step / 10.0,
+                        centre.y + j as f64 * step / 10.0,
+                        centre.theta + k as f64 * turn / 10.0,
+                    );
+                    let c = cost(p);
+                    if c < best.0 {
+                        best = (c, p);
+                    }
+                }
+            }
+        }
+        (step, turn) = (step / 10.0, turn / 10.0);
+    }
+    Some(best.1)
+}
+
+/// The root mean square of the range and bearing residuals of `sightings` seen from `pose`:
+/// what the sensor's noise looks like in the log.
+pub fn residual_sd(sightings: &[LandmarkSighting], pose: Pose) -> (f64, f64) {
+    let n = sightings.len().max(1) as f64;
+    let (mut r2, mut b2) = (0.0, 0.0);
+    for s in sightings {
+        let z = RangeBearing::of(pose, s.at);
+        r2 += (s.range - z.range).powi(2);
+        b2 += angle_diff(s.bearing, z.bearing).powi(2);
+    }
+    ((r2 / n).sqrt(), (b2 / n).sqrt())
+}
+
+/// The points of a run's trajectory, every `every`-th row, for a figure.
+pub fn path_points(run: &LogRun, every: usize) -> Vec<(Point, f64)> {
+    run.rows.iter().step_by(every.max(1)).map(|r| (r.pose.position(), r.pose.theta)).collect()
+}
