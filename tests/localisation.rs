@@ -4,7 +4,9 @@
 //! it believes the odometry ten times better than it is; dead reckoning drifts where the EKF does
 //! not. And the real ds1 logs parse, with the other robots' sightings counted, not used.
 
-use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, RangeBearing, SensorNoise, nees};
+use gridnav::estimate::{
+    DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, RangeBearing, SensorNoise, nees,
+};
 use gridnav::geometry::{Point, Pose, Twist};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -96,6 +98,19 @@ fn the_consistency_test_fails_on_a_wrong_noise_model() {
     assert!(share < 0.5, "mean NEES in the band at {:.1} % of the steps", 100.0 * share);
 }
 
+/// With 1,000 particles the particle filter's final position RMSE is within 20 % of the EKF's.
+#[test]
+fn the_particle_filter_is_as_good_as_the_ekf_with_a_thousand_particles() {
+    let seeds = 40;
+    let (_, pf) = share_in_band(seeds, |start| {
+        let seed = (start.x.to_bits() ^ start.y.to_bits()).rotate_left(7);
+        ParticleFilter::new(start, [0.02; 3], 1000, MotionNoise::speeds(SD_V, SD_W), SENSOR, seed)
+    });
+    let (_, ekf) =
+        share_in_band(seeds, |start| Ekf::new(start, [0.02; 3], MotionNoise::speeds(SD_V, SD_W), SENSOR));
+    assert!((pf - ekf).abs() <= 0.2 * ekf, "particle filter {pf:.4} m against the EKF's {ekf:.4} m");
+}
+
 #[test]
 fn dead_reckoning_drifts_where_the_ekf_does_not() {
     let (_, dead) =
@@ -178,6 +193,22 @@ fn the_ekf_follows_the_real_log_where_dead_reckoning_drifts() {
     assert!((ex - ox).hypot(ey - oy) > 3.0, "dead reckoning ends at ({ox}, {oy}), the EKF at ({ex}, {ey})");
     let rows = std::fs::read_to_string(dir.join("ekf/trajectory.csv")).unwrap().lines().count();
     assert_eq!(rows, 1 + ekf["odometry_rows"].as_u64().unwrap() as usize);
+    // The particle filter (300 particles here, to keep the test quick) agrees with the EKF over
+    // the whole log: 4.1 cm apart on average, 12 cm at the 95th percentile (1,000 particles: 3.5
+    // and 11).
+    let out = localize(&["--estimator", "pf", "--particles", "300"], &dir.join("pf"));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let path = |sub: &str| -> Vec<(f64, f64)> {
+        read(sub)["trajectory"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| (r[1].as_f64().unwrap(), r[2].as_f64().unwrap()))
+            .collect()
+    };
+    let (e, p) = (path("ekf"), path("pf"));
+    let mean = e.iter().zip(&p).map(|(a, b)| (a.0 - b.0).hypot(a.1 - b.1)).sum::<f64>() / e.len() as f64;
+    assert!(mean < 0.1, "the particle filter is {mean:.3} m from the EKF on average");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use gridnav::estimate::log::{LogRun, fit_start, residual_sd, run_log, standing_sightings};
-use gridnav::estimate::{DeadReckoning, Ekf, MotionNoise, SensorNoise};
+use gridnav::estimate::{DeadReckoning, Ekf, MotionNoise, ParticleFilter, SensorNoise};
 use gridnav::geometry::Pose;
 use gridnav::world::mrclam_log::Log;
 use serde_json::json;
@@ -14,6 +14,8 @@ use std::process::ExitCode;
 enum EstimatorArg {
     /// An EKF with known correspondences (Probabilistic Robotics, Table 7.2).
     Ekf,
+    /// A particle filter (Monte Carlo localisation, Table 8.2), seeded.
+    Pf,
     /// Dead reckoning: the odometry alone.
     Odometry,
 }
@@ -61,6 +63,12 @@ pub struct LocalizeArgs {
     /// to 2,735 of 5,114 sightings rejected, the track lost); 30 rejects 3.
     #[arg(long, value_name = "NIS")]
     gate: Option<f64>,
+    /// Particles of the particle filter.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
+    particles: u32,
+    /// Seed of the particle filter.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Directory to write `trajectory.csv`, `localize.json` and `localize.png`/`.svg` into.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -105,10 +113,14 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
             ekf.gate = a.gate.unwrap_or(f64::INFINITY);
             run_log(&log, &mut ekf)
         }
+        EstimatorArg::Pf => {
+            run_log(&log, &mut ParticleFilter::new(start, sd0, a.particles as usize, motion, sensor, a.seed))
+        }
         EstimatorArg::Odometry => run_log(&log, &mut DeadReckoning::new(start, sd0, motion)),
     };
     let name = match a.estimator {
         EstimatorArg::Ekf => "ekf",
+        EstimatorArg::Pf => "pf",
         EstimatorArg::Odometry => "odometry",
     };
     let mut csv = String::from("t,x,y,theta,var_x,cov_xy,cov_xtheta,var_y,cov_ytheta,var_theta\n");
@@ -133,7 +145,7 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
         "robot_sightings_skipped": log.robot_sightings,
         "unknown_sightings_skipped": log.unknown_sightings,
         "nis_measured": run.nis.len(),
-        "nis_within_95": run.nis_within_95(),
+        "nis_within_95": (!run.nis.is_empty()).then(|| run.nis_within_95()),
         "rejected_outliers": run.rejected,
         "end": [last.x, last.y, last.theta],
         "trajectory": run.rows.iter().map(|r| json!([r.t, r.pose.x, r.pose.y, r.pose.theta, r.covariance])).collect::<Vec<_>>(),
@@ -146,8 +158,18 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
     let bytes: [&[u8]; 4] = [csv.as_bytes(), text.as_bytes(), svg.as_bytes(), &png];
     let files: Vec<(&std::path::Path, &[u8])> = paths.iter().map(|p| p.as_path()).zip(bytes).collect();
     gridnav::output::write_all_atomic(&files)?;
+    let innovations = if run.nis.is_empty() {
+        "no innovation statistics (the estimator has none)".to_string()
+    } else {
+        format!(
+            "NIS within the 95 % bound for {:.1} % of {} sightings, {} rejected",
+            100.0 * run.nis_within_95(),
+            run.nis.len(),
+            run.rejected
+        )
+    };
     println!(
-        "{name}: {} odometry rows over {:.1} s, {} sightings used ({} of other robots and {} unknown skipped); start ({:.3}, {:.3}, {:.3}) {start_source}; NIS within the 95 % bound for {:.1} % of {} sightings, {} rejected; ends at ({:.2}, {:.2}); wrote {}",
+        "{name}: {} odometry rows over {:.1} s, {} sightings used ({} of other robots and {} unknown skipped); start ({:.3}, {:.3}, {:.3}) {start_source}; {innovations}; ends at ({:.2}, {:.2}); wrote {}",
         log.odometry.len(),
         run.rows.last().map_or(0.0, |r| r.t),
         log.sightings.len(),
@@ -156,9 +178,6 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
         start.x,
         start.y,
         start.theta,
-        100.0 * run.nis_within_95(),
-        run.nis.len(),
-        run.rejected,
         last.x,
         last.y,
         a.out.display()

@@ -7,7 +7,9 @@
 //!
 //! - [`DeadReckoning`]: the velocity motion model alone (its covariance grows without bound);
 //! - [`Ekf`]: EKF localisation with known correspondences (Table 7.2), angles wrapped in the
-//!   innovation, sightings gated by their normalised innovation squared.
+//!   innovation, sightings gated by their normalised innovation squared;
+//! - [`ParticleFilter`]: Monte Carlo localisation (Table 8.2) with the low-variance sampler
+//!   (Table 4.4), resampling when the effective sample size falls below half, seeded.
 //!
 //! ```
 //! use gridnav::estimate::{Ekf, Estimator, MotionNoise, RangeBearing, SensorNoise};
@@ -23,9 +25,11 @@ mod dead_reckoning;
 mod ekf;
 mod linalg;
 pub mod log;
+mod particle;
 
 pub use dead_reckoning::DeadReckoning;
 pub use ekf::{Ekf, GATE_NIS};
+pub use particle::ParticleFilter;
 
 use crate::geometry::{Point, Pose, Twist, angle_diff};
 
