@@ -4,11 +4,10 @@
 //! it believes the odometry ten times better than it is; dead reckoning drifts where the EKF does
 //! not. And the real ds1 logs parse, with the other robots' sightings counted, not used.
 
-use gridnav::estimate::{
-    DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, RangeBearing, SensorNoise, nees,
-};
-use gridnav::geometry::{Point, Pose, Twist};
-use rand::{Rng, SeedableRng};
+use gridnav::control::{LandmarkSensor, SensorModel};
+use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, SensorNoise, nees};
+use gridnav::geometry::{Pose, Twist};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -20,12 +19,6 @@ const STEPS: usize = 300;
 const SD_V: f64 = 0.02;
 const SD_W: f64 = 0.02;
 const SENSOR: SensorNoise = SensorNoise { sd_range: 0.05, sd_bearing: 0.02 };
-
-/// What the robot could see from `pose` (ds1's band and field of view: 0.5-7.5 m, +-0.54 rad).
-fn visible(pose: Pose, landmark: Point) -> Option<RangeBearing> {
-    let z = RangeBearing::of(pose, landmark);
-    (z.range >= 0.5 && z.range <= 7.5 && z.bearing.abs() <= 0.54).then_some(z)
-}
 
 /// One seed's drive round the study's world: the NEES of `make`'s estimator at every step, and
 /// its final position error.
@@ -42,6 +35,11 @@ fn drive<E: Estimator>(seed: u64, make: impl Fn(Pose) -> E) -> (Vec<f64>, f64) {
         truth.theta + gauss(&mut rng, 0.02),
     );
     let mut estimator = make(start);
+    // ds1's band and field of view (0.5-7.5 m, +-0.54 rad), each landmark in view seen at 30 % of
+    // the looks.
+    let model =
+        SensorModel { sd_range: SENSOR.sd_range, sd_bearing: SENSOR.sd_bearing, ..SensorModel::default() };
+    let mut camera = LandmarkSensor::new(model, seed ^ 0x5eed);
     let mut out = Vec::with_capacity(STEPS);
     for step in 0..STEPS {
         // A slow loop, turning one way then the other.
@@ -49,16 +47,8 @@ fn drive<E: Estimator>(seed: u64, make: impl Fn(Pose) -> E) -> (Vec<f64>, f64) {
         let executed = Twist::new(u.v + gauss(&mut rng, SD_V), u.omega + gauss(&mut rng, SD_W));
         truth = gridnav::control::motion_model::step(truth, executed, DT);
         estimator.predict(u, DT);
-        for &m in &landmarks {
-            if let Some(z) = visible(truth, m)
-                && rng.random::<f64>() < 0.3
-            {
-                let seen = RangeBearing {
-                    range: z.range + gauss(&mut rng, SENSOR.sd_range),
-                    bearing: z.bearing + gauss(&mut rng, SENSOR.sd_bearing),
-                };
-                estimator.update(seen, m);
-            }
+        for (k, z) in camera.look(truth, &landmarks) {
+            estimator.update(z, landmarks[k]);
         }
         out.push(nees(truth, estimator.pose(), &estimator.covariance()));
     }

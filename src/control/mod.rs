@@ -3,7 +3,7 @@
 //! A [`Controller`] never sees the planner, only what it is steering along ([`ControlInput`]:
 //! the next waypoint, the path from there on, the map it knows); every command it returns has
 //! passed its [`Limits`], so the acceleration limits hold by construction. [`motion_model`]
-//! moves the robot.
+//! moves the robot, and a [`LandmarkSensor`] beside it sees landmarks in range and bearing.
 //!
 //! - [`StudyController`]: the study's two P-laws toward the next waypoint;
 //! - [`PurePursuit`]: regulated pure pursuit along the path (Macenski et al., Autonomous
@@ -23,11 +23,13 @@
 //! assert!(pose.position().distance(Point::new(1.0, 1.0)) < 0.3);
 //! ```
 
+mod landmark_sensor;
 mod limits;
 pub mod motion_model;
 mod pursuit;
 mod study_p;
 
+pub use landmark_sensor::{LandmarkSensor, SensorModel};
 pub use limits::Limits;
 pub use pursuit::{PurePursuit, PursuitParams};
 pub use study_p::{StudyController, StudyGains};

@@ -1,0 +1,108 @@
+//! A camera that sees landmarks: range and bearing to each one within a range band and a field
+//! of view, with Gaussian noise, each seen at a given rate; seeded, like the motion noise, so a
+//! seed gives the same sightings on every machine.
+
+use crate::estimate::RangeBearing;
+use crate::geometry::{Point, Pose};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// What the sensor sees and how well. Defaults from the ds1 log: its camera saw landmarks from
+/// 0.99 to 7.63 m away, within 0.54 rad of the heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorModel {
+    /// The nearest and farthest a landmark is seen, m.
+    pub range: (f64, f64),
+    /// The largest |bearing| seen, rad.
+    pub field_of_view: f64,
+    /// Standard deviation of the range, m.
+    pub sd_range: f64,
+    /// Standard deviation of the bearing, rad.
+    pub sd_bearing: f64,
+    /// The chance that a landmark in view is seen at one look.
+    pub rate: f64,
+}
+
+impl Default for SensorModel {
+    fn default() -> Self {
+        SensorModel { range: (0.5, 7.5), field_of_view: 0.54, sd_range: 0.05, sd_bearing: 0.02, rate: 0.3 }
+    }
+}
+
+/// A seeded [`SensorModel`].
+#[derive(Debug, Clone)]
+pub struct LandmarkSensor {
+    pub model: SensorModel,
+    rng: ChaCha8Rng,
+}
+
+impl LandmarkSensor {
+    pub fn new(model: SensorModel, seed: u64) -> Self {
+        LandmarkSensor { model, rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+
+    /// Whether a landmark `z` away (noise-free) is in view.
+    pub fn in_view(&self, z: RangeBearing) -> bool {
+        let m = &self.model;
+        z.range >= m.range.0 && z.range <= m.range.1 && z.bearing.abs() <= m.field_of_view
+    }
+
+    /// One look from the true `pose`: for each landmark in view and seen at this look, its index
+    /// and the noisy sighting.
+    pub fn look(&mut self, pose: Pose, landmarks: &[Point]) -> Vec<(usize, RangeBearing)> {
+        let mut seen = Vec::new();
+        for (k, &m) in landmarks.iter().enumerate() {
+            let z = RangeBearing::of(pose, m);
+            if !self.in_view(z) || self.rng.random::<f64>() >= self.model.rate {
+                continue;
+            }
+            let (nr, nb): (f64, f64) =
+                (StandardNormal.sample(&mut self.rng), StandardNormal.sample(&mut self.rng));
+            seen.push((
+                k,
+                RangeBearing {
+                    range: z.range + self.model.sd_range * nr,
+                    bearing: crate::geometry::wrap_angle(z.bearing + self.model.sd_bearing * nb),
+                },
+            ));
+        }
+        seen
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn it_sees_only_what_is_in_its_band_and_field_of_view() {
+        let model = SensorModel { rate: 1.0, sd_range: 0.0, sd_bearing: 0.0, ..SensorModel::default() };
+        let mut s = LandmarkSensor::new(model, 1);
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        // Ahead at 2 m, too close, too far, behind, and just outside the field of view.
+        let landmarks = [
+            Point::new(2.0, 0.0),
+            Point::new(0.2, 0.0),
+            Point::new(9.0, 0.0),
+            Point::new(-2.0, 0.0),
+            Point::new(2.0, 1.3),
+        ];
+        let seen = s.look(pose, &landmarks);
+        assert_eq!(seen.iter().map(|(k, _)| *k).collect::<Vec<_>>(), [0]);
+        assert_eq!(seen[0].1, RangeBearing { range: 2.0, bearing: 0.0 });
+    }
+
+    #[test]
+    fn its_rate_and_noise_are_as_asked() {
+        let mut s = LandmarkSensor::new(SensorModel::default(), 7);
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        let m = [Point::new(3.0, 0.0)];
+        let looks: Vec<_> = (0..20_000).map(|_| s.look(pose, &m)).collect();
+        let seen: Vec<f64> = looks.iter().flatten().map(|(_, z)| z.range - 3.0).collect();
+        let rate = seen.len() as f64 / looks.len() as f64;
+        assert!((rate - 0.3).abs() < 0.02, "{rate}");
+        let sd = (seen.iter().map(|e| e * e).sum::<f64>() / seen.len() as f64).sqrt();
+        assert!((sd - 0.05).abs() < 0.003, "{sd}");
+    }
+}
