@@ -3,12 +3,11 @@
 //! `summary.csv`, `summary.json` and `experiment.json`, each of which must appear in backticks.
 
 use std::collections::BTreeSet;
-use std::process::Command;
+
+mod common;
 
 fn gridnav(args: &[&str], dir: &std::path::Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_gridnav")).args(args).current_dir(dir).output().unwrap();
-    assert!(out.status.success(), "gridnav {}: {}", args.join(" "), String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
+    common::gridnav_in(dir, args)
 }
 
 /// Every object key in a JSON value, at any depth (arrays of objects through their first).

@@ -1,19 +1,18 @@
 //! The tables of deterministic results in the README and the guide (`docs/`) are the output of
-//! the commands printed beside them: each sits between `<!-- generated: NAME -->` and `<!-- end generated -->`, and this test
-//! runs the commands with the built binary, formats what they write, and fails on any
-//! difference. `scripts/docs` writes the tables instead (`GRIDNAV_DOCS=write`).
+//! the commands printed beside them: each sits between `<!-- generated: NAME -->` and
+//! `<!-- end generated -->`, and this test runs the commands with the built binary, formats what
+//! they write, and fails on any difference. `scripts/docs` writes the tables instead (`GRIDNAV_DOCS=write`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 const BEGIN: &str = "<!-- generated: ";
 const END: &str = "<!-- end generated -->";
 
 fn gridnav(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_gridnav")).args(args).output().unwrap();
-    assert!(out.status.success(), "gridnav {}: {}", args.join(" "), String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
+    common::gridnav_in(Path::new("."), args)
 }
 
 /// One row of an eval folder's `summary.csv`, by column name.

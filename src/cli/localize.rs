@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use gridnav::estimate::log::{LogRun, fit_start, residual_sd, run_log, standing_sightings};
-use gridnav::estimate::{DeadReckoning, Ekf, MotionNoise, ParticleFilter, SensorNoise};
+use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, SensorNoise};
 use gridnav::geometry::Pose;
 use gridnav::world::mrclam_log::Log;
 use serde_json::json;
@@ -107,22 +107,19 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
     let (residual_range, residual_bearing) = residual_sd(&standing, start);
     // The start's uncertainty: what a fit to the standing sightings leaves, about 5 cm and 2 deg.
     let sd0 = [0.05, 0.05, 0.03];
-    let run: LogRun = match a.estimator {
+    let mut estimator: Box<dyn Estimator> = match a.estimator {
         EstimatorArg::Ekf => {
             let mut ekf = Ekf::new(start, sd0, motion, sensor);
             ekf.gate = a.gate.unwrap_or(f64::INFINITY);
-            run_log(&log, &mut ekf)
+            Box::new(ekf)
         }
         EstimatorArg::Pf => {
-            run_log(&log, &mut ParticleFilter::new(start, sd0, a.particles as usize, motion, sensor, a.seed))
+            Box::new(ParticleFilter::new(start, sd0, a.particles as usize, motion, sensor, a.seed))
         }
-        EstimatorArg::Odometry => run_log(&log, &mut DeadReckoning::new(start, sd0, motion)),
+        EstimatorArg::Odometry => Box::new(DeadReckoning::new(start, sd0, motion)),
     };
-    let name = match a.estimator {
-        EstimatorArg::Ekf => "ekf",
-        EstimatorArg::Pf => "pf",
-        EstimatorArg::Odometry => "odometry",
-    };
+    let run: LogRun = run_log(&log, &mut *estimator);
+    let name = estimator.name();
     let mut csv = String::from("t,x,y,theta,var_x,cov_xy,cov_xtheta,var_y,cov_ytheta,var_theta\n");
     for r in &run.rows {
         let p = r.covariance;

@@ -362,10 +362,7 @@ impl PurePursuit {
         let mut best = f64::INFINITY;
         for j in (cj - reach)..=(cj + reach) {
             for i in (ci - reach)..=(ci + reach) {
-                let outside = i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64;
-                if (i, j) == (ci, cj)
-                    || !(outside || known.is_obstacle(crate::grid::Cell::new(i as u32, j as u32)))
-                {
+                if (i, j) == (ci, cj) || !known.is_wall(i, j) {
                     continue;
                 }
                 // Distance from p to the cell's square.

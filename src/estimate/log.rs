@@ -39,7 +39,7 @@ impl LogRun {
 pub const CHI2_2_95: f64 = 5.991464547107979;
 
 /// Runs `estimator` over `log` from its first odometry row.
-pub fn run_log<E: Estimator>(log: &Log, estimator: &mut E) -> LogRun {
+pub fn run_log<E: Estimator + ?Sized>(log: &Log, estimator: &mut E) -> LogRun {
     let t0 = log.odometry.first().map_or(0.0, |o| o.t);
     let mut rows = Vec::with_capacity(log.odometry.len());
     let (mut nis, mut rejected) = (Vec::new(), 0);

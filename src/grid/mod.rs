@@ -547,6 +547,14 @@ impl OccupancyGrid {
         self.is_obstacle_at(self.spec.index(c))
     }
 
+    /// Whether the cell at column `col`, row `row` stops a robot: an obstacle, or beyond the
+    /// map's edge (leaving the map is a failure, so the edge is a wall).
+    #[inline]
+    pub fn is_wall(&self, col: i64, row: i64) -> bool {
+        let inside = col >= 0 && row >= 0 && col < self.spec.cols() as i64 && row < self.spec.rows() as i64;
+        !inside || self.is_obstacle(Cell::new(col as u32, row as u32))
+    }
+
     /// Whether some cell is not sensed yet.
     pub fn is_sensed(&self, c: Cell) -> bool {
         self.unsensed.as_ref().is_none_or(|u| !u[self.spec.index(c)])

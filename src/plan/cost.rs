@@ -184,14 +184,15 @@ impl CostModel {
     /// Move costs in ticks on `spec`'s grid. Under the unit model each also carries its length
     /// ([`LengthTicks`]), so that a search on them returns, among the plans of least cost, one
     /// of least length; the octile model's cost is its length, and the costmap's grows with it.
-    #[inline(always)]
     pub fn step_ticks(&self, spec: &GridSpec) -> StepCosts<u64> {
-        let (diagonal, length) = match self {
-            CostModel::Unit { .. } => (TICKS, LengthTicks::for_cells(spec.len())),
+        let diagonal = match self {
+            CostModel::Unit { .. } => TICKS,
             CostModel::Octile { .. } | CostModel::Costmap { .. } => {
-                ((std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64, LengthTicks::NONE)
+                (std::f64::consts::SQRT_2 * TICKS as f64).ceil() as u64
             }
         };
+        let length =
+            if self.carries_length() { LengthTicks::for_cells(spec.len()) } else { LengthTicks::NONE };
         let per = |base: u64| (base as f64 * self.penalty() / 252.0).round() as u64;
         let obstacle = OBSTACLE_COST as u64 * TICKS;
         StepCosts {
@@ -205,13 +206,22 @@ impl CostModel {
         }
     }
 
+    /// Whether the model's ticks carry each move's length below its cost (the unit model's,
+    /// whose cost counts moves): where they do, heuristics estimate that length too.
+    #[inline(always)]
+    pub const fn carries_length(&self) -> bool {
+        matches!(self, CostModel::Unit { .. })
+    }
+
     /// A path's cost from its ticks on `spec`'s grid, without the length they carry: moves
     /// (unit model) or metres.
     pub fn cost_of_ticks(&self, ticks: u64, spec: &GridSpec) -> f64 {
-        match self {
-            // A least-cost path's length stays below one tick of cost (`LengthTicks`).
-            CostModel::Unit { .. } => (ticks / TICKS) as f64,
-            _ => ticks as f64 * self.tick_value(spec),
+        if self.carries_length() {
+            // A least-cost path's length stays below one tick of cost (`LengthTicks`), and the
+            // cost is a whole number of moves.
+            (ticks / TICKS) as f64
+        } else {
+            ticks as f64 * self.tick_value(spec)
         }
     }
 

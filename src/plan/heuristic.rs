@@ -74,7 +74,7 @@ impl Heuristic {
     /// model's estimate then costs what it did before the unit model carried lengths.)
     #[inline(always)]
     pub fn ticks(self, model: &CostModel, dx: u32, dy: u32, steps: &StepCosts<u64>) -> u64 {
-        let carries = matches!(model, CostModel::Unit { .. });
+        let carries = model.carries_length();
         let length = if carries { steps.length } else { super::cost::LengthTicks::NONE };
         let (straight, diagonal) = (steps.straight - length.straight, steps.diagonal - length.diagonal);
         let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);

@@ -115,9 +115,7 @@ pub fn waypoints(grid: &OccupancyGrid, kept: &[Cell], margin: f64) -> Vec<Point>
         let (mut ux, mut uy) = (0.0, 0.0);
         for (dc, dr, _) in crate::plan::MOVES {
             let (i, j) = (cell.col as i64 + dc as i64, cell.row as i64 + dr as i64);
-            // Beyond the map's edge counts as an obstacle: leaving the map is a failure.
-            let outside = i < 0 || j < 0 || i >= spec.cols() as i64 || j >= spec.rows() as i64;
-            if outside || grid.is_obstacle(Cell::new(i as u32, j as u32)) {
+            if grid.is_wall(i, j) {
                 let n = ((dc * dc + dr * dr) as f64).sqrt();
                 ux -= dc as f64 / n;
                 uy -= dr as f64 / n;

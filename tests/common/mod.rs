@@ -222,3 +222,15 @@ pub fn study_case_grids(world: &World) -> Vec<Case> {
     });
     world.cases.iter().cloned().chain(set_a_fine).collect()
 }
+
+/// Runs the built `gridnav` with `args` in `dir` and returns what it printed, after checking it
+/// succeeded (its stderr in the failure).
+pub fn gridnav_in(dir: &std::path::Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gridnav"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "gridnav {}: {}", args.join(" "), String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
