@@ -7,7 +7,7 @@ use super::{
 };
 use anyhow::Result;
 use clap::ValueEnum;
-use gridnav::control::{Limits, StudyController, StudyGains};
+use gridnav::control::{Limits, SensorModel, StudyController, StudyGains};
 use gridnav::error::PlanError;
 use gridnav::figure::Figure;
 use gridnav::plan::online::PlannerPool;
@@ -128,8 +128,8 @@ pub struct SimArgs {
     /// the first plan, i.e. an average of a tenth of the default top speed].
     #[arg(long, value_parser = parse_positive)]
     max_time: Option<f64>,
-    /// Waypoint radius as a fraction of the cell size, and at least 0.05 m (half a cell of the
-    /// study's fine grid: smaller circles, on maps of 3-5 cm cells, the controller orbits).
+    /// Waypoint radius as a fraction of the cell size, and at least 0.075 m (smaller circles, on
+    /// maps of 3-5 cm cells and at the fine grid's corners, the study controller orbits).
     #[arg(long, default_value_t = DriveConfig::default().waypoint_radius_cells, value_parser = parse_positive)]
     waypoint_radius: f64,
     /// Initial heading, rad [default: facing the first waypoint].
@@ -157,6 +157,80 @@ pub struct SimArgs {
     /// Time closer than this to a landmark is reported as `time_near_landmarks_s`, m.
     #[arg(long, default_value_t = DriveConfig::default().safety_radius_m, value_parser = parse_non_negative)]
     safety_radius: f64,
+    /// What the controller and the planner read as the robot's pose: the `truth` (the study),
+    /// or an estimate from the commanded speeds alone (`odometry`, dead reckoning) or with the
+    /// landmarks the sensor sees (`ekf`, `pf`: a particle filter). The true pose scores the run.
+    #[arg(long, value_enum, default_value = "truth")]
+    localize: LocalizeArg,
+    #[command(flatten)]
+    sensor: SensorArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+pub enum LocalizeArg {
+    Truth,
+    Odometry,
+    Ekf,
+    Pf,
+}
+
+impl LocalizeArg {
+    pub fn localize(self) -> gridnav::estimate::Localize {
+        use gridnav::estimate::Localize;
+        match self {
+            LocalizeArg::Truth => Localize::Truth,
+            LocalizeArg::Odometry => Localize::Odometry,
+            LocalizeArg::Ekf => Localize::Ekf,
+            LocalizeArg::Pf => Localize::Pf,
+        }
+    }
+}
+
+/// The landmark sensor a localising drive sees by (defaults from the ds1 log's camera).
+#[derive(clap::Args, Debug, Clone)]
+pub struct SensorArgs {
+    /// Nearest a landmark is seen, m.
+    #[arg(long, default_value_t = SensorModel::default().range.0, value_parser = parse_non_negative)]
+    sensor_min_range: f64,
+    /// Farthest a landmark is seen, m.
+    #[arg(long, default_value_t = SensorModel::default().range.1, value_parser = parse_positive)]
+    sensor_max_range: f64,
+    /// Largest |bearing| seen, rad.
+    #[arg(long, default_value_t = SensorModel::default().field_of_view, value_parser = parse_positive)]
+    sensor_fov: f64,
+    /// Standard deviation of a sighting's range, m.
+    #[arg(long, default_value_t = SensorModel::default().sd_range, value_parser = parse_positive)]
+    sensor_sd_range: f64,
+    /// Standard deviation of a sighting's bearing, rad.
+    #[arg(long, default_value_t = SensorModel::default().sd_bearing, value_parser = parse_positive)]
+    sensor_sd_bearing: f64,
+    /// The chance that a landmark in view is seen at one control step.
+    #[arg(long, default_value_t = SensorModel::default().rate, value_parser = parse_positive)]
+    sensor_rate: f64,
+    /// Particles of the particle filter (`--localize pf`).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    particles: u32,
+}
+
+impl SensorArgs {
+    pub fn model(&self) -> Result<SensorModel> {
+        if self.sensor_min_range >= self.sensor_max_range {
+            return Err(usage(format!(
+                "--sensor-min-range {} must be below --sensor-max-range {}",
+                self.sensor_min_range, self.sensor_max_range
+            )));
+        }
+        if self.sensor_rate > 1.0 {
+            return Err(usage(format!("--sensor-rate {} is a probability: at most 1", self.sensor_rate)));
+        }
+        Ok(SensorModel {
+            range: (self.sensor_min_range, self.sensor_max_range),
+            field_of_view: self.sensor_fov,
+            sd_range: self.sensor_sd_range,
+            sd_bearing: self.sensor_sd_bearing,
+            rate: self.sensor_rate,
+        })
+    }
 }
 
 impl SimArgs {
@@ -197,6 +271,9 @@ impl SimArgs {
                 LearnArg::Drive => gridnav::sim::TerrainKnowledge::Driven,
                 LearnArg::Never => gridnav::sim::TerrainKnowledge::Blind,
             },
+            localize: self.localize.localize(),
+            sensor: self.sensor.model()?,
+            particles: self.sensor.particles as usize,
         })
     }
 }
@@ -223,6 +300,15 @@ pub fn run_json(run: &DriveRun) -> Value {
         "planned": run.planned.iter().map(c).collect::<Vec<_>>(),
         "cells": run.cells.iter().map(c).collect::<Vec<_>>(),
         "trajectory": run.trajectory.iter().map(|r| json!([r.t, r.pose.x, r.pose.y, r.pose.theta, r.command.v, r.command.omega])).collect::<Vec<_>>(),
+        "localize": run.localize.name(),
+        "localisation_error": run.localisation_error(),
+        "sightings": run.sightings,
+        "sightings_rejected": run.sightings_rejected,
+        // When localising: the belief after each step, [x, y, theta, var x, cov xy, var y, var theta].
+        "estimates": (!run.estimates.is_empty()).then(|| run.estimates.iter().map(|e| {
+            let p = &e.covariance;
+            json!([e.pose.x, e.pose.y, e.pose.theta, p[0][0], p[0][1], p[1][1], p[2][2]])
+        }).collect::<Vec<_>>()),
         // Recorded drives (--html): every plan, with how many cells were first seen before it.
         "plans": (!run.log.is_empty()).then(|| run.log.iter().map(|e| json!({
             "step": e.step,
@@ -347,8 +433,21 @@ fn run_text(case: &Case, run: &DriveRun) -> String {
         None => "reached the goal".to_string(),
         Some(f) => format!("FAILED: {f}"),
     };
+    let localised = run.localisation_error().map_or(String::new(), |e| {
+        format!(
+            "; steering by {}: position error {:.3} m RMSE ({:.3} p95, {:.3} max), heading {:.3} rad RMSE, mean NEES {:.2}, {} sightings ({} rejected)",
+            run.localize.title(),
+            e.rmse_m,
+            e.p95_m,
+            e.max_m,
+            e.heading_rmse_rad,
+            e.mean_nees,
+            run.sightings,
+            run.sightings_rejected
+        )
+    });
     format!(
-        "{}: {outcome} in {:.1} s ({} steps), {:.2} m driven; {} replans, {} nodes expanded; min clearance {:.3} m; {:.1} s in occupied or inflated cells, {:.1} s in occupied cells",
+        "{}: {outcome} in {:.1} s ({} steps), {:.2} m driven; {} replans, {} nodes expanded; min clearance {:.3} m; {:.1} s in occupied or inflated cells, {:.1} s in occupied cells{localised}",
         case.name,
         run.time_s(),
         run.steps(),
@@ -365,8 +464,16 @@ fn summary_text(case: &Case, mode: DriveMode, s: &gridnav::sim::Summary) -> Stri
     let st = |x: &Option<gridnav::sim::Stat>| {
         x.map_or("n/a".to_string(), |x| format!("{:.3} ± {:.3}", x.mean, x.sd))
     };
+    let localised = s.localisation_rmse_m.map_or(String::new(), |_| {
+        format!(
+            "; position error RMSE {} m, max {} m, mean NEES {}",
+            st(&s.localisation_rmse_m),
+            st(&s.localisation_max_m),
+            st(&s.mean_nees)
+        )
+    });
     format!(
-        "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s, time near landmarks {} s",
+        "{} ({}): {}/{} reached ({:.0}%); time {} s, distance {} m, min clearance {} m, time in occupied {} s, time near landmarks {} s{localised}",
         case.name,
         mode.name(),
         s.reached,

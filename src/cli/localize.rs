@@ -182,6 +182,9 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Seconds between the uncertainty ellipses on the log's figure.
+const ELLIPSE_EVERY_S: f64 = 30.0;
+
 /// The estimated path over the landmarks, with dead reckoning from the same start beside it.
 fn figure(
     world: &gridnav::world::World,
@@ -207,6 +210,28 @@ fn figure(
         label: format!("{name}: pose every 25 odometry rows (3 s)"),
         poses: gridnav::estimate::log::path_points(run, 25),
         colour: gridnav::report::TRAJECTORY_COLOUR,
+    });
+    // The log's rows come at its own irregular times: an ellipse at the first row past every
+    // 30 s.
+    let mut next = 0.0;
+    let marks = run.rows.iter().filter(|r| {
+        let due = r.t >= next;
+        if due {
+            next = r.t + ELLIPSE_EVERY_S;
+        }
+        due
+    });
+    panel = panel.with_ellipses(gridnav::figure::EllipseLayer {
+        label: format!("{name}: 95 % ellipse of the position, every {ELLIPSE_EVERY_S} s"),
+        ellipses: marks
+            .map(|r| {
+                (
+                    r.pose.position(),
+                    [[r.covariance[0][0], r.covariance[0][1]], [r.covariance[1][0], r.covariance[1][1]]],
+                )
+            })
+            .collect(),
+        colour: gridnav::report::ESTIMATE_COLOUR,
     });
     Ok(Figure::new(format!("Localisation on the UTIAS MRCLAM ds1 log ({name})"), vec![panel])
         .with_caption("Landmarks and logs: UTIAS MRCLAM dataset ds1 (Leung et al., IJRR 2011)."))

@@ -36,7 +36,7 @@ enum Command {
     /// Plan one path (offline A*, or online A* that senses as it goes).
     Plan(plan::PlanArgs),
     /// Drive a case with the controller and seeded noise (one run, or a batch of seeds).
-    Drive(drive::DriveArgs),
+    Drive(Box<drive::DriveArgs>),
     /// A world's grid as data, as a figure, or saved as a ROS map_server map (YAML + image).
     Map(map::MapArgs),
     /// A Monte Carlo experiment: cases x grids x modes x noise x planners x controllers x seeds,
@@ -60,7 +60,7 @@ enum Command {
 pub fn run(args: Args) -> Result<ExitCode> {
     match args.command {
         Command::Plan(a) => plan::run(a),
-        Command::Drive(a) => drive::run(a),
+        Command::Drive(a) => drive::run(*a),
         Command::Map(a) => map::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Report(a) => report::run(a),

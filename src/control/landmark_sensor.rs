@@ -10,7 +10,8 @@ use rand_distr::{Distribution, StandardNormal};
 
 /// What the sensor sees and how well. Defaults from the ds1 log: its camera saw landmarks from
 /// 0.99 to 7.63 m away, within 0.54 rad of the heading.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensorModel {
     /// The nearest and farthest a landmark is seen, m.
     pub range: (f64, f64),
@@ -52,6 +53,13 @@ impl LandmarkSensor {
     /// and the noisy sighting.
     pub fn look(&mut self, pose: Pose, landmarks: &[Point]) -> Vec<(usize, RangeBearing)> {
         let mut seen = Vec::new();
+        self.look_into(pose, landmarks, &mut seen);
+        seen
+    }
+
+    /// [`look`](Self::look) into `seen` (cleared first), which a drive keeps from step to step.
+    pub fn look_into(&mut self, pose: Pose, landmarks: &[Point], seen: &mut Vec<(usize, RangeBearing)>) {
+        seen.clear();
         for (k, &m) in landmarks.iter().enumerate() {
             let z = RangeBearing::of(pose, m);
             if !self.in_view(z) || self.rng.random::<f64>() >= self.model.rate {
@@ -67,7 +75,11 @@ impl LandmarkSensor {
                 },
             ));
         }
-        seen
+    }
+
+    /// The sensor's noise, as an estimator should believe it.
+    pub fn noise(&self) -> crate::estimate::SensorNoise {
+        crate::estimate::SensorNoise { sd_range: self.model.sd_range, sd_bearing: self.model.sd_bearing }
     }
 }
 

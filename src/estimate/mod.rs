@@ -116,3 +116,73 @@ pub fn nees(truth: Pose, estimate: Pose, p: &[[f64; 3]; 3]) -> f64 {
     let e = [truth.x - estimate.x, truth.y - estimate.y, angle_diff(truth.theta, estimate.theta)];
     linalg::quadratic_form_inv3(p, e)
 }
+
+/// What a drive steers by: the true pose (the study), or what an estimator makes of the
+/// odometry and the landmarks the robot sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Localize {
+    #[default]
+    Truth,
+    Odometry,
+    Ekf,
+    Pf,
+}
+
+impl Localize {
+    pub const ALL: [Localize; 4] = [Localize::Truth, Localize::Odometry, Localize::Ekf, Localize::Pf];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Localize::Truth => "truth",
+            Localize::Odometry => "odometry",
+            Localize::Ekf => "ekf",
+            Localize::Pf => "pf",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Localize> {
+        Localize::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    /// Its name in figures and prose.
+    pub fn title(self) -> &'static str {
+        match self {
+            Localize::Truth => "the true pose",
+            Localize::Odometry => "dead reckoning",
+            Localize::Ekf => "the EKF",
+            Localize::Pf => "the particle filter",
+        }
+    }
+
+    /// Whether it looks at landmarks (the EKF and the particle filter).
+    pub fn sees_landmarks(self) -> bool {
+        matches!(self, Localize::Ekf | Localize::Pf)
+    }
+
+    /// Its estimator, started at `start` believed to within `sd` (of x, y, theta); `None` for
+    /// the truth. `particles` and `seed` are the particle filter's.
+    pub fn estimator(
+        self,
+        start: Pose,
+        sd: [f64; 3],
+        motion: MotionNoise,
+        sensor: SensorNoise,
+        particles: usize,
+        seed: u64,
+    ) -> Option<Box<dyn Estimator + Send>> {
+        match self {
+            Localize::Truth => None,
+            Localize::Odometry => Some(Box::new(DeadReckoning::new(start, sd, motion))),
+            Localize::Ekf => Some(Box::new(Ekf::new(start, sd, motion, sensor))),
+            Localize::Pf => Some(Box::new(ParticleFilter::new(start, sd, particles, motion, sensor, seed))),
+        }
+    }
+}
+
+/// An estimate: the pose and the covariance of (x, y, theta).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    pub pose: Pose,
+    pub covariance: [[f64; 3]; 3],
+}

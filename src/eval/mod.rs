@@ -501,12 +501,7 @@ impl Run {
             max_accel = max_accel.max((row.command.v - prev).abs() / dt);
             prev = row.command.v;
         }
-        let failure = match &d.failure {
-            None => String::new(),
-            Some(crate::sim::DriveFailure::TimedOut(_)) => "timed-out".into(),
-            Some(crate::sim::DriveFailure::NoPath { .. }) => "no-path".into(),
-            Some(crate::sim::DriveFailure::LeftMap(_)) => "left-map".into(),
-        };
+        let failure = d.failure.as_ref().map_or("", |f| f.code()).to_string();
         Run {
             index,
             group,

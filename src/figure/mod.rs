@@ -53,6 +53,32 @@ pub struct TrajectoryLayer {
     pub colour: &'static str,
 }
 
+/// Uncertainty of positions: the 95 % ellipse of each covariance of (x, y), outlined.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EllipseLayer {
+    pub label: String,
+    /// (centre, covariance of x and y in m^2).
+    pub ellipses: Vec<(Point, [[f64; 2]; 2])>,
+    /// CSS colour.
+    pub colour: &'static str,
+}
+
+impl EllipseLayer {
+    /// The chi-square quantile for 2 degrees of freedom at 0.95: an ellipse of this many
+    /// squared standard deviations holds 95 % of a Gaussian's mass.
+    pub const CHI2_2_95: f64 = 5.991464547107979;
+
+    /// The ellipse's half axes (m) and the angle of the first (rad), for `cov`.
+    pub fn axes(cov: [[f64; 2]; 2]) -> (f64, f64, f64) {
+        let (a, b, c) = (cov[0][0], cov[0][1], cov[1][1]);
+        let mid = (a + c) / 2.0;
+        let half = ((a - c) * (a - c) / 4.0 + b * b).sqrt();
+        let (l1, l2) = ((mid + half).max(0.0), (mid - half).max(0.0));
+        let angle = 0.5 * (2.0 * b).atan2(a - c);
+        ((Self::CHI2_2_95 * l1).sqrt(), (Self::CHI2_2_95 * l2).sqrt(), angle)
+    }
+}
+
 /// One map with what was planned and driven on it.
 #[derive(Debug, Clone)]
 pub struct Panel {
@@ -66,6 +92,7 @@ pub struct Panel {
     pub landmarks: Vec<Point>,
     pub paths: Vec<PathLayer>,
     pub trajectories: Vec<TrajectoryLayer>,
+    pub ellipses: Vec<EllipseLayer>,
     pub start: Option<Point>,
     pub goal: Option<Point>,
     /// Draw every cell's outline (default: when cells are at least 4 px wide).
@@ -86,6 +113,7 @@ impl Panel {
             landmarks: Vec::new(),
             paths: Vec::new(),
             trajectories: Vec::new(),
+            ellipses: Vec::new(),
             start: None,
             goal: None,
             grid_lines: None,
@@ -122,6 +150,11 @@ impl Panel {
 
     pub fn with_trajectory(mut self, t: TrajectoryLayer) -> Self {
         self.trajectories.push(t);
+        self
+    }
+
+    pub fn with_ellipses(mut self, e: EllipseLayer) -> Self {
+        self.ellipses.push(e);
         self
     }
 }

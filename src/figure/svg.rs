@@ -310,6 +310,9 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     for t in &panel.trajectories {
         draw_trajectory(&mut body, &mut ink, t, f, cell_px);
     }
+    for e in &panel.ellipses {
+        draw_ellipses(&mut body, &mut ink, e, f);
+    }
     // Markers wholly outside a zoomed view are left out; the others are drawn whole, outside
     // the clip (a start at the plot's edge showed half a dot).
     let shown = |x: f64, y: f64, r: f64| x + r > f.x0 && x - r < f.x0 + w && y + r > f.y0 && y - r < f.y0 + h;
@@ -626,6 +629,23 @@ fn draw_path(s: &mut String, ink: &mut Ink, p: &super::PathLayer, f: &Frame) {
 /// moved far enough since the last one for the arrows not to overlap. The dots, the arrows'
 /// shafts, their heads and the ticks are one path each: as thousands of elements (2,406 dots in
 /// Q8), parsing and filling them one by one took 7 % of rasterising the figures.
+fn draw_ellipses(s: &mut String, ink: &mut Ink, e: &super::EllipseLayer, f: &Frame) {
+    let _ = write!(s, r#"<g fill="none" stroke="{}" stroke-width="1.2">"#, e.colour);
+    for &(centre, cov) in &e.ellipses {
+        let (x, y) = f.px(centre);
+        let (a, b, angle) = super::EllipseLayer::axes(cov);
+        // At least a pixel and a half across, so that a tight estimate still shows.
+        let (rx, ry) = ((a * f.scale).max(1.5), (b * f.scale).max(1.5));
+        ink.add(x, y, rx.max(ry) + 0.6);
+        let _ = write!(
+            s,
+            r#"<ellipse cx="{x:.2}" cy="{y:.2}" rx="{rx:.2}" ry="{ry:.2}" transform="rotate({:.2} {x:.2} {y:.2})"/>"#,
+            -angle.to_degrees()
+        );
+    }
+    s.push_str("</g>");
+}
+
 fn draw_trajectory(s: &mut String, ink: &mut Ink, t: &super::TrajectoryLayer, f: &Frame, cell_px: f64) {
     let len = (cell_px * 0.8).clamp(10.0, 18.0);
     let px: Vec<(f64, f64)> = t.poses.iter().map(|&(p, _)| f.px(p)).collect();
@@ -689,6 +709,7 @@ enum Swatch {
     Cell(Shade),
     Path(PathStyle),
     Trajectory(&'static str),
+    Ellipse(&'static str),
     Landmark,
     Start,
     Goal,
@@ -774,6 +795,12 @@ fn legend_entries(fig: &Figure) -> Vec<(Swatch, String)> {
                 out.push((Swatch::Trajectory(t.colour), t.label.clone()));
             }
         }
+        for e in &panel.ellipses {
+            if !seen_labels.contains(&e.label) {
+                seen_labels.push(e.label.clone());
+                out.push((Swatch::Ellipse(e.colour), e.label.clone()));
+            }
+        }
     }
     if fig.panels.iter().any(|p| !p.landmarks.is_empty()) {
         out.push((Swatch::Landmark, "landmark".into()));
@@ -810,6 +837,14 @@ fn draw_legend(s: &mut String, entries: &[(Swatch, String)], at: &[(f64, usize)]
                     s,
                     r#"<path d="M{x} {cy}h22" stroke="{}" stroke-width="2.6"{dash}/>"#,
                     path_colour(*style)
+                );
+            }
+            Swatch::Ellipse(c) => {
+                let _ = write!(
+                    s,
+                    r#"<ellipse cx="{:.1}" cy="{cy}" rx="9" ry="4.5" fill="none" stroke="{c}" stroke-width="1.2" transform="rotate(-25 {:.1} {cy})"/>"#,
+                    x + 11.0,
+                    x + 11.0
                 );
             }
             Swatch::Trajectory(c) => {

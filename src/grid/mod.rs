@@ -287,6 +287,19 @@ impl GridSpec {
         (snap(d / self.cell_m) as u32).min(n - 1)
     }
 
+    /// The cell containing `p`, or outside the bounds the nearest cell on the map's edge: where
+    /// a robot whose estimate has drifted off the map believes it is.
+    pub fn nearest_cell(&self, p: Point) -> Cell {
+        self.world_to_cell(p).unwrap_or_else(|| {
+            let q = self.to_grid_frame(p);
+            let axis = |d: f64, n: u32| (d / self.cell_m).floor().clamp(0.0, (n - 1) as f64) as u32;
+            Cell {
+                col: axis(q.x - self.bounds.xmin, self.cols),
+                row: axis(q.y - self.bounds.ymin, self.rows),
+            }
+        })
+    }
+
     /// [`world_to_cell`](Self::world_to_cell) for a point a user gave, naming it in the error.
     pub fn locate(&self, what: &str, p: Point) -> Result<Cell, GridError> {
         self.world_to_cell(p).ok_or_else(|| {

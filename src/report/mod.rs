@@ -15,7 +15,8 @@ pub mod terrain;
 
 pub use driving::{ComparisonRow, DriveRow, Driving, comparison_csv, driving, grid_comparison};
 pub use panels::{
-    SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, offline_panel, online_panel, trajectory_layer,
+    ESTIMATE_COLOUR, SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, ellipse_layer, offline_panel,
+    online_panel, trajectory_layer,
 };
 pub use planning::{CaseRun, HeuristicRow, Planning, PlanningRow, first_online_plan, planning, run_case};
 pub use robustness::Robustness;

@@ -78,6 +78,30 @@ pub const TRAJECTORY_COLOUR: &str = "#e65100";
 /// The colour of a second drive on the same panel (the coarse grid in Q11).
 pub const SECOND_TRAJECTORY_COLOUR: &str = "#8e24aa";
 
+/// What an estimator believed: its poses and their uncertainty.
+pub const ESTIMATE_COLOUR: &str = "#00838f";
+
+/// Seconds between the uncertainty ellipses drawn along an estimate.
+pub const ELLIPSE_EVERY_S: f64 = 2.0;
+
+/// The 95 % ellipses of (x, y) at `estimates`, one every [`ELLIPSE_EVERY_S`] given rows `dt`
+/// seconds apart.
+pub fn ellipse_layer(
+    label: impl Into<String>,
+    estimates: impl Iterator<Item = (crate::geometry::Point, [[f64; 3]; 3])>,
+    dt: f64,
+) -> crate::figure::EllipseLayer {
+    let every = ((ELLIPSE_EVERY_S / dt).round() as usize).max(1);
+    crate::figure::EllipseLayer {
+        label: label.into(),
+        ellipses: estimates
+            .step_by(every)
+            .map(|(p, c)| (p, [[c[0][0], c[0][1]], [c[1][0], c[1][1]]]))
+            .collect(),
+        colour: ESTIMATE_COLOUR,
+    }
+}
+
 /// A drive's pose and heading at every step, as a figure layer.
 pub fn trajectory_layer(label: impl Into<String>, run: &DriveRun, colour: &'static str) -> TrajectoryLayer {
     TrajectoryLayer {
@@ -95,10 +119,19 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
         None => format!("{:.1} s, {:.2} m", run.time_s(), run.distance_m),
         Some(f) => format!("FAILED: {f}"),
     };
-    let title = format!(
+    let mut title = format!(
         "{}: {outcome}\n{} replans, min clearance {:.2} m, {:.1} s in inflated cells",
         case.name, run.replans, run.min_clearance_m, run.time_in_occupied_s
     );
+    if let Some(e) = run.localisation_error() {
+        title.push_str(&format!(
+            "\nsteering by {}: error {:.3} m RMSE, {:.3} m at most, mean NEES {:.1}",
+            run.localize.title(),
+            e.rmse_m,
+            e.max_m,
+            e.mean_nees
+        ));
+    }
     let planned: Vec<_> = run.planned.iter().map(|&c| spec.cell_to_world(c)).collect();
     let planner = crate::plan::online::planner_title(run.planner);
     let (label, style) = match run.mode {
@@ -118,10 +151,30 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
         .with_endpoints(case.start, case.goal)
         .with_path(label, planned, style)
         .with_trajectory(trajectory_layer(
-            "robot: position and heading tick every step, arrows spaced",
+            if run.estimates.is_empty() {
+                "robot: position and heading tick every step, arrows spaced"
+            } else {
+                "true pose: position and heading tick every step, arrows spaced"
+            },
             run,
             TRAJECTORY_COLOUR,
         ));
+    if let Some(first) = run.estimate_start {
+        let believed = std::iter::once(first).chain(run.estimates.iter().copied());
+        let what = run.localize.title();
+        let dt = run.trajectory.first().map_or(0.1, |r| r.t);
+        panel = panel
+            .with_trajectory(TrajectoryLayer {
+                label: format!("pose believed ({what}), steered by"),
+                poses: believed.clone().map(|e| (e.pose.position(), e.pose.theta)).collect(),
+                colour: ESTIMATE_COLOUR,
+            })
+            .with_ellipses(ellipse_layer(
+                format!("95 % ellipse of the belief, every {ELLIPSE_EVERY_S} s"),
+                believed.map(|e| (e.pose.position(), e.covariance)),
+                dt,
+            ));
+    }
     panel.view = view;
     panel
 }

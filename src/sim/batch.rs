@@ -109,12 +109,22 @@ pub struct Summary {
     pub time_in_landmark_cells_s: Option<Stat>,
     pub time_near_landmarks_s: Option<Stat>,
     pub replans: Option<Stat>,
+    /// Of drives that steered by an estimate: the RMSE and largest of its position error over
+    /// each drive, and its mean NEES; `None` for drives that steered by the truth.
+    pub localisation_rmse_m: Option<Stat>,
+    pub localisation_max_m: Option<Stat>,
+    pub mean_nees: Option<Stat>,
+    /// Drives that ended believing they were in the goal cell when they were not.
+    pub mislocalised: usize,
 }
 
 pub fn summarise(runs: &[DriveRun]) -> Summary {
     let ok: Vec<&DriveRun> = runs.iter().filter(|r| r.reached()).collect();
     let of_ok = |f: fn(&DriveRun) -> f64| Stat::of(&ok.iter().map(|r| f(r)).collect::<Vec<_>>());
     let of_all = |f: fn(&DriveRun) -> f64| Stat::of(&runs.iter().map(f).collect::<Vec<_>>());
+    let errors: Vec<super::LocalisationError> = runs.iter().filter_map(|r| r.localisation_error()).collect();
+    let of_localised =
+        |f: fn(&super::LocalisationError) -> f64| Stat::of(&errors.iter().map(f).collect::<Vec<_>>());
     Summary {
         runs: runs.len(),
         reached: ok.len(),
@@ -126,5 +136,12 @@ pub fn summarise(runs: &[DriveRun]) -> Summary {
         time_in_landmark_cells_s: of_all(|r| r.time_in_landmark_cells_s),
         time_near_landmarks_s: of_all(|r| r.time_near_landmarks_s),
         replans: of_all(|r| r.replans as f64),
+        localisation_rmse_m: of_localised(|e| e.rmse_m),
+        localisation_max_m: of_localised(|e| e.max_m),
+        mean_nees: of_localised(|e| e.mean_nees),
+        mislocalised: runs
+            .iter()
+            .filter(|r| matches!(r.failure, Some(super::DriveFailure::Mislocalised(_))))
+            .count(),
     }
 }

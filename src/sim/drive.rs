@@ -1,11 +1,24 @@
-//! The drive loop shared by both modes, and the controller alone on a list of points (Q8).
+//! The drive loop shared by both modes, a short loop over its stages, and the controller alone
+//! on a list of points (Q8).
+//!
+//! Each control period: **control** (the controller's command from the pose the robot
+//! believes and the path ahead), **move** (the true pose, by what the wheels execute of it),
+//! **score** (what the true pose did: collisions, clearance, leaving the map), **sense** (the
+//! landmarks in view of the true pose), **estimate** (the believed pose from the command and the
+//! sightings) and **plan** (the next waypoint, or a new plan, from the believed cell). The drive
+//! ends when the robot believes it stands in the goal cell, and has reached it only if it truly
+//! does.
 
+use super::belief::Belief;
+use super::body::Body;
+use super::guide::{Guide, Setting, learns_by_driving, polyline_length};
+use super::score::Score;
 use super::waypoint::passed;
-use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, Noise, TerrainKnowledge, TrajectoryRow};
-use crate::control::{ControlInput, Controller, motion_model};
+use super::{DriveConfig, DriveFailure, DriveMode, DriveRun, TerrainKnowledge, TrajectoryRow};
+use crate::control::{ControlInput, Controller};
 use crate::error::PlanError;
 use crate::geometry::{Point, Pose, Twist};
-use crate::grid::{Cell, CellState, DistanceField, OccupancyGrid};
+use crate::grid::{Cell, OccupancyGrid};
 use crate::plan::Plan;
 use crate::plan::online::sensing::Sensed;
 use crate::plan::online::{
@@ -13,108 +26,10 @@ use crate::plan::online::{
 };
 use crate::world::{Problem, World};
 
-/// The robot: its pose, the command it is executing, the noise on it, and its record.
-struct Robot<C> {
-    controller: C,
-    noise: Noise,
-    pose: Pose,
-    twist: Twist,
-    t: f64,
-    dt: f64,
-    trajectory: Vec<TrajectoryRow>,
-    distance_m: f64,
-}
-
-impl<C: Controller> Robot<C> {
-    fn new(controller: C, config: &DriveConfig, start: Pose) -> Self {
-        Robot {
-            controller,
-            noise: Noise::new(config.noise, config.seed),
-            pose: start,
-            twist: Twist::ZERO,
-            t: 0.0,
-            dt: config.dt,
-            trajectory: Vec::new(),
-            distance_m: 0.0,
-        }
-    }
-
-    /// One control period toward `target` (and along `path`, which starts with it), on ground
-    /// that lets the robot move at `speed` of what it commands (1 off terrain).
-    fn step(&mut self, target: Point, path: &[Point], known: Option<&OccupancyGrid>, speed: f64) {
-        let input = ControlInput { pose: self.pose, previous: self.twist, target, path, known, dt: self.dt };
-        let command = self.controller.command(&input);
-        let mut executed = self.noise.executed(command);
-        executed.v *= speed;
-        let next = self.noise.disturb(motion_model::step(self.pose, executed, self.dt));
-        self.distance_m += next.position().distance(self.pose.position());
-        self.pose = next;
-        self.twist = command;
-        // Time as a product, not a running sum, so it does not drift over long drives; rounded to
-        // the nanosecond so that 87 steps of 0.1 s read 8.7 s, not 8.700000000000001.
-        self.t = ((self.trajectory.len() + 1) as f64 * self.dt * 1e9).round() / 1e9;
-        self.trajectory.push(TrajectoryRow { t: self.t, pose: next, command });
-    }
-}
-
 /// The starting pose: at the start point, facing `first_target` unless a heading is given.
 fn start_pose(start: Point, first_target: Point, theta0: Option<f64>) -> Pose {
     let theta = theta0.unwrap_or_else(|| (first_target.y - start.y).atan2(first_target.x - start.x));
     Pose::new(start.x, start.y, theta)
-}
-
-/// Where the robot is steering, and how the next target is chosen.
-enum Guide<'a, P> {
-    Follow {
-        waypoints: Vec<Point>,
-        next: usize,
-        known: OccupancyGrid,
-    },
-    /// `escape`: the way out of the robot-radius zone, driven before the first replan; `path`:
-    /// the last plan's waypoints after the robot's cell.
-    Plan {
-        session: OnlineSession<'a, P>,
-        goal: Cell,
-        replanned_here: bool,
-        escape: Vec<Point>,
-        next_escape: usize,
-        path: Vec<Point>,
-    },
-}
-
-impl<P: OnlinePlanner> Guide<'_, P> {
-    /// The path ahead and the map known, for the controller.
-    fn ahead(&self) -> (&[Point], &OccupancyGrid) {
-        match self {
-            // From the waypoint passed last: the segment the robot is on is part of the path.
-            Guide::Follow { waypoints, next, known } => {
-                (&waypoints[(*next).saturating_sub(1).min(waypoints.len())..], known)
-            }
-            Guide::Plan { session, escape, next_escape, path, .. } => {
-                if *next_escape < escape.len() {
-                    (&escape[*next_escape..], session.known())
-                } else {
-                    (path, session.known())
-                }
-            }
-        }
-    }
-}
-
-/// How far a thinned path's waypoints move off the obstacles beside them, in cells.
-const WAYPOINT_MARGIN: f64 = 0.45;
-
-/// A plan's waypoints, its first cell (where the robot is) included: every cell centre, or (for
-/// a controller that wants them) the cells that line of sight on `known` keeps of the path with
-/// its corners rounded, moved off the obstacles beside them.
-fn waypoints_of(cells: &[Cell], known: &OccupancyGrid, thinned: bool) -> Vec<Point> {
-    if thinned {
-        let rounded = crate::plan::smooth::round_corners(known, cells);
-        let kept = crate::plan::smooth::thin(known, &rounded);
-        crate::plan::smooth::waypoints(known, &kept, WAYPOINT_MARGIN)
-    } else {
-        cells.iter().map(|&c| known.spec().cell_to_world(c)).collect()
-    }
 }
 
 /// Drives `problem` from its start point (`start`, in metres) to its goal cell.
@@ -274,275 +189,147 @@ fn sensed_and_prior<'a>(problem: &'a Problem, config: &DriveConfig) -> (&'a Occu
     }
 }
 
+/// The time limit for a plan `length_m` long (see [`DriveConfig::max_time_s`]).
+fn time_limit(length_m: f64, dt: f64) -> f64 {
+    (super::TIME_PER_METRE_S * length_m)
+        .max(super::DEFAULT_MAX_TIME_S)
+        .min(super::MAX_DRIVE_STEPS as f64 * dt)
+}
+
 fn drive_from<P: OnlinePlanner, C: Controller>(
     world: &World,
     problem: &Problem,
     start: Point,
     planning: Planning<P>,
-    controller: C,
+    mut controller: C,
     config: &DriveConfig,
 ) -> DriveRun {
-    let truth = &problem.grid;
-    let spec = *truth.spec();
-    let reach = (config.waypoint_radius_cells * spec.cell_m()).max(config.min_waypoint_radius_m);
+    let spec = *problem.grid.spec();
     let centre = |c: Cell| spec.cell_to_world(c);
-    let mut replans = 0;
-    let mut expanded = 0;
-    let mut recoveries = 0;
-    let mut log = Vec::new();
-    let mut failure = None;
-    let mut cell = problem.start_cell();
+    let at = problem.start_cell();
     // A start in the robot-radius zone drives its way out first: the escape's cells but its end,
     // where planning starts, and their centres as waypoints.
     let (escape_cells, escape): (&[Cell], Vec<Point>) = match &problem.escape {
         Some(e) => (&e.cells[..e.cells.len() - 1], e.cells[1..].iter().map(|&c| centre(c)).collect()),
         None => (&[], Vec::new()),
     };
-
-    let terrain = problem.terrain.as_deref();
-    let learns_by_driving = terrain.is_some() && config.terrain == TerrainKnowledge::Driven;
-    let planner = match &planning {
-        Planning::Made(run) => run.planner,
-        Planning::WhileDriving(p, _) => p.name(),
+    let setting = Setting {
+        spec,
+        start,
+        escape_cells,
+        escape,
+        reach_m: (config.waypoint_radius_cells * spec.cell_m()).max(config.min_waypoint_radius_m),
+        thinned: controller.wants_thinned_path(),
     };
-    let (mut guide, planned, mut target) = match planning {
-        Planning::Made(run) => {
-            if config.record {
-                log.extend(run.steps.iter().map(|s| super::PlanEvent { step: 0, made: s.clone() }));
-            }
-            replans = run.replans();
-            expanded = run.expanded();
-            if let Some(reason) = run.failure.clone() {
-                failure = Some(DriveFailure::NoPath { cell: *run.cells.last().unwrap_or(&cell), reason });
-            }
-            let thinned =
-                waypoints_of(&run.cells, &run.known, controller.wants_thinned_path()).into_iter().skip(1);
-            // The start first, so that the segment to the first waypoint is on the path too.
-            let waypoints: Vec<Point> =
-                std::iter::once(start).chain(escape.iter().copied()).chain(thinned).collect();
-            let target = waypoints.get(1).copied().unwrap_or(centre(problem.goal));
-            let planned = escape_cells.iter().chain(&run.cells).copied().collect();
-            (Guide::Follow { waypoints, next: 1, known: run.known.clone() }, planned, target)
-        }
+    let (planner, (mut guide, planned, mut failure)) = match planning {
+        Planning::Made(run) => (run.planner, Guide::follow(run, (at, problem.goal), setting, config)),
         Planning::WhileDriving(planner, departure) => {
+            let name = planner.name();
             let (session, seen, first) = begin(problem, planner, config, departure);
-            if config.record {
-                log.push(event(0, cell, seen, first.as_ref().ok()));
-            }
-            let (planned, target, path) = match first {
-                Ok(plan) => {
-                    replans += 1;
-                    expanded += plan.expanded;
-                    let path = waypoints_of(&plan.cells, session.known(), controller.wants_thinned_path());
-                    let next = path.get(1).or(path.first()).copied().unwrap_or(centre(problem.goal));
-                    let target = escape.first().copied().unwrap_or(next);
-                    (escape_cells.iter().chain(&plan.cells).copied().collect(), target, path)
-                }
-                Err(reason) => {
-                    failure = Some(DriveFailure::NoPath { cell: problem.start, reason });
-                    (vec![cell], centre(problem.goal), vec![centre(problem.goal)])
-                }
-            };
-            let guide = Guide::Plan {
-                session,
-                goal: problem.goal,
-                replanned_here: false,
-                escape,
-                next_escape: 0,
-                path,
-            };
-            (guide, planned, target)
+            let learns = learns_by_driving(problem.terrain.is_some(), config);
+            let cells = (at, problem.start, problem.goal);
+            (name, Guide::plan(session, seen, first, cells, learns, setting, config))
         }
     };
-
     // The default limit follows the longest plan made: the first, and (planning while driving)
     // every replan, which grows as the robot finds the way blocked.
-    let limit_for = |points: &mut dyn Iterator<Item = Point>| {
-        let first = points.next();
-        let (length, _) =
-            points.fold((0.0, first), |(sum, prev), p| (sum + prev.map_or(0.0, |q| q.distance(p)), Some(p)));
-        (super::TIME_PER_METRE_S * length)
-            .max(super::DEFAULT_MAX_TIME_S)
-            .min(super::MAX_DRIVE_STEPS as f64 * config.dt)
-    };
     let mut max_time_s = config.max_time_s.unwrap_or_else(|| {
-        limit_for(&mut std::iter::once(start).chain(planned.iter().skip(1).map(|&c| centre(c))))
+        time_limit(
+            polyline_length(std::iter::once(start).chain(planned.iter().skip(1).map(|&c| centre(c)))),
+            config.dt,
+        )
     });
-    // Clearance to the landmark points, or on a map to its occupied cells' centres.
-    let field = world
-        .landmarks
-        .is_empty()
-        .then(|| problem.distance.clone().unwrap_or_else(|| std::sync::Arc::new(DistanceField::new(truth))));
-    let clearance = |p: Point| field.as_ref().map_or_else(|| world.clearance(p), |f| f.clearance_m(p));
 
-    let start_pose = start_pose(start, target, config.theta0);
-    let thins = controller.wants_thinned_path();
-    let mut robot = Robot::new(controller, config, start_pose);
-    let mut cells = vec![cell];
-    let mut min_clearance = clearance(start);
-    let (mut in_occupied, mut in_landmark, mut near, mut on_terrain) = (0usize, 0usize, 0usize, 0usize);
+    let start_pose = start_pose(start, guide.target, config.theta0);
+    let mut body = Body::new(config, start_pose);
+    let mut belief = Belief::new(
+        config,
+        start_pose,
+        if config.localize.sees_landmarks() { world.landmark_points() } else { Vec::new() },
+    );
+    let mut score = Score::new(world, problem, start, config.safety_radius_m);
+    // The cell the robot believes it is in.
+    let mut cell = at;
 
     while failure.is_none() && cell != problem.goal {
-        if robot.t >= max_time_s - 1e-9 {
+        if body.t >= max_time_s - 1e-9 {
             failure = Some(DriveFailure::TimedOut(max_time_s));
             break;
         }
-        let ground = terrain.map_or(0, |t| t.costs[spec.index(cell)]);
-        if ground > 0 {
-            on_terrain += 1;
-        }
+        // Control, from the believed pose.
         let (path, known) = guide.ahead();
-        robot.step(target, path, Some(known), super::terrain_speed_factor(ground));
-        let p = robot.pose.position();
-        let Some(now) = spec.world_to_cell(p) else {
-            failure = Some(DriveFailure::LeftMap(p));
-            break;
+        let input = ControlInput {
+            pose: belief.pose(body.pose),
+            previous: body.twist,
+            target: guide.target,
+            path,
+            known: Some(known),
+            dt: config.dt,
         };
-        let c = clearance(p);
-        min_clearance = min_clearance.min(c);
-        if c < config.safety_radius_m {
-            near += 1;
+        let command = controller.command(&input);
+        // Move, on the true ground.
+        let ground = score.ground();
+        body.drive(command, super::terrain_speed_factor(ground));
+        // Score the true pose.
+        if let Err(left) = score.score(body.pose.position()) {
+            failure = Some(left);
+            break;
         }
-        match truth.get(now) {
-            CellState::Occupied => {
-                in_occupied += 1;
-                in_landmark += 1;
-            }
-            CellState::Inflated | CellState::Unmapped => in_occupied += 1,
-            _ => {}
-        }
+        // Sense and estimate.
+        belief.sense(body.pose);
+        belief.estimate(command, config.dt);
+        // Plan, from the believed cell.
+        let believed = belief.pose(body.pose).position();
+        let now = spec.nearest_cell(believed);
         let entered = now != cell;
-        if entered {
-            cells.push(now);
-        }
         cell = now;
-        match &mut guide {
-            Guide::Follow { waypoints, next, .. } => {
-                while *next + 1 < waypoints.len()
-                    && passed(p, waypoints.get(*next - 1).copied(), waypoints[*next], reach)
-                {
-                    *next += 1;
-                }
-                if let Some(&w) = waypoints.get(*next) {
-                    target = w;
-                }
+        let felt = problem.grid.cost(score.cell);
+        match guide.advance(believed, cell, entered, felt, body.trajectory.len()) {
+            Ok(Some(length)) if config.max_time_s.is_none() => {
+                max_time_s = max_time_s.max(time_limit(length, config.dt))
             }
-            Guide::Plan { session, goal, replanned_here, escape, next_escape, path } => {
-                let escaping = *next_escape < escape.len();
-                if escaping {
-                    while *next_escape < escape.len() {
-                        let from = next_escape.checked_sub(1).map(|k| escape[k]);
-                        if !passed(p, from, escape[*next_escape], reach) {
-                            break;
-                        }
-                        *next_escape += 1;
-                    }
-                    if let Some(&w) = escape.get(*next_escape) {
-                        target = w;
-                    }
-                }
-                let escaped_now = escaping && *next_escape == escape.len();
-                if entered && learns_by_driving {
-                    session.learn(cell, truth.cost(cell));
-                }
-                if !escaping || escaped_now {
-                    // The plan's first waypoint is the centre of the cell it was made from.
-                    let from = (path.len() > 1 && path[1] == target).then(|| path[0]);
-                    let reached = passed(p, from, target, reach) && !*replanned_here;
-                    if (entered || reached || escaped_now) && cell != *goal {
-                        let seen = session.sense(cell);
-                        let made = session.plan_from(cell);
-                        if config.record {
-                            log.push(event(robot.trajectory.len(), cell, seen, made.as_ref().ok()));
-                        }
-                        match made {
-                            Ok(plan) => {
-                                replans += 1;
-                                expanded += plan.expanded;
-                                *path = waypoints_of(&plan.cells, session.known(), thins);
-                                target =
-                                    path.get(1).or(path.first()).copied().unwrap_or(centre(plan.cells[1]));
-                                if config.max_time_s.is_none() {
-                                    let remaining = &mut plan.cells.iter().map(|&c| centre(c));
-                                    max_time_s = max_time_s.max(limit_for(remaining));
-                                }
-                            }
-                            // Noise pushed the robot into the robot-radius zone, which a blocking
-                            // model plans no way out of: drive out as a parked robot would.
-                            Err(reason) => match recovery(session.known(), cell) {
-                                Some(way) => {
-                                    recoveries += 1;
-                                    *escape = way.cells[1..].iter().map(|&c| centre(c)).collect();
-                                    *next_escape = 0;
-                                    target = escape[0];
-                                }
-                                None => failure = Some(DriveFailure::NoPath { cell, reason }),
-                            },
-                        }
-                        *replanned_here = !entered;
-                    }
-                }
-                if entered {
-                    *replanned_here = false;
-                }
-            }
+            Ok(_) => {}
+            Err(stuck) => failure = Some(stuck),
         }
+    }
+    if failure.is_none() && score.cell != problem.goal {
+        failure = Some(DriveFailure::Mislocalised(body.pose.position()));
     }
 
     let dt = config.dt;
-    let (known, waypoints) = match guide {
-        Guide::Follow { known, waypoints, .. } => (known, waypoints),
-        Guide::Plan { session, .. } => (session.into_known(), Vec::new()),
+    let (replans, expanded, recoveries) = (guide.replans, guide.expanded, guide.recoveries);
+    let (known, waypoints, log) = guide.finish();
+    let (estimates, estimate_start, sightings, sightings_rejected) = match belief {
+        Belief::Truth => (Vec::new(), None, 0, 0),
+        Belief::Estimated(e) => (e.rows, Some(e.start), e.sightings, e.rejected),
     };
     DriveRun {
         mode: config.mode,
         planner,
         known,
         start: start_pose,
-        trajectory: robot.trajectory,
+        trajectory: body.trajectory,
         planned,
         waypoints,
-        cells,
+        cells: score.cells,
         failure,
         max_time_s,
         replans,
         recoveries,
         expanded,
-        distance_m: robot.distance_m,
-        min_clearance_m: min_clearance,
-        time_in_occupied_s: in_occupied as f64 * dt,
-        time_in_landmark_cells_s: in_landmark as f64 * dt,
-        time_near_landmarks_s: near as f64 * dt,
-        time_on_terrain_s: on_terrain as f64 * dt,
+        distance_m: body.distance_m,
+        min_clearance_m: score.min_clearance_m,
+        time_in_occupied_s: score.in_occupied as f64 * dt,
+        time_in_landmark_cells_s: score.in_landmark as f64 * dt,
+        time_near_landmarks_s: score.near as f64 * dt,
+        time_on_terrain_s: score.on_terrain as f64 * dt,
         log,
+        localize: config.localize,
+        estimates,
+        estimate_start,
+        sightings,
+        sightings_rejected,
     }
-}
-
-/// A plan made (or not) at `step`, for the log.
-fn event(
-    step: usize,
-    cell: Cell,
-    seen: crate::plan::online::sensing::Sensed,
-    plan: Option<&crate::plan::Plan>,
-) -> super::PlanEvent {
-    let made = crate::plan::online::OnlineStep {
-        cell,
-        plan_cost: plan.map_or(f64::INFINITY, |p| p.cost),
-        expanded: plan.map_or(0, |p| p.expanded),
-        discovered: seen.changed.len(),
-        sensed: seen.new,
-        plan: plan.map_or_else(Vec::new, |p| p.cells.clone()),
-    };
-    super::PlanEvent { step, made }
-}
-
-/// The way out of the robot-radius zone for a robot that noise pushed into it, on the map it
-/// knows: `None` unless it stands in an inflated cell and a free one can be reached.
-fn recovery(known: &OccupancyGrid, at: Cell) -> Option<crate::plan::Escape> {
-    if known.get(at) != CellState::Inflated {
-        return None;
-    }
-    crate::plan::escape(known, at).filter(|way| way.cells.len() > 1)
 }
 
 /// The controller alone: from the first point through the others in turn, each reached inside
@@ -557,16 +344,26 @@ pub fn drive_points<C: Controller>(
         return (Pose::new(0.0, 0.0, 0.0), Vec::new(), true);
     };
     let start = start_pose(first, rest.first().copied().unwrap_or(first), config.theta0);
-    let mut robot = Robot::new(controller, config, start);
+    let mut controller = controller;
+    let mut body = Body::new(config, start);
     for (k, &target) in rest.iter().enumerate() {
-        while !passed(robot.pose.position(), Some(points[k]), target, reach_m) {
-            if robot.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
-                return (start, robot.trajectory, false);
+        while !passed(body.pose.position(), Some(points[k]), target, reach_m) {
+            if body.t >= config.max_time_s.unwrap_or(super::DEFAULT_MAX_TIME_S) - 1e-9 {
+                return (start, body.trajectory, false);
             }
-            robot.step(target, std::slice::from_ref(&target), None, 1.0);
+            let path = std::slice::from_ref(&target);
+            let input = ControlInput {
+                pose: body.pose,
+                previous: body.twist,
+                target,
+                path,
+                known: None,
+                dt: config.dt,
+            };
+            body.drive(controller.command(&input), 1.0);
         }
     }
-    (start, robot.trajectory, true)
+    (start, body.trajectory, true)
 }
 
 /// Whether every command of a trajectory obeys `limits` relative to the one before it (the

@@ -24,8 +24,12 @@
 //! [`Problem::escape`]: crate::world::Problem::escape
 
 mod batch;
+mod belief;
+mod body;
 mod drive;
+mod guide;
 mod noise;
+mod score;
 mod waypoint;
 
 pub use batch::{BatchStart, Stat, Summary, monte_carlo, summarise};
@@ -123,6 +127,13 @@ pub struct DriveConfig {
     pub terrain: TerrainKnowledge,
     /// Keep what each plan saw and made (`DriveRun::log`), for a replay.
     pub record: bool,
+    /// What the controller and the planner read as the robot's pose: the truth, or an
+    /// estimate from the odometry (the commanded speeds) and the landmarks the sensor sees.
+    pub localize: crate::estimate::Localize,
+    /// The landmark sensor (when localising by landmarks); the estimators believe its noise.
+    pub sensor: crate::control::SensorModel,
+    /// Particles of the particle filter.
+    pub particles: usize,
 }
 
 /// The shortest default time limit, s.
@@ -151,6 +162,9 @@ impl Default for DriveConfig {
             safety_radius_m: 0.3,
             terrain: TerrainKnowledge::Sensed,
             record: false,
+            localize: crate::estimate::Localize::Truth,
+            sensor: crate::control::SensorModel::default(),
+            particles: 1000,
         }
     }
 }
@@ -182,6 +196,21 @@ pub enum DriveFailure {
     NoPath { cell: Cell, reason: crate::error::PlanError },
     #[error("left the map at ({:.3}, {:.3})", .0.x, .0.y)]
     LeftMap(Point),
+    /// The robot believed it stood in the goal cell, but did not.
+    #[error("believed it had reached the goal but stood at ({:.3}, {:.3})", .0.x, .0.y)]
+    Mislocalised(Point),
+}
+
+impl DriveFailure {
+    /// Its name in tables (`runs.csv`'s `failure`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            DriveFailure::TimedOut(_) => "timed-out",
+            DriveFailure::NoPath { .. } => "no-path",
+            DriveFailure::LeftMap(_) => "left-map",
+            DriveFailure::Mislocalised(_) => "mislocalised",
+        }
+    }
 }
 
 /// The record and metrics of one drive.
@@ -224,6 +253,26 @@ pub struct DriveRun {
     /// Every plan with what was sensed before it, when the config asked to record (following a
     /// planned path: the online planning run's steps, all at step 0).
     pub log: Vec<PlanEvent>,
+    /// What the robot steered by.
+    pub localize: crate::estimate::Localize,
+    /// The estimate after each trajectory row (empty when steering by the truth), and before
+    /// the first step.
+    pub estimates: Vec<crate::estimate::Estimate>,
+    pub estimate_start: Option<crate::estimate::Estimate>,
+    /// Landmark sightings made, and those the estimator rejected as outliers.
+    pub sightings: usize,
+    pub sightings_rejected: usize,
+}
+
+/// How far the estimate was from the truth over a drive, at every control step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LocalisationError {
+    pub rmse_m: f64,
+    pub p95_m: f64,
+    pub max_m: f64,
+    pub heading_rmse_rad: f64,
+    /// Mean normalised estimation error squared (3 on average for a consistent estimator).
+    pub mean_nees: f64,
 }
 
 impl DriveRun {
@@ -241,5 +290,26 @@ impl DriveRun {
 
     pub fn poses(&self) -> impl Iterator<Item = Pose> + '_ {
         std::iter::once(self.start).chain(self.trajectory.iter().map(|r| r.pose))
+    }
+
+    /// The estimate's error against the true pose, over every step; `None` when the drive
+    /// steered by the truth (or took no step).
+    pub fn localisation_error(&self) -> Option<LocalisationError> {
+        if self.estimates.is_empty() {
+            return None;
+        }
+        let n = self.estimates.len() as f64;
+        let pairs = || self.trajectory.iter().zip(&self.estimates);
+        let mut errors: Vec<f64> =
+            pairs().map(|(r, e)| r.pose.position().distance(e.pose.position())).collect();
+        let rmse_m = (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+        let heading = pairs().map(|(r, e)| crate::geometry::angle_diff(r.pose.theta, e.pose.theta).powi(2));
+        let heading_rmse_rad = (heading.sum::<f64>() / n).sqrt();
+        let mean_nees =
+            pairs().map(|(r, e)| crate::estimate::nees(r.pose, e.pose, &e.covariance)).sum::<f64>() / n;
+        errors.sort_by(f64::total_cmp);
+        let p95_m = crate::eval::stats::quantile(&errors, 0.95);
+        let max_m = *errors.last().unwrap_or(&0.0);
+        Some(LocalisationError { rmse_m, p95_m, max_m, heading_rmse_rad, mean_nees })
     }
 }
