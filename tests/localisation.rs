@@ -229,3 +229,111 @@ fn a_malformed_log_line_names_its_file_line_and_field_and_writes_nothing() {
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The study's set B on its grid, driven by the EKF (or `localize`) at `noise` in `mode`, one
+/// drive per seed.
+fn study_drives(
+    localize: gridnav::estimate::Localize,
+    mode: gridnav::sim::DriveMode,
+    noise: f64,
+    seeds: u64,
+) -> Vec<gridnav::sim::DriveRun> {
+    use gridnav::plan::online::DStarLite;
+    use gridnav::plan::{CostModel, Heuristic};
+    use gridnav::sim::{BatchStart, DriveConfig, NoiseLevels, monte_carlo};
+    let world = gridnav::world::builtin();
+    let mut runs = Vec::new();
+    // Each case its own seeds, so that no two drives share a start's draw or a sensor's.
+    for (k, case) in world.cases.iter().filter(|c| c.name.starts_with('B')).enumerate() {
+        let seeds = 1000 * k as u64..1000 * k as u64 + seeds;
+        let problem = case.problem(&world).unwrap();
+        let spec = *problem.grid.spec();
+        let model = CostModel::default();
+        let begun = BatchStart::new();
+        runs.extend(monte_carlo(seeds, |_, seed| {
+            let planner = DStarLite::new(model, Heuristic::tightest(&model), spec, problem.goal);
+            let config = DriveConfig {
+                mode,
+                noise: NoiseLevels::speeds(noise, noise),
+                seed,
+                localize,
+                ..DriveConfig::default()
+            };
+            let controller = gridnav::control::StudyController::default();
+            begun.drive(&world, &problem, case.start, planner, controller, &config)
+        }));
+    }
+    runs
+}
+
+/// The share of steps at which the NEES averaged over the drives still going (at least 10 of
+/// them) lies in the two-sided 95 % band for 3 degrees of freedom.
+fn drives_in_band(runs: &[gridnav::sim::DriveRun]) -> f64 {
+    let longest = runs.iter().map(|r| r.estimates.len()).max().unwrap_or(0);
+    let (mut steps, mut inside) = (0, 0);
+    for k in 0..longest {
+        let going: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.estimates.len() > k)
+            .map(|r| nees(r.trajectory[k].pose, r.estimates[k].pose, &r.estimates[k].covariance))
+            .collect();
+        if going.len() < 10 {
+            continue;
+        }
+        let n = going.len() as f64;
+        let chi = ChiSquared::new(3.0 * n).unwrap();
+        let (lo, hi) = (chi.inverse_cdf(0.025) / n, chi.inverse_cdf(0.975) / n);
+        steps += 1;
+        if (lo..=hi).contains(&(going.iter().sum::<f64>() / n)) {
+            inside += 1;
+        }
+    }
+    inside as f64 / steps.max(1) as f64
+}
+
+/// Bar-Shalom's test on the study's own drives: set B followed at the study's Q9 noise (0.02)
+/// and driven while planning at its Q10 noise (0.2), the EKF steering, 50 seeds a case (150
+/// drives at each step). Measured with 200 a case: 97.2 % and 97.6 % of the steps in the band
+/// (per case 84-100 %: B1's first 200 seeds drew starts whose NEES averages 2.76, and the
+/// error they leave lasts).
+///
+/// Following at 0.02 the EKF reaches the goal as often as the truth does. At 0.2 (a speed
+/// noise larger than the 0.17 m/s the robot commands) its error is 3.5-5 cm RMSE, half a cell
+/// of the 0.1 m grid, and a fifth of its drives stop believing they stand in the goal cell
+/// when they do not; dead reckoning almost never gets there.
+#[test]
+fn the_ekf_is_consistent_on_the_study_drives() {
+    use gridnav::estimate::Localize;
+    use gridnav::sim::DriveMode;
+    let reached = |runs: &[gridnav::sim::DriveRun]| runs.iter().filter(|r| r.reached()).count();
+    for (mode, noise) in [(DriveMode::Follow, 0.02), (DriveMode::PlanWhileDriving, 0.2)] {
+        let runs = study_drives(Localize::Ekf, mode, noise, 50);
+        let share = drives_in_band(&runs);
+        let what = format!("{} at {noise}", mode.name());
+        assert!(share >= 0.9, "{what}: mean NEES in the band at {:.1} % of the steps", 100.0 * share);
+        let (ekf, truth) = (reached(&runs), reached(&study_drives(Localize::Truth, mode, noise, 50)));
+        let dead = reached(&study_drives(Localize::Odometry, mode, noise, 50));
+        if mode == DriveMode::Follow {
+            assert!(ekf + 2 >= truth, "{what}: the EKF reached {ekf}, the truth {truth}");
+        }
+        assert!(ekf >= 2 * dead && ekf >= 100, "{what}: the EKF reached {ekf} of 150, dead reckoning {dead}");
+    }
+}
+
+/// With 1,000 particles, the particle filter steering the study's follow drives errs within 20 %
+/// of the EKF (RMSE over every step of every drive).
+#[test]
+fn the_particle_filter_steers_as_well_as_the_ekf() {
+    use gridnav::estimate::Localize;
+    use gridnav::sim::DriveMode;
+    let rmse = |runs: &[gridnav::sim::DriveRun]| {
+        let (sum, n) = runs.iter().fold((0.0, 0), |(s, n), r| {
+            let e = r.localisation_error().unwrap();
+            (s + e.rmse_m * e.rmse_m * r.estimates.len() as f64, n + r.estimates.len())
+        });
+        (sum / n as f64).sqrt()
+    };
+    let pf = rmse(&study_drives(Localize::Pf, DriveMode::Follow, 0.02, 10));
+    let ekf = rmse(&study_drives(Localize::Ekf, DriveMode::Follow, 0.02, 10));
+    assert!((pf - ekf).abs() <= 0.2 * ekf, "particle filter {pf:.4} m against the EKF's {ekf:.4} m");
+}

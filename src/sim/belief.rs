@@ -101,6 +101,22 @@ impl Belief {
         }
     }
 
+    /// How deep inside the goal cell the robot must believe it stands before it believes it has
+    /// arrived, m: twice the standard deviation of its position along its least certain axis
+    /// (0 for the truth), so that an estimate a centimetre off at the cell's edge does not stop
+    /// it a centimetre short.
+    pub fn arrival_margin(&self) -> f64 {
+        match self {
+            Belief::Truth => 0.0,
+            Belief::Estimated(e) => {
+                let p = e.estimator.covariance();
+                let (a, b, c) = (p[0][0], p[0][1], p[1][1]);
+                let largest = (a + c) / 2.0 + ((a - c) * (a - c) / 4.0 + b * b).sqrt();
+                2.0 * largest.max(0.0).sqrt()
+            }
+        }
+    }
+
     /// Sense: the landmarks in view from the true pose, seen at this look.
     pub fn sense(&mut self, truth: Pose) {
         if let Belief::Estimated(e) = self

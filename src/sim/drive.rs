@@ -189,6 +189,17 @@ fn sensed_and_prior<'a>(problem: &'a Problem, config: &DriveConfig) -> (&'a Occu
     }
 }
 
+/// The deepest inside the goal cell a robot that steers by an estimate needs to believe it
+/// stands, as a fraction of the cell: a quarter of a cell from its edges leaves the middle
+/// half of it, which a robot steering for the centre crosses.
+const MAX_ARRIVAL_DEPTH: f64 = 0.35;
+
+/// How far `p` lies inside `cell` from its nearest edge, m (negative outside).
+fn depth_in(spec: &crate::grid::GridSpec, cell: Cell, p: Point) -> f64 {
+    let (q, c) = (spec.to_grid_frame(p), spec.to_grid_frame(spec.cell_to_world(cell)));
+    spec.cell_m() / 2.0 - (q.x - c.x).abs().max((q.y - c.y).abs())
+}
+
 /// The time limit for a plan `length_m` long (see [`DriveConfig::max_time_s`]).
 fn time_limit(length_m: f64, dt: f64) -> f64 {
     (super::TIME_PER_METRE_S * length_m)
@@ -248,10 +259,15 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
         if config.localize.sees_landmarks() { world.landmark_points() } else { Vec::new() },
     );
     let mut score = Score::new(world, problem, start, config.safety_radius_m);
-    // The cell the robot believes it is in.
+    // The cell the robot believes it is in, and whether it believes it has arrived.
     let mut cell = at;
+    let arrived = |cell: Cell, believed: Point, belief: &Belief| {
+        let margin = belief.arrival_margin().min(MAX_ARRIVAL_DEPTH * spec.cell_m());
+        cell == problem.goal && (margin == 0.0 || depth_in(&spec, cell, believed) >= margin)
+    };
+    let mut done = arrived(cell, start, &belief);
 
-    while failure.is_none() && cell != problem.goal {
+    while failure.is_none() && !done {
         if body.t >= max_time_s - 1e-9 {
             failure = Some(DriveFailure::TimedOut(max_time_s));
             break;
@@ -291,6 +307,7 @@ fn drive_from<P: OnlinePlanner, C: Controller>(
             Ok(_) => {}
             Err(stuck) => failure = Some(stuck),
         }
+        done = arrived(cell, believed, &belief);
     }
     if failure.is_none() && score.cell != problem.goal {
         failure = Some(DriveFailure::Mislocalised(body.pose.position()));
