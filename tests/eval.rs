@@ -157,23 +157,43 @@ fn a_killed_run_resumes_to_the_same_bytes() {
 
 #[test]
 fn a_runs_replay_command_drives_it_again() {
-    let dir = tmp("replay");
-    run(&dir, &[]);
-    let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
-    for line in runs.lines().skip(1).step_by(17) {
-        let cols: Vec<&str> = line.splitn(24, ',').collect();
-        let replay = cols[23].trim_matches('"');
-        let args: Vec<&str> = replay.split(' ').skip(1).collect();
-        let o = gridnav().args(&args).arg("--json").output().unwrap();
-        let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        // (serde_json reads floats to within an ulp, so compare as numbers)
-        let same =
-            |j: &serde_json::Value, c: &str| (j.as_f64().unwrap() - c.parse::<f64>().unwrap()).abs() <= 1e-12;
-        assert!(same(&json["time_s"], cols[14]), "{replay}: {} vs {}", json["time_s"], cols[14]);
-        assert!(same(&json["distance_m"], cols[15]), "{replay}: {} vs {}", json["distance_m"], cols[15]);
-        assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[12]);
+    for (name, extra) in
+        [("replay", &[][..]), ("replay-ekf", &["--localize", "ekf,pf", "--sensor-noise", "1,3"][..])]
+    {
+        let dir = tmp(name);
+        run(&dir, extra);
+        let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+        let header: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+        let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        for line in runs.lines().skip(1).step_by(17) {
+            let cols: Vec<&str> = line.splitn(header.len(), ',').collect();
+            let replay = cols[at("replay")].trim_matches('"');
+            let args: Vec<&str> = replay.split(' ').skip(1).collect();
+            let o = gridnav().args(&args).arg("--json").output().unwrap();
+            let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            // (serde_json reads floats to within an ulp, so compare as numbers)
+            let same = |j: &serde_json::Value, c: &str| {
+                (j.as_f64().unwrap() - c.parse::<f64>().unwrap()).abs() <= 1e-12
+            };
+            for (field, column) in [("time_s", "time_s"), ("distance_m", "distance_m")] {
+                assert!(
+                    same(&json[field], cols[at(column)]),
+                    "{replay}: {} vs {}",
+                    json[field],
+                    cols[at(column)]
+                );
+            }
+            assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[at("reached")]);
+            assert_eq!(json["localize"].as_str().unwrap(), cols[at("localize")]);
+            match json["localisation_error"]["rmse_m"].as_f64() {
+                Some(_) => {
+                    assert!(same(&json["localisation_error"]["rmse_m"], cols[at("localisation_rmse_m")]))
+                }
+                None => assert_eq!(cols[at("localisation_rmse_m")], ""),
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -39,6 +39,9 @@ pub struct EvalBenchArgs {
     /// About how many runs (rounded up to whole seeds per group).
     #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..))]
     runs: u64,
+    /// What the robot steers by (10,000 drives steering by the EKF should take under 10 s on 2 cores).
+    #[arg(long, value_enum, default_value = "truth")]
+    localize: super::drive::LocalizeArg,
 }
 
 #[derive(clap::Args, Debug)]
@@ -385,6 +388,8 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
         grids: Vec::new(),
         planners: vec![gridnav::plan::online::OnlinePlannerKind::DStarLite],
         controllers: vec![ControllerKind::Study],
+        localize: vec![a.localize.localize()],
+        sensor_noise: vec![1.0],
         heuristic: None,
         max_time_s: None,
         seeds: a.runs.div_ceil(groups),
@@ -398,10 +403,11 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
     let secs = t.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&dir);
     println!(
-        "gridnav eval, {} runs ({} groups x {} seeds) on {} threads: {secs:.2} s, {:.0} runs/s, peak memory {}",
+        "gridnav eval, {} runs ({} groups x {} seeds, steering by {}) on {} threads: {secs:.2} s, {:.0} runs/s, peak memory {}",
         runs.len(),
         plan.groups.len(),
         plan.experiment.seeds,
+        a.localize.localize().title(),
         rayon::current_num_threads(),
         runs.len() as f64 / secs,
         peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"))

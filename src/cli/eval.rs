@@ -55,7 +55,7 @@ enum ControllerArg {
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// The experiment as a TOML file (see scenarios/sweep.toml); instead of the axis flags.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "seeds", "seed"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "seeds", "seed"])]
     experiment: Option<PathBuf>,
     /// A scenario file for the world [default: the built-in study].
     #[arg(long, value_name = "FILE")]
@@ -81,6 +81,13 @@ pub struct RunArgs {
     /// Controllers [default: study].
     #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
     controller: Vec<ControllerArg>,
+    /// What the robot steers by: the truth, or an estimate (odometry, ekf, pf) [default: truth].
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    localize: Vec<super::drive::LocalizeArg>,
+    /// The landmark sensor's noise as multiples of ds1's camera (0.05 m, 0.02 rad), for the
+    /// estimators that see landmarks [default: 1].
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    sensor_noise: Vec<f64>,
     /// Runs per group.
     #[arg(long, value_name = "N")]
     seeds: Option<u64>,
@@ -123,6 +130,8 @@ impl RunArgs {
             grids: Vec::new(),
             planners: vec![OnlinePlannerKind::DStarLite],
             controllers: vec![ControllerKind::Study],
+            localize: self.localize.iter().map(|l| l.localize()).collect(),
+            sensor_noise: if self.sensor_noise.is_empty() { vec![1.0] } else { self.sensor_noise.clone() },
             heuristic: None,
             max_time_s: None,
             seeds,
@@ -140,6 +149,9 @@ impl RunArgs {
         }
         if !self.noise.is_empty() {
             e.noise = self.noise.clone();
+        }
+        if e.localize.is_empty() {
+            e.localize = vec![gridnav::estimate::Localize::Truth];
         }
         if !self.planner.is_empty() {
             e.planners = self

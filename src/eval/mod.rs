@@ -13,8 +13,9 @@
 pub mod output;
 pub mod stats;
 
-use crate::control::StudyController;
+use crate::control::{SensorModel, StudyController};
 use crate::error::{Error, ParseError, Result};
+use crate::estimate::Localize;
 use crate::plan::online::{OnlinePlannerKind, PlannerPool};
 use crate::plan::{CostModel, Heuristic};
 use crate::sim::{BatchStart, DriveConfig, DriveMode, DriveRun, NoiseLevels};
@@ -84,6 +85,13 @@ pub struct Experiment {
     pub planners: Vec<OnlinePlannerKind>,
     #[serde(default = "default_controllers")]
     pub controllers: Vec<ControllerKind>,
+    /// What the robot steers by: `truth`, or an estimate (`odometry`, `ekf`, `pf`).
+    #[serde(default = "default_localize")]
+    pub localize: Vec<Localize>,
+    /// The landmark sensor's noise, as a multiple of ds1's camera (0.05 m in range, 0.02 rad in
+    /// bearing); the estimators believe it.
+    #[serde(default = "default_sensor_noise")]
+    pub sensor_noise: Vec<f64>,
     /// The planners' heuristic; the tightest for the cost model when absent (as `gridnav drive`).
     #[serde(default)]
     pub heuristic: Option<Heuristic>,
@@ -118,6 +126,12 @@ fn default_controllers() -> Vec<ControllerKind> {
 fn default_seed() -> u64 {
     1
 }
+fn default_localize() -> Vec<Localize> {
+    vec![Localize::Truth]
+}
+fn default_sensor_noise() -> Vec<f64> {
+    vec![1.0]
+}
 
 /// One combination of the axes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -132,14 +146,26 @@ pub struct Group {
     pub pose_noise: f64,
     pub planner: OnlinePlannerKind,
     pub controller: ControllerKind,
+    pub localize: Localize,
+    pub sensor_noise: f64,
 }
 
 impl Group {
+    /// The landmark sensor of its runs.
+    pub fn sensor(&self) -> SensorModel {
+        let d = SensorModel::default();
+        SensorModel {
+            sd_range: d.sd_range * self.sensor_noise,
+            sd_bearing: d.sd_bearing * self.sensor_noise,
+            ..d
+        }
+    }
+
     /// The coordinates as CSV fields: case, cell, inflation, mode, noise, pose noise, planner,
-    /// controller (the same in `runs.csv` and `summary.csv`).
+    /// controller, localisation, sensor noise (the same in `runs.csv` and `summary.csv`).
     fn csv_fields(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{}",
             self.case,
             self.cell_m,
             self.inflation_m,
@@ -147,16 +173,27 @@ impl Group {
             self.noise,
             self.pose_noise,
             self.planner.name(),
-            self.controller.name()
+            self.controller.name(),
+            self.localize.name(),
+            self.sensor_noise
         )
     }
 
     /// The coordinates as text, the same on every machine: what a run's seed is derived from.
     pub fn key(&self) -> String {
+        // Axes added later join the key only away from their default, so that the runs of older
+        // experiments keep their seeds.
         let pose =
             if self.pose_noise == 0.0 { String::new() } else { format!(";pose_noise={}", self.pose_noise) };
+        let mut localise = String::new();
+        if self.localize != Localize::Truth {
+            localise += &format!(";localize={}", self.localize.name());
+        }
+        if self.sensor_noise != 1.0 {
+            localise += &format!(";sensor_noise={}", self.sensor_noise);
+        }
         format!(
-            "case={};cell={};inflation={};mode={};noise={}{pose};planner={};controller={}",
+            "case={};cell={};inflation={};mode={};noise={}{pose};planner={};controller={}{localise}",
             self.case,
             self.cell_m,
             self.inflation_m,
@@ -233,6 +270,34 @@ impl Experiment {
                 ));
             }
         }
+        if self.localize.is_empty() {
+            return Err(bad(
+                source,
+                "localize",
+                "the `localize` axis is empty: give at least one value".into(),
+            ));
+        }
+        if self.localize.iter().any(|l| l.sees_landmarks()) && world.landmarks.is_empty() {
+            return Err(bad(
+                source,
+                "localize",
+                format!("{} has no landmarks to see: `ekf` and `pf` localise by them", world.name),
+            ));
+        }
+        if let Some(v) = self.sensor_noise.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(bad(
+                source,
+                "sensor_noise",
+                format!("sensor noise is a factor, finite and > 0, got {v}"),
+            ));
+        }
+        if self.sensor_noise.is_empty() {
+            return Err(bad(
+                source,
+                "sensor_noise",
+                "the `sensor_noise` axis is empty: give at least one value".into(),
+            ));
+        }
         for (field, axis) in [("noise", &self.noise), ("pose_noise", &self.pose_noise)] {
             if axis.is_empty() {
                 return Err(bad(
@@ -300,18 +365,30 @@ impl Experiment {
                         for &pose_noise in &self.pose_noise {
                             for &planner in &self.planners {
                                 for &controller in &self.controllers {
-                                    groups.push(Group {
-                                        index: groups.len(),
-                                        case: base.name.clone(),
-                                        cell_m,
-                                        inflation_m,
-                                        mode,
-                                        noise,
-                                        pose_noise,
-                                        planner,
-                                        controller,
-                                    });
-                                    cases.push(case.clone());
+                                    for &localize in &self.localize {
+                                        // The sensor's noise matters only to those who look.
+                                        let levels = if localize.sees_landmarks() {
+                                            &self.sensor_noise[..]
+                                        } else {
+                                            &[1.0][..]
+                                        };
+                                        for &sensor_noise in levels {
+                                            groups.push(Group {
+                                                index: groups.len(),
+                                                case: base.name.clone(),
+                                                cell_m,
+                                                inflation_m,
+                                                mode,
+                                                noise,
+                                                pose_noise,
+                                                planner,
+                                                controller,
+                                                localize,
+                                                sensor_noise,
+                                            });
+                                            cases.push(case.clone());
+                                        }
+                                    }
                                 }
                             }
                         }
@@ -343,10 +420,15 @@ pub struct Run {
     pub time_near_obstacles_s: f64,
     /// The largest |dv/dt| commanded, m/s².
     pub max_accel: f64,
+    /// Steering by an estimate: its position error's RMSE and largest over the run, m, and its
+    /// mean NEES.
+    pub localisation_rmse_m: Option<f64>,
+    pub localisation_max_m: Option<f64>,
+    pub mean_nees: Option<f64>,
 }
 
 /// The columns of `runs.csv`.
-pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,replay";
+pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,localisation_rmse_m,localisation_max_m,mean_nees,replay";
 
 impl Plan {
     pub fn runs_total(&self) -> u64 {
@@ -370,6 +452,13 @@ impl Plan {
         }
         if let Some(t) = e.max_time_s {
             extra += &format!(" --max-time {t}");
+        }
+        if group.localize != Localize::Truth {
+            extra += &format!(" --localize {}", group.localize.name());
+        }
+        if group.sensor_noise != 1.0 {
+            let m = group.sensor();
+            extra += &format!(" --sensor-sd-range {} --sensor-sd-bearing {}", m.sd_range, m.sd_bearing);
         }
         let scenario = e.scenario.as_ref().map_or(String::new(), |p| format!(" --scenario {}", p.display()));
         format!(
@@ -409,6 +498,8 @@ impl Plan {
             },
             seed,
             max_time_s: self.experiment.max_time_s,
+            localize: group.localize,
+            sensor: group.sensor(),
             ..DriveConfig::default()
         };
         let planner =
@@ -434,8 +525,9 @@ impl Plan {
     /// A run as a `runs.csv` line (no newline).
     pub fn row(&self, r: &Run) -> String {
         let g = &self.groups[r.group];
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.index,
             r.group,
             g.csv_fields(),
@@ -452,41 +544,49 @@ impl Plan {
             r.time_in_landmark_cells_s,
             r.time_near_obstacles_s,
             r.max_accel,
+            opt(r.localisation_rmse_m),
+            opt(r.localisation_max_m),
+            opt(r.mean_nees),
             self.replay(g, r.seed)
         )
     }
 
     /// Reads a `runs.csv` line back (the columns this plan writes); `None` if it is not one.
     pub fn parse_row(&self, line: &str) -> Option<Run> {
-        let cols: Vec<&str> = line.splitn(24, ',').collect();
-        if cols.len() != 24 {
+        // The replay, last, may hold commas (in a scenario's path).
+        let n = RUNS_HEADER.split(',').count();
+        let cols: Vec<&str> = line.splitn(n, ',').collect();
+        if cols.len() != n {
             return None;
         }
-        // The columns after `noise` and `pose_noise`, by their place in `RUNS_HEADER`.
-        let cols: Vec<&str> = cols[..7].iter().chain(&cols[8..]).copied().collect();
+        // By their place in `RUNS_HEADER`.
         let index: u64 = cols[0].parse().ok()?;
         let group: usize = cols[1].parse().ok()?;
         let (g, k) = self.locate(index);
-        if g != group || g >= self.groups.len() || cols[9].parse::<u64>().ok()? != k {
+        if g != group || g >= self.groups.len() || cols[12].parse::<u64>().ok()? != k {
             return None;
         }
         let f = |i: usize| cols[i].parse::<f64>().ok();
+        let opt = |i: usize| if cols[i].is_empty() { Some(None) } else { f(i).map(Some) };
         let run = Run {
             index,
             group,
             k,
-            seed: cols[10].parse().ok()?,
-            reached: cols[11].parse().ok()?,
-            failure: cols[12].to_string(),
-            time_s: f(13)?,
-            distance_m: f(14)?,
-            replans: cols[15].parse().ok()?,
-            expanded: cols[16].parse().ok()?,
-            min_clearance_m: f(17)?,
-            time_in_occupied_s: f(18)?,
-            time_in_landmark_cells_s: f(19)?,
-            time_near_obstacles_s: f(20)?,
-            max_accel: f(21)?,
+            seed: cols[13].parse().ok()?,
+            reached: cols[14].parse().ok()?,
+            failure: cols[15].to_string(),
+            time_s: f(16)?,
+            distance_m: f(17)?,
+            replans: cols[18].parse().ok()?,
+            expanded: cols[19].parse().ok()?,
+            min_clearance_m: f(20)?,
+            time_in_occupied_s: f(21)?,
+            time_in_landmark_cells_s: f(22)?,
+            time_near_obstacles_s: f(23)?,
+            max_accel: f(24)?,
+            localisation_rmse_m: opt(25)?,
+            localisation_max_m: opt(26)?,
+            mean_nees: opt(27)?,
         };
         // The line must be exactly what this plan writes for that run.
         (self.row(&run) == line).then_some(run)
@@ -502,6 +602,7 @@ impl Run {
             prev = row.command.v;
         }
         let failure = d.failure.as_ref().map_or("", |f| f.code()).to_string();
+        let localised = d.localisation_error();
         Run {
             index,
             group,
@@ -518,6 +619,9 @@ impl Run {
             time_in_landmark_cells_s: d.time_in_landmark_cells_s,
             time_near_obstacles_s: d.time_near_landmarks_s,
             max_accel: (max_accel * 1e9).round() / 1e9,
+            localisation_rmse_m: localised.map(|e| e.rmse_m),
+            localisation_max_m: localised.map(|e| e.max_m),
+            mean_nees: localised.map(|e| e.mean_nees),
         }
     }
 }
@@ -553,6 +657,11 @@ pub struct GroupSummary {
     pub landmark_entries: usize,
     pub landmark_entry_ci: [f64; 2],
     pub time_in_landmark_cells_s: Option<stats::Spread>,
+    /// Runs that stopped believing they stood in the goal cell when they did not.
+    pub mislocalised: usize,
+    /// Steering by an estimate: each run's position error RMSE, and its mean NEES.
+    pub localisation_rmse_m: Option<stats::Spread>,
+    pub mean_nees: Option<stats::Spread>,
 }
 
 /// The summaries of every group from its runs (any order).
@@ -603,6 +712,11 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
                 time_in_landmark_cells_s: stats::spread(
                     &rs.iter().map(|r| r.time_in_landmark_cells_s).collect::<Vec<_>>(),
                 ),
+                mislocalised: rs.iter().filter(|r| r.failure == "mislocalised").count(),
+                localisation_rmse_m: stats::spread(
+                    &rs.iter().filter_map(|r| r.localisation_rmse_m).collect::<Vec<_>>(),
+                ),
+                mean_nees: stats::spread(&rs.iter().filter_map(|r| r.mean_nees).collect::<Vec<_>>()),
             }
         })
         .collect()
@@ -635,6 +749,12 @@ fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
     }
     if e.controllers.len() > 1 {
         parts.push(g.controller.name().to_string());
+    }
+    if e.localize.len() > 1 {
+        parts.push(g.localize.name().to_string());
+    }
+    if e.sensor_noise.len() > 1 && g.localize.sees_landmarks() {
+        parts.push(format!("sensor x{}", g.sensor_noise));
     }
     parts.join(" ")
 }
@@ -691,7 +811,7 @@ pub fn figures(
 /// The summaries as CSV, one row per group.
 pub fn summary_csv(summaries: &[GroupSummary]) -> String {
     let mut out = String::from(
-        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map,landmark_entries,landmark_lo,landmark_hi,time_in_landmark_cells_mean_s\n",
+        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map,landmark_entries,landmark_lo,landmark_hi,time_in_landmark_cells_mean_s,mislocalised,localisation_rmse_mean_m,localisation_rmse_p95_m,mean_nees_mean\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for s in summaries {
@@ -699,7 +819,7 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
         let t = s.time_s;
         let d = s.distance_m;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             g.index,
             g.csv_fields(),
             s.n,
@@ -732,6 +852,10 @@ pub fn summary_csv(summaries: &[GroupSummary]) -> String {
             s.landmark_entry_ci[0],
             s.landmark_entry_ci[1],
             opt(s.time_in_landmark_cells_s.map(|t| t.mean)),
+            s.mislocalised,
+            opt(s.localisation_rmse_m.map(|t| t.mean)),
+            opt(s.localisation_rmse_m.map(|t| t.p95)),
+            opt(s.mean_nees.map(|t| t.mean)),
         ));
     }
     out
@@ -756,6 +880,8 @@ mod tests {
             pose_noise: vec![0.0],
             planners: vec![OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan],
             controllers: vec![ControllerKind::Study, ControllerKind::Pursuit],
+            localize: vec![Localize::Truth],
+            sensor_noise: vec![1.0],
             heuristic: None,
             max_time_s: None,
             seeds: 4,

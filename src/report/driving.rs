@@ -299,6 +299,8 @@ pub(crate) fn study_experiment(s: &StudySettings, name: &str, cases: Vec<String>
         pose_noise: vec![0.0],
         planners: vec![s.online_planner],
         controllers: vec![crate::eval::ControllerKind::Study],
+        localize: vec![crate::estimate::Localize::Truth],
+        sensor_noise: vec![1.0],
         heuristic: Some(s.heuristic),
         max_time_s: s.drive.max_time_s,
         seeds: s.runs,
