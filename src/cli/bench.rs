@@ -32,6 +32,20 @@ pub enum BenchCommand {
     Eval(EvalBenchArgs),
     /// The whole report, written several times into a temporary folder, timed.
     Report(ReportBenchArgs),
+    /// The estimators' steps (an EKF predict and update; a particle filter's with 1,000
+    /// particles) and the whole ds1 log through the EKF, timed against their targets.
+    Localize(LocalizeBenchArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct LocalizeBenchArgs {
+    /// The ds1 log's folder (ds1_Control.dat, ds1_Measurement.dat, ds1_Barcodes.dat,
+    /// ds1_Landmark_Groundtruth.dat) [default: ../shared/data/ds1, left out when absent].
+    #[arg(long, value_name = "DIR")]
+    ds1: Option<PathBuf>,
+    /// Rounds of each timing; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    rounds: u64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -160,6 +174,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Large(a) => large(a),
         BenchCommand::Report(a) => report(a),
         BenchCommand::Eval(a) => eval_bench(a),
+        BenchCommand::Localize(a) => localize_bench(a),
     }
 }
 
@@ -412,6 +427,123 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
         runs.len() as f64 / secs,
         peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"))
     );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The median of `rounds` timings of `f`, s.
+fn median_secs(rounds: u64, mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..rounds)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+fn localize_bench(a: LocalizeBenchArgs) -> Result<ExitCode> {
+    use gridnav::control::SensorModel;
+    use gridnav::estimate::{Ekf, Estimator, MotionNoise, ParticleFilter, RangeBearing, SensorNoise};
+    use gridnav::geometry::{Pose, Twist};
+    let world = gridnav::world::builtin();
+    let landmarks = world.landmark_points();
+    // A slow loop among the study's landmarks, and at every step a sighting (with ds1's
+    // camera noise) of one of them in turn: the step measured is a predict and an update.
+    let model = SensorModel::default();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let mut normal =
+        |sd: f64| sd * rand_distr::Distribution::<f64>::sample(&rand_distr::StandardNormal, &mut rng);
+    let (dt, n) = (0.1, 2000);
+    let mut pose = Pose::new(1.5, -1.0, 0.3);
+    let mut steps: Vec<(Twist, Option<(RangeBearing, gridnav::geometry::Point)>)> = Vec::with_capacity(n);
+    for k in 0..n {
+        let u = Twist::new(0.25, if (k / 100) % 2 == 0 { 0.2 } else { -0.15 });
+        pose = gridnav::control::motion_model::step(pose, u, dt);
+        let m = landmarks[k % landmarks.len()];
+        let z = RangeBearing::of(pose, m);
+        let z = RangeBearing {
+            range: z.range + normal(model.sd_range),
+            bearing: z.bearing + normal(model.sd_bearing),
+        };
+        steps.push((u, Some((z, m))));
+    }
+    let sighted = steps.iter().filter(|s| s.1.is_some()).count();
+    let (motion, sensor) = (MotionNoise::speeds(0.02, 0.02), SensorNoise::default());
+    let start = Pose::new(1.5, -1.0, 0.3);
+    let drive = |e: &mut dyn Estimator| {
+        for &(u, z) in &steps {
+            e.predict(u, dt);
+            if let Some((z, m)) = z {
+                e.update(z, m);
+            }
+        }
+    };
+    let mut sink = 0.0;
+    let repeats = 200;
+    let ekf_s = median_secs(a.rounds, || {
+        for _ in 0..repeats {
+            let mut ekf = Ekf::new(start, [0.02; 3], motion, sensor);
+            drive(&mut ekf);
+            sink += ekf.pose().x;
+        }
+    }) / (repeats * n) as f64;
+    let pf_s = median_secs(a.rounds, || {
+        let mut pf = ParticleFilter::new(start, [0.02; 3], 1000, motion, sensor, 7);
+        drive(&mut pf);
+        sink += pf.pose().x;
+    }) / n as f64;
+    let predict_s = median_secs(a.rounds, || {
+        let mut pf = ParticleFilter::new(start, [0.02; 3], 1000, motion, sensor, 7);
+        for &(u, _) in &steps {
+            pf.predict(u, dt);
+        }
+        sink += pf.pose().x;
+    }) / n as f64;
+    let verdict = |t: f64, target: f64| if t < target { "within" } else { "MISSES" };
+    println!(
+        "EKF step (predict and update; {sighted} of {n} steps sighted): {:.0} ns ({} the 1 us target)",
+        ekf_s * 1e9,
+        verdict(ekf_s, 1e-6)
+    );
+    println!(
+        "particle filter step, 1,000 particles: {:.1} us ({} the 50 us target; its predict alone {:.1} us)",
+        pf_s * 1e6,
+        verdict(pf_s, 50e-6),
+        predict_s * 1e6
+    );
+    let dir = a.ds1.clone().unwrap_or_else(|| PathBuf::from("../shared/data/ds1"));
+    if !dir.join("ds1_Control.dat").exists() {
+        println!("the ds1 log: left out, {} has no ds1_Control.dat (give --ds1 DIR)", dir.display());
+    } else {
+        let lm = gridnav::world::utias::load(&dir.join("ds1_Landmark_Groundtruth.dat"))?;
+        let t = std::time::Instant::now();
+        let log = gridnav::world::mrclam_log::Log::load(
+            &dir.join("ds1_Control.dat"),
+            &dir.join("ds1_Measurement.dat"),
+            &dir.join("ds1_Barcodes.dat"),
+            &lm,
+        )?;
+        let parse = t.elapsed().as_secs_f64();
+        let first =
+            log.odometry.first().map_or(Pose::new(0.0, 0.0, 0.0), |_| Pose::new(1.054, -4.920, 1.474));
+        let noise = SensorNoise { sd_range: 0.12, sd_bearing: 0.05 };
+        let whole = median_secs(a.rounds, || {
+            let mut ekf = Ekf::new(first, [0.05, 0.05, 0.03], MotionNoise::speeds(0.1, 0.3), noise);
+            let run = gridnav::estimate::log::run_log(&log, &mut ekf);
+            sink += run.rows.len() as f64;
+        });
+        println!(
+            "the ds1 log through the EKF ({} odometry rows, {} sightings): {:.1} ms ({} the 20 ms target); reading it {:.1} ms",
+            log.odometry.len(),
+            log.sightings.len(),
+            whole * 1e3,
+            verdict(whole, 20e-3),
+            parse * 1e3
+        );
+    }
+    std::hint::black_box(sink);
     Ok(ExitCode::SUCCESS)
 }
 
