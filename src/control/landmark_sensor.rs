@@ -60,8 +60,19 @@ impl LandmarkSensor {
     /// [`look`](Self::look) into `seen` (cleared first), which a drive keeps from step to step.
     pub fn look_into(&mut self, pose: Pose, landmarks: &[Point], seen: &mut Vec<(usize, RangeBearing)>) {
         seen.clear();
-        for (k, &m) in landmarks.iter().enumerate() {
-            let z = RangeBearing::of(pose, m);
+        // A cheap test first, with a margin, so that only landmarks near the view pay for a
+        // bearing (an arctangent and a wrap, three more calls); the exact test decides.
+        let m = self.model;
+        let (lo, hi) = ((m.range.0 - 1e-6).max(0.0), m.range.1 + 1e-6);
+        let (sin, cos) = pose.theta.sin_cos();
+        let edge = m.field_of_view.min(std::f64::consts::PI).cos() - 1e-6;
+        for (k, &lm) in landmarks.iter().enumerate() {
+            let (dx, dy) = (lm.x - pose.x, lm.y - pose.y);
+            let r2 = dx * dx + dy * dy;
+            if r2 < lo * lo || r2 > hi * hi || dx * cos + dy * sin < edge * r2.sqrt() {
+                continue;
+            }
+            let z = RangeBearing::of(pose, lm);
             if !self.in_view(z) || self.rng.random::<f64>() >= self.model.rate {
                 continue;
             }
@@ -103,6 +114,38 @@ mod tests {
         let seen = s.look(pose, &landmarks);
         assert_eq!(seen.iter().map(|(k, _)| *k).collect::<Vec<_>>(), [0]);
         assert_eq!(seen[0].1, RangeBearing { range: 2.0, bearing: 0.0 });
+    }
+
+    /// The quick test before the bearing never changes what is seen: the same sightings, draw
+    /// for draw, as testing every landmark exactly.
+    #[test]
+    fn the_quick_test_sees_what_the_exact_one_sees() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let landmarks: Vec<Point> =
+            (0..40).map(|_| Point::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0))).collect();
+        let (mut quick, mut exact) =
+            (LandmarkSensor::new(SensorModel::default(), 9), LandmarkSensor::new(SensorModel::default(), 9));
+        let mut seen = Vec::new();
+        for _ in 0..5000 {
+            let pose = Pose::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-4.0..4.0),
+            );
+            quick.look_into(pose, &landmarks, &mut seen);
+            let mut naive = Vec::new();
+            for (k, &m) in landmarks.iter().enumerate() {
+                let z = RangeBearing::of(pose, m);
+                if !exact.in_view(z) || exact.rng.random::<f64>() >= exact.model.rate {
+                    continue;
+                }
+                let (nr, nb): (f64, f64) =
+                    (StandardNormal.sample(&mut exact.rng), StandardNormal.sample(&mut exact.rng));
+                let b = crate::geometry::wrap_angle(z.bearing + exact.model.sd_bearing * nb);
+                naive.push((k, RangeBearing { range: z.range + exact.model.sd_range * nr, bearing: b }));
+            }
+            assert_eq!(seen, naive);
+        }
     }
 
     #[test]
