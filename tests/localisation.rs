@@ -337,3 +337,28 @@ fn the_particle_filter_steers_as_well_as_the_ekf() {
     let ekf = rmse(&study_drives(Localize::Ekf, DriveMode::Follow, 0.02, 10));
     assert!((pf - ekf).abs() <= 0.2 * ekf, "particle filter {pf:.4} m against the EKF's {ekf:.4} m");
 }
+
+/// The report's Q12 over the real log: the EKF's innovations consistent, the particle filter
+/// within a few centimetres of it on average, dead reckoning metres away.
+#[test]
+fn the_reports_log_section_runs_the_three_estimators() {
+    if !ds1("ds1_Control.dat").exists() {
+        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
+        eprintln!("skipped: ../shared/data/ds1 is absent");
+        return;
+    }
+    let world = gridnav::world::builtin();
+    let log = gridnav::world::mrclam_log::Log::load(
+        &ds1("ds1_Control.dat"),
+        &ds1("ds1_Measurement.dat"),
+        &ds1("ds1_Barcodes.dat"),
+        &world.landmarks,
+    )
+    .unwrap();
+    let (study, figure) = gridnav::report::localisation::log_study(&world, &log).unwrap();
+    assert!((0.9..=0.99).contains(&study.nis_within_95), "{}", study.nis_within_95);
+    assert!(study.pf_from_ekf_m[0] < 0.1, "{:?}", study.pf_from_ekf_m);
+    assert!(study.odometry_from_ekf_end_m > 3.0, "{}", study.odometry_from_ekf_end_m);
+    assert_eq!(figure.panels[0].trajectories.len(), 3);
+    assert!(!figure.panels[0].ellipses[0].ellipses.is_empty());
+}

@@ -405,6 +405,7 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
         controllers: vec![ControllerKind::Study],
         localize: vec![a.localize.localize()],
         sensor_noise: vec![1.0],
+        particles: 1000,
         heuristic: None,
         max_time_s: None,
         seeds: a.runs.div_ceil(groups),

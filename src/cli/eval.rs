@@ -55,7 +55,7 @@ enum ControllerArg {
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// The experiment as a TOML file (see scenarios/sweep.toml); instead of the axis flags.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "seeds", "seed"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "particles", "seeds", "seed"])]
     experiment: Option<PathBuf>,
     /// A scenario file for the world [default: the built-in study].
     #[arg(long, value_name = "FILE")]
@@ -88,6 +88,9 @@ pub struct RunArgs {
     /// estimators that see landmarks [default: 1].
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     sensor_noise: Vec<f64>,
+    /// Particles of the particle filter.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    particles: u32,
     /// Runs per group.
     #[arg(long, value_name = "N")]
     seeds: Option<u64>,
@@ -132,6 +135,7 @@ impl RunArgs {
             controllers: vec![ControllerKind::Study],
             localize: self.localize.iter().map(|l| l.localize()).collect(),
             sensor_noise: if self.sensor_noise.is_empty() { vec![1.0] } else { self.sensor_noise.clone() },
+            particles: self.particles as usize,
             heuristic: None,
             max_time_s: None,
             seeds,

@@ -2,7 +2,9 @@
 //! written as a trajectory (CSV and JSON), its innovation statistics, and a figure.
 
 use anyhow::{Context, Result};
-use gridnav::estimate::log::{LogRun, fit_start, residual_sd, run_log, standing_sightings};
+use gridnav::estimate::log::{
+    DS1_MOTION, DS1_SENSOR, DS1_START_SD, LogRun, fit_start, residual_sd, run_log, standing_sightings,
+};
 use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, SensorNoise};
 use gridnav::geometry::Pose;
 use gridnav::world::mrclam_log::Log;
@@ -43,19 +45,19 @@ pub struct LocalizeArgs {
     /// Standard deviation of the noise on the odometry's v, m/s. With --sd-w, the least that keeps
     /// the EKF's innovations consistent over ds1 (NIS inside its 95 % bound for 95.3 % of the
     /// sightings; 0.05 and 0.1 read 82 %, overconfident).
-    #[arg(long, default_value_t = 0.1, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = DS1_MOTION.sd_v, value_parser = super::parse_positive)]
     sd_v: f64,
     /// Standard deviation of the noise on the odometry's omega, rad/s.
-    #[arg(long, default_value_t = 0.3, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = DS1_MOTION.sd_omega, value_parser = super::parse_positive)]
     sd_w: f64,
     /// Standard deviation of a sighting's range, m: the residuals of ds1's first sightings, the
     /// robot standing still at the fitted start, are 0.12 m.
-    #[arg(long, default_value_t = 0.12, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = DS1_SENSOR.sd_range, value_parser = super::parse_positive)]
     sd_range: f64,
     /// Standard deviation of a sighting's bearing, rad: the standing residuals are 0.006 rad,
     /// but a sighting's time and the odometry's differ by up to a row (0.12 s) while the robot
     /// turns (0.02 gives 94.1 % of the NIS inside the bound, 0.05 95.3 %).
-    #[arg(long, default_value_t = 0.05, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = DS1_SENSOR.sd_bearing, value_parser = super::parse_positive)]
     sd_bearing: f64,
     /// Sightings whose normalised innovation squared exceeds this are rejected as outliers
     /// (chi-square with 2 degrees of freedom: 13.8 is its 0.999 point). Default: none rejected:
@@ -105,8 +107,7 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
         ),
     };
     let (residual_range, residual_bearing) = residual_sd(&standing, start);
-    // The start's uncertainty: what a fit to the standing sightings leaves, about 5 cm and 2 deg.
-    let sd0 = [0.05, 0.05, 0.03];
+    let sd0 = DS1_START_SD;
     let mut estimator: Box<dyn Estimator> = match a.estimator {
         EstimatorArg::Ekf => {
             let mut ekf = Ekf::new(start, sd0, motion, sensor);
@@ -182,9 +183,6 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Seconds between the uncertainty ellipses on the log's figure.
-const ELLIPSE_EVERY_S: f64 = 30.0;
-
 /// The estimated path over the landmarks, with dead reckoning from the same start beside it.
 fn figure(
     world: &gridnav::world::World,
@@ -193,46 +191,17 @@ fn figure(
     start: Pose,
     name: &str,
 ) -> Result<gridnav::figure::Figure> {
-    use gridnav::figure::{Figure, Panel, TrajectoryLayer};
-    let spec = gridnav::grid::GridSpec::new(world.bounds, 0.5)?;
-    let grid = gridnav::grid::OccupancyGrid::filled(spec, gridnav::grid::CellState::Free);
-    let mut panel =
-        Panel::new(format!("{name} over the ds1 log"), grid).with_landmarks(world.landmark_points());
+    let dead;
+    let mut layers = Vec::new();
     if name != "odometry" {
-        let dead = run_log(log, &mut DeadReckoning::new(start, [0.0; 3], MotionNoise::default()));
-        panel = panel.with_trajectory(TrajectoryLayer {
-            label: "dead reckoning from the same start".into(),
-            poses: gridnav::estimate::log::path_points(&dead, 25),
-            colour: gridnav::report::SECOND_TRAJECTORY_COLOUR,
-        });
+        dead = run_log(log, &mut DeadReckoning::new(start, [0.0; 3], MotionNoise::default()));
+        layers.push(("dead reckoning from the same start", &dead, gridnav::report::SECOND_TRAJECTORY_COLOUR));
     }
-    panel = panel.with_trajectory(TrajectoryLayer {
-        label: format!("{name}: pose every 25 odometry rows (3 s)"),
-        poses: gridnav::estimate::log::path_points(run, 25),
-        colour: gridnav::report::TRAJECTORY_COLOUR,
-    });
-    // The log's rows come at its own irregular times: an ellipse at the first row past every
-    // 30 s.
-    let mut next = 0.0;
-    let marks = run.rows.iter().filter(|r| {
-        let due = r.t >= next;
-        if due {
-            next = r.t + ELLIPSE_EVERY_S;
-        }
-        due
-    });
-    panel = panel.with_ellipses(gridnav::figure::EllipseLayer {
-        label: format!("{name}: 95 % ellipse of the position, every {ELLIPSE_EVERY_S} s"),
-        ellipses: marks
-            .map(|r| {
-                (
-                    r.pose.position(),
-                    [[r.covariance[0][0], r.covariance[0][1]], [r.covariance[1][0], r.covariance[1][1]]],
-                )
-            })
-            .collect(),
-        colour: gridnav::report::ESTIMATE_COLOUR,
-    });
-    Ok(Figure::new(format!("Localisation on the UTIAS MRCLAM ds1 log ({name})"), vec![panel])
-        .with_caption("Landmarks and logs: UTIAS MRCLAM dataset ds1 (Leung et al., IJRR 2011)."))
+    layers.push((name, run, gridnav::report::TRAJECTORY_COLOUR));
+    Ok(gridnav::report::localisation::log_figure(
+        world,
+        &format!("Localisation on the UTIAS MRCLAM ds1 log ({name})"),
+        &layers,
+        (name, run),
+    )?)
 }

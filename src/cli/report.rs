@@ -3,7 +3,7 @@
 
 use super::WorldArgs;
 use anyhow::Result;
-use gridnav::report::{ComparisonRow, StudySettings, comparison_csv, grid_comparison, write_study};
+use gridnav::report::{ComparisonRow, StudySettings, comparison_csv, grid_comparison};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -16,6 +16,11 @@ pub struct ReportArgs {
     /// Directory to write into (created if needed; other files in it are left alone).
     #[arg(long, value_name = "DIR", default_value = "report")]
     out: PathBuf,
+    /// The recorded ds1 log's folder (ds1_Control.dat, ds1_Measurement.dat, ds1_Barcodes.dat;
+    /// from the UTIAS MRCLAM dataset): Q12 then runs dead reckoning, the EKF and the particle
+    /// filter over it. Without it Q12 says how to add it.
+    #[arg(long, value_name = "DIR")]
+    ds1_log: Option<PathBuf>,
 }
 
 /// Seeds of the runs.
@@ -62,7 +67,16 @@ pub fn run(a: ReportArgs) -> Result<ExitCode> {
             case.name
         ));
     }
-    let written = write_study(&world, settings, &a.out, &progress)?;
+    let log = match &a.ds1_log {
+        Some(dir) => Some(gridnav::world::mrclam_log::Log::load(
+            &dir.join("ds1_Control.dat"),
+            &dir.join("ds1_Measurement.dat"),
+            &dir.join("ds1_Barcodes.dat"),
+            &world.landmarks,
+        )?),
+        None => None,
+    };
+    let written = gridnav::report::write_study_with_log(&world, settings, log.as_ref(), &a.out, &progress)?;
     eprintln!(
         "gridnav: wrote {} files into {}; open {}",
         written.len(),

@@ -2,7 +2,7 @@
 //! sighting applied at its time; and the start pose a log does not give, fitted to the sightings
 //! made while the robot stood still.
 
-use super::{Estimator, RangeBearing, SensorNoise};
+use super::{Estimator, MotionNoise, RangeBearing, SensorNoise};
 use crate::geometry::{Point, Pose, Twist, angle_diff};
 use crate::grid::Bounds;
 use crate::world::mrclam_log::{LandmarkSighting, Log};
@@ -37,6 +37,20 @@ impl LogRun {
 
 /// The 95 % point of chi-square with 2 degrees of freedom.
 pub const CHI2_2_95: f64 = 5.991464547107979;
+
+/// The odometry's noise on ds1, as `gridnav localize` assumes it by default: the least that keeps
+/// the EKF's innovations consistent over the whole log (its NIS inside the 95 % bound for 95.3 %
+/// of the sightings; 0.05 m/s and 0.1 rad/s read 82 %, overconfident).
+pub const DS1_MOTION: MotionNoise = MotionNoise { sd_v: 0.1, sd_omega: 0.3, alpha: [0.0; 4] };
+
+/// The camera's noise on ds1: in range the residuals of the first sightings, the robot standing
+/// at the fitted start (0.12 m); in bearing more than their 0.006 rad, because a sighting's time
+/// and the odometry's differ by up to a row (0.12 s) while the robot turns (0.02 rad gives 94.1 %
+/// of the NIS inside the bound, 0.05 95.3 %).
+pub const DS1_SENSOR: SensorNoise = SensorNoise { sd_range: 0.12, sd_bearing: 0.05 };
+
+/// How well a start fitted to the standing sightings is known: about 5 cm and 2 degrees.
+pub const DS1_START_SD: [f64; 3] = [0.05, 0.05, 0.03];
 
 /// Runs `estimator` over `log` from its first odometry row.
 pub fn run_log<E: Estimator + ?Sized>(log: &Log, estimator: &mut E) -> LogRun {

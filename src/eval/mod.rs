@@ -92,6 +92,9 @@ pub struct Experiment {
     /// bearing); the estimators believe it.
     #[serde(default = "default_sensor_noise")]
     pub sensor_noise: Vec<f64>,
+    /// Particles of the particle filter.
+    #[serde(default = "default_particles")]
+    pub particles: usize,
     /// The planners' heuristic; the tightest for the cost model when absent (as `gridnav drive`).
     #[serde(default)]
     pub heuristic: Option<Heuristic>,
@@ -131,6 +134,9 @@ fn default_localize() -> Vec<Localize> {
 }
 fn default_sensor_noise() -> Vec<f64> {
     vec![1.0]
+}
+fn default_particles() -> usize {
+    1000
 }
 
 /// One combination of the axes.
@@ -289,6 +295,13 @@ impl Experiment {
                 source,
                 "sensor_noise",
                 format!("sensor noise is a factor, finite and > 0, got {v}"),
+            ));
+        }
+        if !(1..=1_000_000).contains(&self.particles) {
+            return Err(bad(
+                source,
+                "particles",
+                format!("particles must be 1 to 1,000,000, got {}", self.particles),
             ));
         }
         if self.sensor_noise.is_empty() {
@@ -456,6 +469,9 @@ impl Plan {
         if group.localize != Localize::Truth {
             extra += &format!(" --localize {}", group.localize.name());
         }
+        if group.localize == Localize::Pf && e.particles != default_particles() {
+            extra += &format!(" --particles {}", e.particles);
+        }
         if group.sensor_noise != 1.0 {
             let m = group.sensor();
             extra += &format!(" --sensor-sd-range {} --sensor-sd-bearing {}", m.sd_range, m.sd_bearing);
@@ -500,6 +516,7 @@ impl Plan {
             max_time_s: self.experiment.max_time_s,
             localize: group.localize,
             sensor: group.sensor(),
+            particles: self.experiment.particles,
             ..DriveConfig::default()
         };
         let planner =
@@ -882,6 +899,7 @@ mod tests {
             controllers: vec![ControllerKind::Study, ControllerKind::Pursuit],
             localize: vec![Localize::Truth],
             sensor_noise: vec![1.0],
+            particles: 1000,
             heuristic: None,
             max_time_s: None,
             seeds: 4,

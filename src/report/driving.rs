@@ -301,6 +301,7 @@ pub(crate) fn study_experiment(s: &StudySettings, name: &str, cases: Vec<String>
         controllers: vec![crate::eval::ControllerKind::Study],
         localize: vec![crate::estimate::Localize::Truth],
         sensor_noise: vec![1.0],
+        particles: 1000,
         heuristic: Some(s.heuristic),
         max_time_s: s.drive.max_time_s,
         seeds: s.runs,

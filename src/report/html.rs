@@ -404,6 +404,7 @@ v*   = Kv · e_d + v0           |v| ≤ {vmax} m/s,    |v − v_prev| ≤ {dv} �
     );
     h.push_str(&terrain_section(study));
     h.push_str(&controller_section(study));
+    h.push_str(&localisation_section(study));
     h.push_str("<p class=\"note\">Landmark positions: UTIAS Multi-Robot Cooperative Localization and Mapping Dataset, ds1 (Leung, Halpern, Barfoot and Liu, IJRR 2011). Made by gridnav.</p></body></html>\n");
     h
 }
@@ -527,6 +528,76 @@ The coarse grid is faster and smoother but knows only which 1 m cell holds a lan
 /// A rate with its 95 % Wilson interval.
 fn rate(k: usize, n: usize, ci: [f64; 2]) -> String {
     format!("{k}/{n} [{:.0}–{:.0} %]", 100.0 * ci[0], 100.0 * ci[1])
+}
+
+/// Q12's localisation: steering by an estimate, against the sensor's noise; and the real log.
+fn localisation_section(study: &Study) -> String {
+    let l = &study.localisation;
+    let mut h = String::new();
+    if l.rows.is_empty() {
+        return h;
+    }
+    let _ = write!(
+        h,
+        "<p><b>A robot that localises itself.</b> Steering by its estimate, not the truth: the controller and the planner read the pose the robot believes (<code>gridnav drive --localize</code>), while the true pose scores the run, which ends when the robot believes it stands in the goal cell (by twice its position's standard deviation, at most 0.35 of a cell) and has reached it only if it truly does. The estimators predict by the commanded speeds, which the speed noise makes wrong, and correct by a camera like ds1's (landmarks 0.5–7.5 m away within 0.54 rad of the heading, each seen at 30 % of the steps, noise sd 0.05 m and 0.02 rad times the factor below): dead reckoning (odometry alone), an EKF with known correspondences (Probabilistic Robotics, Table 7.2) and a particle filter ({} particles; Table 8.2 with low-variance resampling). Set B ({}), planning while driving, speed noise sd {} m/s and rad/s, {} seeds per case and setting, pooled over the cases; intervals are 95 % Wilson; the error is each run's position RMSE over its steps (mean, and the 95th percentile over the runs); NEES is 3 on average for a consistent estimator (the median over the runs of each run's mean):</p>",
+        l.particles,
+        esc(&l.cases.join(", ")),
+        l.noise,
+        l.runs_per_group
+    );
+    let pct = |k: usize, n: usize, ci: [f64; 2]| {
+        format!("{}/{n} ({}–{} %)", k, f(100.0 * ci[0], 0), f(100.0 * ci[1], 0))
+    };
+    h.push_str(&table(
+        &[
+            "steering by",
+            "sensor noise [x ds1]",
+            "reached",
+            "runs entering inflated or occupied cells",
+            "believed arrived, had not",
+            "position error RMSE [m] (p95)",
+            "NEES (median of the runs' means)",
+        ],
+        l.rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.localize.title().to_string(),
+                    if r.localize.sees_landmarks() { r.sensor_noise.to_string() } else { "–".into() },
+                    pct(r.reached, r.runs, r.success_ci),
+                    pct(r.collisions, r.runs, r.collision_ci),
+                    r.mislocalised.to_string(),
+                    r.rmse_m.map_or("–".into(), |e| format!("{} ({})", f(e.mean, 3), f(e.p95, 3))),
+                    opt(r.median_nees, 2),
+                ]
+            })
+            .collect(),
+    ));
+    h.push_str(&figure("q12-localisation", "one seed steered by the EKF and by dead reckoning"));
+    match &l.log {
+        Some(g) => {
+            let _ = write!(
+                h,
+                "<p><b>The recorded log.</b> ds1's own odometry ({} rows over {} s) and camera ({} landmark sightings; {} of the other robots' barcodes skipped), from the start fitted to the sightings made before the robot first moves ({}, {}, {}): the EKF's normalised innovations lie inside their 95 % bound for {} % of the sightings; the particle filter ({} particles) stays {} m from the EKF on average ({} m at the 95th percentile, {} m at most); dead reckoning from the same start ends {} m from the EKF.</p>",
+                g.odometry_rows,
+                f(g.duration_s, 0),
+                g.sightings,
+                g.robot_sightings,
+                f(g.start[0], 3),
+                f(g.start[1], 3),
+                f(g.start[2], 3),
+                f(100.0 * g.nis_within_95, 1),
+                g.particles,
+                f(g.pf_from_ekf_m[0], 3),
+                f(g.pf_from_ekf_m[1], 3),
+                f(g.pf_from_ekf_m[2], 3),
+                f(g.odometry_from_ekf_end_m, 2)
+            );
+            h.push_str(&figure("q12-ds1-log", "dead reckoning, the EKF and the particle filter over the ds1 log"));
+        }
+        None => h.push_str("<p><b>The recorded log.</b> ds1's odometry and sightings are not part of gridnav: give their folder as <code>gridnav report --ds1-log DIR</code> to run the estimators over them here, or see <code>gridnav localize</code>.</p>"),
+    }
+    h
 }
 
 /// Q12's controllers: the study's P-controller against regulated pure pursuit, same runs.

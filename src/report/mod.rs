@@ -8,6 +8,7 @@
 pub mod controllers;
 mod driving;
 mod html;
+pub mod localisation;
 pub mod panels;
 mod planning;
 pub mod robustness;
@@ -99,6 +100,8 @@ pub struct Study {
     pub terrain: terrain::TerrainStudy,
     /// Q12: the study's controller against pursuit, group by group.
     pub controllers: Vec<crate::eval::GroupSummary>,
+    /// Q12: steering by an estimate, and (given the recorded log) the estimators over ds1.
+    pub localisation: localisation::LocalisationStudy,
     /// Replay pages (Q5, Q7, Q10, Q11), by file name.
     #[serde(skip)]
     pub replays: Vec<NamedFile>,
@@ -137,7 +140,7 @@ fn grid_rows(world: &World, s: &StudySettings) -> Result<Vec<GridRow>> {
 
 /// Runs every question of the study on `world`.
 pub fn run_study(world: &World, settings: StudySettings, progress: &Progress) -> Result<Study> {
-    Ok(run_study_alongside(world, settings, progress, |_| ())?.0)
+    Ok(run_study_alongside(world, settings, None, progress, |_| ())?.0)
 }
 
 /// A sink for progress messages, callable from any thread.
@@ -149,6 +152,7 @@ pub type Progress = dyn Fn(&str) + Sync;
 fn run_study_alongside<T: Send>(
     world: &World,
     settings: StudySettings,
+    log: Option<&crate::world::mrclam_log::Log>,
     progress: &Progress,
     early: impl FnOnce(&[(String, Figure)]) -> T + Send,
 ) -> Result<(Study, T)> {
@@ -176,12 +180,29 @@ fn run_study_alongside<T: Send>(
             ));
             let controllers = controllers::controller_comparison(world, &settings, settings.q12_runs)?;
             let controller_figure = controllers::controller_figure(world, &settings)?;
-            Ok((comparison, robustness, terrain, terrain_figure, controllers, controller_figure))
+            progress(&format!(
+                "Q12: steering by an estimate ({} seeds per group){}",
+                settings.q12_runs,
+                if log.is_some() { ", and the estimators over the ds1 log" } else { "" }
+            ));
+            let localisation = localisation::localisation_study(world, &settings, settings.q12_runs, log)?;
+            Ok((
+                comparison,
+                robustness,
+                terrain,
+                terrain_figure,
+                controllers,
+                controller_figure,
+                localisation,
+            ))
         },
     );
-    let (comparison, robustness, terrain, terrain_figure, controllers, controller_figure) = rest?;
+    let (comparison, robustness, terrain, terrain_figure, controllers, controller_figure, localisation) =
+        rest?;
+    let (localisation, localisation_figures) = localisation;
     figures.push(("q12".to_string(), terrain_figure));
     figures.push(("q12-controllers".to_string(), controller_figure));
+    figures.extend(localisation_figures);
     let replays = planning.replays.into_iter().chain(driving.replays).collect();
     let study = Study {
         world: world.name.clone(),
@@ -197,6 +218,7 @@ fn run_study_alongside<T: Send>(
         robustness,
         terrain,
         controllers,
+        localisation,
         replays,
     };
     Ok((study, done))
@@ -246,8 +268,20 @@ pub fn write_study(
     dir: &Path,
     progress: &Progress,
 ) -> Result<Vec<PathBuf>> {
-    let (study, (rendered, early)) =
-        run_study_alongside(world, settings, progress, |figures| (figures.len(), render_figures(figures)))?;
+    write_study_with_log(world, settings, None, dir, progress)
+}
+
+/// [`write_study`], with the estimators over a recorded ds1 `log` in Q12 when one is given.
+pub fn write_study_with_log(
+    world: &World,
+    settings: StudySettings,
+    log: Option<&crate::world::mrclam_log::Log>,
+    dir: &Path,
+    progress: &Progress,
+) -> Result<Vec<PathBuf>> {
+    let (study, (rendered, early)) = run_study_alongside(world, settings, log, progress, |figures| {
+        (figures.len(), render_figures(figures))
+    })?;
     let mut files = early?;
     progress("writing figures");
     files.extend(render_figures(&study.figures[rendered..])?);
