@@ -81,7 +81,8 @@ fn report_writes_the_page_its_data_and_figures_and_keeps_other_files() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("notes.txt"), "mine").unwrap();
     let written = write(&dir);
-    let names = ["q1", "q3", "q5", "q7", "q8", "q9", "q10", "q11", "q12", "q12-controllers", "q12-localisation"];
+    let names =
+        ["q1", "q3", "q5", "q7", "q8", "q9", "q10", "q11", "q12", "q12-controllers", "q12-localisation"];
     // The figures as SVG and PNG, q11.csv, report.json, index.html, and a replay page per case
     // of Q5 and Q7 (online runs), Q10 (drives) and Q11 (drives on both grids), each linked.
     let replays: Vec<String> =

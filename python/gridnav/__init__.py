@@ -35,6 +35,7 @@ from ._gridnav import (
     load_landmarks,
     load_map,
     load_scenario,
+    localize,
     plan,
     plan_online,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "load_landmarks",
     "load_map",
     "load_scenario",
+    "localize",
     "plan",
     "plan_online",
 ]

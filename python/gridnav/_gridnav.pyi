@@ -20,6 +20,7 @@ __all__ = [
     "load_landmarks",
     "load_map",
     "load_scenario",
+    "localize",
     "plan",
     "plan_online",
 ]
@@ -164,6 +165,8 @@ class DriveResult:
     def trajectory(self) -> npt.NDArray[np.float64]: ...
     @property
     def metrics(self) -> dict[str, Any]: ...
+    @property
+    def estimates(self) -> npt.NDArray[np.float64]: ...
     def to_html(self) -> str: ...
     def to_svg(self) -> str: ...
     def to_png(self) -> bytes: ...
@@ -214,5 +217,24 @@ def drive(
     inflate: Optional[float] = None,
     max_time: Optional[float] = None,
     record: bool = False,
+    localize: Literal["truth", "odometry", "ekf", "pf"] = "truth",
+    sensor_noise: float = 1.0,
+    particles: int = 1000,
 ) -> DriveResult: ...
+def localize(
+    odometry: _Path,
+    measurements: _Path,
+    barcodes: _Path,
+    *,
+    landmarks: Optional[_Path] = None,
+    estimator: Literal["odometry", "ekf", "pf"] = "ekf",
+    start: Optional[tuple[float, float, float]] = None,
+    particles: int = 1000,
+    seed: int = 1,
+    sd_v: Optional[float] = None,
+    sd_w: Optional[float] = None,
+    sd_range: Optional[float] = None,
+    sd_bearing: Optional[float] = None,
+    gate: Optional[float] = None,
+) -> dict[str, Any]: ...
 def eval(experiment: str, world: Optional[World] = None) -> list[dict[str, Any]]: ...

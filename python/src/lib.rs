@@ -840,7 +840,38 @@ impl DriveResult {
         d.set_item("time_in_landmark_cells_s", r.time_in_landmark_cells_s)?;
         d.set_item("time_near_landmarks_s", r.time_near_landmarks_s)?;
         d.set_item("start_pose", (r.start.x, r.start.y, r.start.theta))?;
+        d.set_item("localize", r.localize.name())?;
+        d.set_item("sightings", r.sightings)?;
+        d.set_item("sightings_rejected", r.sightings_rejected)?;
+        match r.localisation_error() {
+            Some(e) => {
+                let l = PyDict::new(py);
+                l.set_item("rmse_m", e.rmse_m)?;
+                l.set_item("p95_m", e.p95_m)?;
+                l.set_item("max_m", e.max_m)?;
+                l.set_item("heading_rmse_rad", e.heading_rmse_rad)?;
+                l.set_item("mean_nees", e.mean_nees)?;
+                d.set_item("localisation_error", l)?;
+            }
+            None => d.set_item("localisation_error", py.None())?,
+        }
         Ok(d)
+    }
+
+    /// Steering by an estimate, the belief after each step, an (N, 7) float array: x, y, theta
+    /// and the covariance's var x, cov xy, var y, var theta; (0, 7) steering by the truth.
+    #[getter]
+    fn estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let v: Vec<f64> = self
+            .run
+            .estimates
+            .iter()
+            .flat_map(|e| {
+                let p = &e.covariance;
+                [e.pose.x, e.pose.y, e.pose.theta, p[0][0], p[0][1], p[1][1], p[2][2]]
+            })
+            .collect();
+        Array2::from_shape_vec((self.run.estimates.len(), 7), v).expect("7 per row").into_pyarray(py)
     }
 
     fn to_svg(&self) -> String {
@@ -873,7 +904,7 @@ impl DriveResult {
 /// controller under speed noise `noise` (sd of v in m/s and omega in rad/s) and `seed`; the GIL
 /// is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (world, case, *, mode = "plan-while-driving", controller = "study", planner = "dstar-lite", noise = 0.0, seed = 0, cell = None, inflate = None, max_time = None, record = false))]
+#[pyo3(signature = (world, case, *, mode = "plan-while-driving", controller = "study", planner = "dstar-lite", noise = 0.0, seed = 0, cell = None, inflate = None, max_time = None, record = false, localize = "truth", sensor_noise = 1.0, particles = 1000))]
 #[allow(clippy::too_many_arguments)]
 fn drive(
     py: Python<'_>,
@@ -888,6 +919,9 @@ fn drive(
     inflate: Option<f64>,
     max_time: Option<f64>,
     record: bool,
+    localize: &str,
+    sensor_noise: f64,
+    particles: usize,
 ) -> PyResult<DriveResult> {
     let base = world.case_named(case)?;
     let case = gridnav::world::Case {
@@ -904,13 +938,34 @@ fn drive(
     if let Some(t) = max_time.filter(|t| !(t.is_finite() && *t > 0.0)) {
         return Err(bad_value(format!("max_time must be finite and > 0 s, not {t}")));
     }
+    let localize: gridnav::estimate::Localize =
+        named("localize", localize, &["truth", "odometry", "ekf", "pf"])?;
+    if !(sensor_noise.is_finite() && sensor_noise > 0.0) {
+        return Err(bad_value(format!("sensor_noise must be finite and > 0, not {sensor_noise}")));
+    }
+    if !(1..=1_000_000).contains(&particles) {
+        return Err(bad_value(format!("particles must be 1 to 1,000,000, not {particles}")));
+    }
+    if localize.sees_landmarks() && world.inner.landmarks.is_empty() {
+        return Err(bad_value(format!("{} has no landmarks to localise by", world.inner.name)));
+    }
     let problem = case.problem(&world.inner).map_err(to_py)?;
+    // The sensor as an experiment's `sensor_noise` makes it: ds1's camera, its noise scaled.
+    let sensor = gridnav::control::SensorModel::default();
+    let sensor = gridnav::control::SensorModel {
+        sd_range: sensor.sd_range * sensor_noise,
+        sd_bearing: sensor.sd_bearing * sensor_noise,
+        ..sensor
+    };
     let config = DriveConfig {
         mode,
         noise: NoiseLevels::speeds(noise, noise),
         seed,
         max_time_s: max_time,
         record,
+        localize,
+        sensor,
+        particles,
         ..DriveConfig::default()
     };
     let inner = Arc::clone(&world.inner);
@@ -921,6 +976,92 @@ fn drive(
         gridnav::sim::drive(&inner, &problem, case.start, p, kind.build(), &config)
     });
     Ok(DriveResult { world: world.clone(), case, problem, run })
+}
+
+/// An estimator over a recorded MRCLAM log (as `gridnav localize`): returns a dict of numpy
+/// arrays `t` (N,), `pose` (N, 3), `covariance` (N, 3, 3) after each odometry row and `nis`
+/// (one per sighting the EKF measured), with `start`, `start_source`, `estimator`, `rejected`,
+/// `nis_within_95` and the sightings used and skipped. The GIL is released meanwhile.
+#[pyfunction]
+#[pyo3(signature = (odometry, measurements, barcodes, *, landmarks = None, estimator = "ekf", start = None, particles = 1000, seed = 1, sd_v = None, sd_w = None, sd_range = None, sd_bearing = None, gate = None))]
+#[allow(clippy::too_many_arguments)]
+fn localize<'py>(
+    py: Python<'py>,
+    odometry: std::path::PathBuf,
+    measurements: std::path::PathBuf,
+    barcodes: std::path::PathBuf,
+    landmarks: Option<std::path::PathBuf>,
+    estimator: &str,
+    start: Option<(f64, f64, f64)>,
+    particles: usize,
+    seed: u64,
+    sd_v: Option<f64>,
+    sd_w: Option<f64>,
+    sd_range: Option<f64>,
+    sd_bearing: Option<f64>,
+    gate: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use gridnav::estimate::log::{LogSettings, localise};
+    let kind: gridnav::estimate::Localize = named("estimator", estimator, &["odometry", "ekf", "pf"])?;
+    if kind == gridnav::estimate::Localize::Truth {
+        return Err(bad_value("estimator must be one of odometry, ekf, pf, not \"truth\"".into()));
+    }
+    let d = LogSettings::default();
+    for (name, v) in [("sd_v", sd_v), ("sd_w", sd_w), ("sd_range", sd_range), ("sd_bearing", sd_bearing)] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(bad_value(format!("{name} must be finite and > 0, not {v}")));
+        }
+    }
+    if !(1..=1_000_000).contains(&particles) {
+        return Err(bad_value(format!("particles must be 1 to 1,000,000, not {particles}")));
+    }
+    let settings = LogSettings {
+        estimator: kind,
+        start: start.map(|(x, y, t)| gridnav::geometry::Pose::new(x, y, t)),
+        motion: gridnav::estimate::MotionNoise::speeds(
+            sd_v.unwrap_or(d.motion.sd_v),
+            sd_w.unwrap_or(d.motion.sd_omega),
+        ),
+        sensor: gridnav::estimate::SensorNoise {
+            sd_range: sd_range.unwrap_or(d.sensor.sd_range),
+            sd_bearing: sd_bearing.unwrap_or(d.sensor.sd_bearing),
+        },
+        gate,
+        particles,
+        seed,
+    };
+    let world = gridnav::world::builtin();
+    let marks = match &landmarks {
+        Some(p) => gridnav::world::utias::load(p).map_err(to_py)?,
+        None => world.landmarks.clone(),
+    };
+    let log =
+        gridnav::world::mrclam_log::Log::load(&odometry, &measurements, &barcodes, &marks).map_err(to_py)?;
+    let done = py.detach(|| localise(&log, world.bounds, &settings)).ok_or_else(|| {
+        bad_value("no sighting before the robot first moves: give start=(x, y, theta)".into())
+    })?;
+    let rows = &done.run.rows;
+    let n = rows.len();
+    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let pose: Vec<f64> = rows.iter().flat_map(|r| [r.pose.x, r.pose.y, r.pose.theta]).collect();
+    let cov: Vec<f64> = rows.iter().flat_map(|r| r.covariance.into_iter().flatten()).collect();
+    let out = PyDict::new(py);
+    out.set_item("t", numpy::ndarray::Array1::from_vec(t).into_pyarray(py))?;
+    out.set_item("pose", Array2::from_shape_vec((n, 3), pose).expect("3 per row").into_pyarray(py))?;
+    out.set_item(
+        "covariance",
+        numpy::ndarray::Array3::from_shape_vec((n, 3, 3), cov).expect("9 per row").into_pyarray(py),
+    )?;
+    out.set_item("nis", numpy::ndarray::Array1::from_vec(done.run.nis.clone()).into_pyarray(py))?;
+    out.set_item("nis_within_95", (!done.run.nis.is_empty()).then(|| done.run.nis_within_95()))?;
+    out.set_item("rejected", done.run.rejected)?;
+    out.set_item("start", (done.start.x, done.start.y, done.start.theta))?;
+    out.set_item("start_source", done.start_source)?;
+    out.set_item("estimator", done.estimator)?;
+    out.set_item("sightings_used", log.sightings.len())?;
+    out.set_item("robot_sightings_skipped", log.robot_sightings)?;
+    out.set_item("unknown_sightings_skipped", log.unknown_sightings)?;
+    Ok(out)
 }
 
 /// Runs a `gridnav eval` experiment given as TOML text (the keys of scenarios/sweep.toml) and
@@ -956,6 +1097,7 @@ fn _gridnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan_online, m)?)?;
     m.add_function(wrap_pyfunction!(drive, m)?)?;
+    m.add_function(wrap_pyfunction!(localize, m)?)?;
     m.add_function(wrap_pyfunction!(eval, m)?)?;
     Ok(())
 }

@@ -5,6 +5,7 @@ GIL released while Rust works."""
 from __future__ import annotations
 
 import heapq
+import os
 import math
 import pathlib
 import random
@@ -324,3 +325,42 @@ def test_long_calls_release_the_gil() -> None:
     assert end - start > 0.1, f"the call took {end - start:.3f} s: too short to show anything"
     inside = [t for t in ticks if start + 0.03 < t < end - 0.03]
     assert len(inside) > 10, f"{len(inside)} steps of the other thread inside a {end - start:.3f} s call"
+
+
+def test_a_drive_can_steer_by_an_estimate() -> None:
+    world = gridnav.builtin_world()
+    truth = gridnav.drive(world, "B1", mode="follow", noise=0.02, seed=3)
+    assert truth.estimates.shape == (0, 7) and truth.metrics["localisation_error"] is None
+    ekf = gridnav.drive(world, "B1", mode="follow", noise=0.02, seed=3, localize="ekf")
+    assert ekf.estimates.shape == (ekf.metrics["steps"], 7)
+    error = ekf.metrics["localisation_error"]
+    assert ekf.reached and 0.0 < error["rmse_m"] < 0.05 and error["max_m"] >= error["p95_m"]
+    assert ekf.metrics["sightings"] > 0 and ekf.metrics["localize"] == "ekf"
+    # The estimate follows the true pose (the trajectory's x, y) to within centimetres.
+    gap = np.hypot(*(ekf.estimates[:, :2] - ekf.trajectory[:, 1:3]).T)
+    assert gap.max() == pytest.approx(error["max_m"])
+    dead = gridnav.drive(world, "B1", mode="follow", noise=0.02, seed=3, localize="odometry")
+    assert dead.metrics["localisation_error"]["rmse_m"] > error["rmse_m"]
+    with pytest.raises(ValueError, match="localize must be"):
+        gridnav.drive(world, "B1", localize="gps")  # type: ignore[arg-type]
+
+
+def test_localize_runs_the_filters_over_the_real_log() -> None:
+    ds1 = SHARED / "data" / "ds1"
+    if not (ds1 / "ds1_Control.dat").exists():
+        if os.environ.get("CI"):
+            pytest.fail(f"{ds1} is missing in CI")
+        pytest.skip(f"{ds1} is absent: the log lives in ../shared beside the repository")
+    files = [ds1 / f for f in ("ds1_Control.dat", "ds1_Measurement.dat", "ds1_Barcodes.dat")]
+    ekf = gridnav.localize(*files)
+    n = ekf["t"].shape[0]
+    assert ekf["pose"].shape == (n, 3) and ekf["covariance"].shape == (n, 3, 3)
+    assert 0.9 <= ekf["nis_within_95"] <= 0.99 and ekf["estimator"] == "ekf"
+    assert ekf["start_source"].startswith("fitted") and ekf["robot_sightings_skipped"] > 0
+    pf = gridnav.localize(*files, estimator="pf", particles=300)
+    gap = np.hypot(*(pf["pose"][:, :2] - ekf["pose"][:, :2]).T)
+    assert gap.mean() < 0.1
+    dead = gridnav.localize(*files, estimator="odometry", start=ekf["start"])
+    assert np.hypot(*(dead["pose"][-1, :2] - ekf["pose"][-1, :2])) > 3.0
+    with pytest.raises(gridnav.ReadError):
+        gridnav.localize(ds1 / "missing.dat", files[1], files[2])

@@ -3,9 +3,9 @@
 
 use anyhow::{Context, Result};
 use gridnav::estimate::log::{
-    DS1_MOTION, DS1_SENSOR, DS1_START_SD, LogRun, fit_start, residual_sd, run_log, standing_sightings,
+    DS1_MOTION, DS1_SENSOR, Localised, LogRun, LogSettings, localise, residual_sd, run_log,
 };
-use gridnav::estimate::{DeadReckoning, Ekf, Estimator, MotionNoise, ParticleFilter, SensorNoise};
+use gridnav::estimate::{DeadReckoning, Localize, MotionNoise, SensorNoise};
 use gridnav::geometry::Pose;
 use gridnav::world::mrclam_log::Log;
 use serde_json::json;
@@ -95,32 +95,23 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
         None => world.landmarks.clone(),
     };
     let log = Log::load(&a.odometry, &a.measurements, &a.barcodes, &landmarks)?;
-    let sensor = SensorNoise { sd_range: a.sd_range, sd_bearing: a.sd_bearing };
-    let motion = MotionNoise::speeds(a.sd_v, a.sd_w);
-    let standing = standing_sightings(&log, 10.0);
-    let (start, start_source) = match a.start {
-        Some(p) => (p, "given"),
-        None => (
-            fit_start(&standing, sensor, world.bounds)
-                .context("no sighting before the robot first moves: give --start X,Y,THETA")?,
-            "fitted to the sightings before the robot first moves",
-        ),
+    let settings = LogSettings {
+        estimator: match a.estimator {
+            EstimatorArg::Ekf => Localize::Ekf,
+            EstimatorArg::Pf => Localize::Pf,
+            EstimatorArg::Odometry => Localize::Odometry,
+        },
+        start: a.start,
+        motion: MotionNoise::speeds(a.sd_v, a.sd_w),
+        sensor: SensorNoise { sd_range: a.sd_range, sd_bearing: a.sd_bearing },
+        gate: a.gate,
+        particles: a.particles as usize,
+        seed: a.seed,
     };
+    let Localised { run, start, start_source, standing, estimator: name } =
+        localise(&log, world.bounds, &settings)
+            .context("no sighting before the robot first moves: give --start X,Y,THETA")?;
     let (residual_range, residual_bearing) = residual_sd(&standing, start);
-    let sd0 = DS1_START_SD;
-    let mut estimator: Box<dyn Estimator> = match a.estimator {
-        EstimatorArg::Ekf => {
-            let mut ekf = Ekf::new(start, sd0, motion, sensor);
-            ekf.gate = a.gate.unwrap_or(f64::INFINITY);
-            Box::new(ekf)
-        }
-        EstimatorArg::Pf => {
-            Box::new(ParticleFilter::new(start, sd0, a.particles as usize, motion, sensor, a.seed))
-        }
-        EstimatorArg::Odometry => Box::new(DeadReckoning::new(start, sd0, motion)),
-    };
-    let run: LogRun = run_log(&log, &mut *estimator);
-    let name = estimator.name();
     let mut csv = String::from("t,x,y,theta,var_x,cov_xy,cov_xtheta,var_y,cov_ytheta,var_theta\n");
     for r in &run.rows {
         let p = r.covariance;

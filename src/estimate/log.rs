@@ -52,6 +52,76 @@ pub const DS1_SENSOR: SensorNoise = SensorNoise { sd_range: 0.12, sd_bearing: 0.
 /// How well a start fitted to the standing sightings is known: about 5 cm and 2 degrees.
 pub const DS1_START_SD: [f64; 3] = [0.05, 0.05, 0.03];
 
+/// How to localise over a log: the estimator (dead reckoning, the EKF or the particle filter),
+/// the start (fitted when `None`), the noise it believes, its gate and its particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogSettings {
+    pub estimator: super::Localize,
+    pub start: Option<Pose>,
+    pub motion: MotionNoise,
+    pub sensor: SensorNoise,
+    /// Sightings whose NIS exceeds this are rejected (the EKF); `None`: none is.
+    pub gate: Option<f64>,
+    pub particles: usize,
+    pub seed: u64,
+}
+
+impl Default for LogSettings {
+    /// ds1's: the EKF from the fitted start, ungated (a gate at the 0.999 point locks it out of
+    /// ds1 once it is briefly overconfident), 1,000 particles for the filter.
+    fn default() -> Self {
+        LogSettings {
+            estimator: super::Localize::Ekf,
+            start: None,
+            motion: DS1_MOTION,
+            sensor: DS1_SENSOR,
+            gate: None,
+            particles: 1000,
+            seed: 1,
+        }
+    }
+}
+
+/// A localisation over a log: the run, where it started and why there, and the sightings made
+/// before the robot first moved (the first 10 s of them).
+#[derive(Debug, Clone)]
+pub struct Localised {
+    pub run: LogRun,
+    pub start: Pose,
+    pub start_source: &'static str,
+    pub standing: Vec<LandmarkSighting>,
+    pub estimator: &'static str,
+}
+
+/// Why a start is where it is.
+pub const START_GIVEN: &str = "given";
+pub const START_FITTED: &str = "fitted to the sightings before the robot first moves";
+
+/// Localises over `log` as `settings` say; `None` when no start is given and no sighting was made
+/// before the robot first moved to fit one to. The truth is not an estimator: it runs the EKF.
+pub fn localise(log: &Log, bounds: Bounds, settings: &LogSettings) -> Option<Localised> {
+    use super::{DeadReckoning, Ekf, Localize, ParticleFilter};
+    let standing = standing_sightings(log, 10.0);
+    let (start, start_source) = match settings.start {
+        Some(p) => (p, START_GIVEN),
+        None => (fit_start(&standing, settings.sensor, bounds)?, START_FITTED),
+    };
+    let (motion, sensor, sd) = (settings.motion, settings.sensor, DS1_START_SD);
+    let mut estimator: Box<dyn Estimator> = match settings.estimator {
+        Localize::Odometry => Box::new(DeadReckoning::new(start, sd, motion)),
+        Localize::Pf => {
+            Box::new(ParticleFilter::new(start, sd, settings.particles, motion, sensor, settings.seed))
+        }
+        Localize::Ekf | Localize::Truth => {
+            let mut ekf = Ekf::new(start, sd, motion, sensor);
+            ekf.gate = settings.gate.unwrap_or(f64::INFINITY);
+            Box::new(ekf)
+        }
+    };
+    let run = run_log(log, &mut *estimator);
+    Some(Localised { run, start, start_source, standing, estimator: estimator.name() })
+}
+
 /// Runs `estimator` over `log` from its first odometry row.
 pub fn run_log<E: Estimator + ?Sized>(log: &Log, estimator: &mut E) -> LogRun {
     let t0 = log.odometry.first().map_or(0.0, |o| o.t);

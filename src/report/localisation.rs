@@ -6,10 +6,8 @@
 
 use super::StudySettings;
 use crate::error::Result;
-use crate::estimate::log::{
-    DS1_MOTION, DS1_SENSOR, DS1_START_SD, LogRun, fit_start, run_log, standing_sightings,
-};
-use crate::estimate::{DeadReckoning, Ekf, Localize, ParticleFilter};
+use crate::estimate::log::{DS1_MOTION, DS1_START_SD, LogRun, LogSettings, localise, run_log};
+use crate::estimate::{DeadReckoning, Localize};
 use crate::eval::stats;
 use crate::figure::{EllipseLayer, Figure, Panel, TrajectoryLayer};
 use crate::sim::{DriveConfig, DriveMode, drive};
@@ -205,17 +203,14 @@ fn drive_figure(world: &World, s: &StudySettings) -> Result<Figure> {
 /// The EKF, the particle filter and dead reckoning over `log` from the start fitted to its first
 /// sightings, with `gridnav localize`'s defaults.
 pub fn log_study(world: &World, log: &Log) -> Result<(LogStudy, Figure)> {
-    let standing = standing_sightings(log, 10.0);
-    let start = fit_start(&standing, DS1_SENSOR, world.bounds).ok_or_else(|| {
-        crate::error::Error::Figure("the log has no sighting before the robot first moves".into())
-    })?;
-    // Ungated, as `gridnav localize` by default: a gate at the 0.999 point locks the EKF out of
-    // ds1 once it is briefly overconfident.
-    let mut gateless = Ekf::new(start, DS1_START_SD, DS1_MOTION, DS1_SENSOR);
-    gateless.gate = f64::INFINITY;
-    let ekf = run_log(log, &mut gateless);
-    let pf =
-        run_log(log, &mut ParticleFilter::new(start, DS1_START_SD, LOG_PARTICLES, DS1_MOTION, DS1_SENSOR, 1));
+    let no_start =
+        || crate::error::Error::Figure("the log has no sighting before the robot first moves".into());
+    let ekf = localise(log, world.bounds, &LogSettings::default()).ok_or_else(no_start)?;
+    let pf_settings =
+        LogSettings { estimator: Localize::Pf, particles: LOG_PARTICLES, ..LogSettings::default() };
+    let pf = localise(log, world.bounds, &pf_settings).ok_or_else(no_start)?.run;
+    let start = ekf.start;
+    let ekf = ekf.run;
     let dead = run_log(log, &mut DeadReckoning::new(start, DS1_START_SD, DS1_MOTION));
     let end = |r: &LogRun| r.rows.last().map_or([start.x, start.y], |x| [x.pose.x, x.pose.y]);
     let mut apart: Vec<f64> =
