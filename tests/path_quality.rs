@@ -169,6 +169,7 @@ fn random_world() -> impl Strategy<Value = World> {
                 .map(|(k, (x, y))| Landmark { id: k as u32, position: Point::new(x, y) })
                 .collect(),
             terrain: Vec::new(),
+            sensor: None,
             cases: vec![Case {
                 name: "R".into(),
                 start: Point::new(start.0, start.1),

@@ -48,6 +48,7 @@ fn ground_of_cost_c_moves_the_robot_at_1_minus_c_over_254() {
         landmarks: Vec::new(),
         terrain: Vec::new(),
         cases: Vec::new(),
+        sensor: None,
     };
     let case = Case {
         name: "S".into(),

@@ -744,6 +744,7 @@ impl OnlineResult {
             landmarks: Vec::new(),
             terrain: Vec::new(),
             cases: Vec::new(),
+            sensor: None,
         };
         let title = format!("online planning from {:?} to {:?}", (s.x, s.y), (g.x, g.y));
         Ok(gridnav::figure::replay::Replay::of_online(&world, &problem, &self.run, title).to_html())
@@ -950,8 +951,8 @@ fn drive(
         return Err(bad_value(format!("{} has no landmarks to localise by", world.inner.name)));
     }
     let problem = case.problem(&world.inner).map_err(to_py)?;
-    // The sensor as an experiment's `sensor_noise` makes it: ds1's camera, its noise scaled.
-    let sensor = gridnav::control::SensorModel::default();
+    // The sensor as an experiment's `sensor_noise` makes it: the world's camera, its noise scaled.
+    let sensor = world.inner.sensor_model();
     let sensor = gridnav::control::SensorModel {
         sd_range: sensor.sd_range * sensor_noise,
         sd_bearing: sensor.sd_bearing * sensor_noise,

@@ -186,55 +186,64 @@ impl LocalizeArg {
     }
 }
 
-/// The landmark sensor a localising drive sees by (defaults from the ds1 log's camera).
+/// The landmark sensor a localising drive sees by: the world's (a scenario's `[sensor]`), or
+/// ds1's camera; each flag given replaces one of its values.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SensorArgs {
-    /// Nearest a landmark is seen, m.
-    #[arg(long, default_value_t = SensorModel::default().range.0, value_parser = parse_non_negative)]
-    sensor_min_range: f64,
-    /// Farthest a landmark is seen, m.
-    #[arg(long, default_value_t = SensorModel::default().range.1, value_parser = parse_positive)]
-    sensor_max_range: f64,
-    /// Largest |bearing| seen, rad.
-    #[arg(long, default_value_t = SensorModel::default().field_of_view, value_parser = parse_positive)]
-    sensor_fov: f64,
-    /// Standard deviation of a sighting's range, m.
-    #[arg(long, default_value_t = SensorModel::default().sd_range, value_parser = parse_positive)]
-    sensor_sd_range: f64,
-    /// Standard deviation of a sighting's bearing, rad.
-    #[arg(long, default_value_t = SensorModel::default().sd_bearing, value_parser = parse_positive)]
-    sensor_sd_bearing: f64,
-    /// The chance that a landmark in view is seen at one control step.
-    #[arg(long, default_value_t = SensorModel::default().rate, value_parser = parse_positive)]
-    sensor_rate: f64,
+    /// Nearest a landmark is seen, m [default: the world's, or ds1's 0.5].
+    #[arg(long, value_parser = parse_non_negative)]
+    sensor_min_range: Option<f64>,
+    /// Farthest a landmark is seen, m [default: the world's, or ds1's 7.5].
+    #[arg(long, value_parser = parse_positive)]
+    sensor_max_range: Option<f64>,
+    /// Largest |bearing| seen, rad [default: the world's, or ds1's 0.54].
+    #[arg(long, value_parser = parse_positive)]
+    sensor_fov: Option<f64>,
+    /// Standard deviation of a sighting's range, m [default: the world's, or ds1's 0.05].
+    #[arg(long, value_parser = parse_positive)]
+    sensor_sd_range: Option<f64>,
+    /// Standard deviation of a sighting's bearing, rad [default: the world's, or ds1's 0.02].
+    #[arg(long, value_parser = parse_positive)]
+    sensor_sd_bearing: Option<f64>,
+    /// The chance that a landmark in view is seen at one control step [default: the world's,
+    /// or ds1's 0.3].
+    #[arg(long, value_parser = parse_positive)]
+    sensor_rate: Option<f64>,
     /// Particles of the particle filter (`--localize pf`).
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     particles: u32,
 }
 
 impl SensorArgs {
-    pub fn model(&self) -> Result<SensorModel> {
-        if self.sensor_min_range >= self.sensor_max_range {
-            return Err(usage(format!(
-                "--sensor-min-range {} must be below --sensor-max-range {}",
-                self.sensor_min_range, self.sensor_max_range
-            )));
-        }
-        if self.sensor_rate > 1.0 {
-            return Err(usage(format!("--sensor-rate {} is a probability: at most 1", self.sensor_rate)));
-        }
-        Ok(SensorModel {
-            range: (self.sensor_min_range, self.sensor_max_range),
-            field_of_view: self.sensor_fov,
-            sd_range: self.sensor_sd_range,
-            sd_bearing: self.sensor_sd_bearing,
-            rate: self.sensor_rate,
-        })
+    /// `base` with the flags given in place of its values.
+    pub fn model(&self, base: SensorModel) -> Result<SensorModel> {
+        let m = SensorModel {
+            range: (
+                self.sensor_min_range.unwrap_or(base.range.0),
+                self.sensor_max_range.unwrap_or(base.range.1),
+            ),
+            field_of_view: self.sensor_fov.unwrap_or(base.field_of_view),
+            sd_range: self.sensor_sd_range.unwrap_or(base.sd_range),
+            sd_bearing: self.sensor_sd_bearing.unwrap_or(base.sd_bearing),
+            rate: self.sensor_rate.unwrap_or(base.rate),
+        };
+        m.check().map_err(|(field, message)| {
+            let flag = match field {
+                "min_range" => "--sensor-min-range",
+                "max_range" => "--sensor-max-range",
+                "field_of_view" => "--sensor-fov",
+                "sd_range" => "--sensor-sd-range",
+                "sd_bearing" => "--sensor-sd-bearing",
+                _ => "--sensor-rate",
+            };
+            usage(format!("{flag}: {message}"))
+        })?;
+        Ok(m)
     }
 }
 
 impl SimArgs {
-    pub fn config(&self, mode: DriveMode, sense_radius: u32) -> Result<DriveConfig> {
+    pub fn config(&self, mode: DriveMode, sense_radius: u32, sensor: SensorModel) -> Result<DriveConfig> {
         let max_time = self.max_time.unwrap_or(gridnav::sim::DEFAULT_MAX_TIME_S);
         let steps = max_time / self.dt;
         if steps > MAX_DRIVE_STEPS as f64 {
@@ -272,7 +281,7 @@ impl SimArgs {
                 LearnArg::Never => gridnav::sim::TerrainKnowledge::Blind,
             },
             localize: self.localize.localize(),
-            sensor: self.sensor.model()?,
+            sensor: self.sensor.model(sensor)?,
             particles: self.sensor.particles as usize,
         })
     }
@@ -341,7 +350,15 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         // Clearance is measured to the map's occupied cells: one field for every seed.
         problem = problem.with_distance_field();
     }
-    let mut config = a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()))?;
+    let mut config =
+        a.sim.config(mode, a.online.sense_cells(problem.grid.spec().cell_m()), world.sensor_model())?;
+    if config.localize.sees_landmarks() && world.landmarks.is_empty() {
+        return Err(usage(format!(
+            "--localize {}: {} has no landmarks to see (a map's obstacles are cells); use truth or odometry",
+            config.localize.name(),
+            world.name
+        )));
+    }
     config.record = a.html.is_some();
     // A batch's seeds begin alike: its first drive's start (or follow plan) serves them all.
     let one = |pool: &mut PlannerPool, seed: u64, batch: Option<&BatchStart>| {

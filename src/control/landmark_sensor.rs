@@ -31,6 +31,40 @@ impl Default for SensorModel {
     }
 }
 
+impl SensorModel {
+    /// Checks the model: the field that is wrong and why.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let (lo, hi) = self.range;
+        if !(lo.is_finite() && lo >= 0.0) {
+            return Err(("min_range", format!("the nearest range seen must be finite and >= 0 m, got {lo}")));
+        }
+        if !(hi.is_finite() && hi > lo) {
+            return Err((
+                "max_range",
+                format!("the farthest range seen must be finite and above min_range {lo} m, got {hi}"),
+            ));
+        }
+        if !(self.field_of_view.is_finite() && self.field_of_view > 0.0) {
+            return Err((
+                "field_of_view",
+                format!("the field of view must be finite and > 0 rad, got {}", self.field_of_view),
+            ));
+        }
+        for (field, v) in [("sd_range", self.sd_range), ("sd_bearing", self.sd_bearing)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((
+                    field,
+                    format!("{field} must be finite and > 0 (the estimators divide by it), got {v}"),
+                ));
+            }
+        }
+        if !(self.rate > 0.0 && self.rate <= 1.0) {
+            return Err(("rate", format!("the sighting rate is a probability in (0, 1], got {}", self.rate)));
+        }
+        Ok(())
+    }
+}
+
 /// A seeded [`SensorModel`].
 #[derive(Debug, Clone)]
 pub struct LandmarkSensor {

@@ -88,8 +88,8 @@ pub struct Experiment {
     /// What the robot steers by: `truth`, or an estimate (`odometry`, `ekf`, `pf`).
     #[serde(default = "default_localize")]
     pub localize: Vec<Localize>,
-    /// The landmark sensor's noise, as a multiple of ds1's camera (0.05 m in range, 0.02 rad in
-    /// bearing); the estimators believe it.
+    /// The landmark sensor's noise, as a multiple of the world's camera (a scenario's `[sensor]`,
+    /// or ds1's: 0.05 m in range, 0.02 rad in bearing); the estimators believe it.
     #[serde(default = "default_sensor_noise")]
     pub sensor_noise: Vec<f64>,
     /// Particles of the particle filter.
@@ -157,13 +157,12 @@ pub struct Group {
 }
 
 impl Group {
-    /// The landmark sensor of its runs.
-    pub fn sensor(&self) -> SensorModel {
-        let d = SensorModel::default();
+    /// The landmark sensor of its runs: the world's camera (`base`), its noise scaled.
+    pub fn sensor(&self, base: SensorModel) -> SensorModel {
         SensorModel {
-            sd_range: d.sd_range * self.sensor_noise,
-            sd_bearing: d.sd_bearing * self.sensor_noise,
-            ..d
+            sd_range: base.sd_range * self.sensor_noise,
+            sd_bearing: base.sd_bearing * self.sensor_noise,
+            ..base
         }
     }
 
@@ -473,7 +472,7 @@ impl Plan {
             extra += &format!(" --particles {}", e.particles);
         }
         if group.sensor_noise != 1.0 {
-            let m = group.sensor();
+            let m = group.sensor(self.world.sensor_model());
             extra += &format!(" --sensor-sd-range {} --sensor-sd-bearing {}", m.sd_range, m.sd_bearing);
         }
         let scenario = e.scenario.as_ref().map_or(String::new(), |p| format!(" --scenario {}", p.display()));
@@ -515,7 +514,7 @@ impl Plan {
             seed,
             max_time_s: self.experiment.max_time_s,
             localize: group.localize,
-            sensor: group.sensor(),
+            sensor: group.sensor(self.world.sensor_model()),
             particles: self.experiment.particles,
             ..DriveConfig::default()
         };

@@ -95,9 +95,16 @@ pub struct World {
     /// Graded ground, combined with everything else by maximum.
     pub terrain: Vec<Terrain>,
     pub cases: Vec<Case>,
+    /// The robot's landmark camera (a scenario's `[sensor]`); `None`: ds1's.
+    pub sensor: Option<crate::control::SensorModel>,
 }
 
 impl World {
+    /// The landmark camera of drives on this world that localise by it.
+    pub fn sensor_model(&self) -> crate::control::SensorModel {
+        self.sensor.unwrap_or_default()
+    }
+
     pub fn case(&self, name: &str) -> Option<&Case> {
         self.cases.iter().find(|c| c.name.eq_ignore_ascii_case(name))
     }
@@ -371,6 +378,7 @@ impl MapFile {
             landmarks: Vec::new(),
             terrain: Vec::new(),
             cases: Vec::new(),
+            sensor: None,
         }
     }
 }

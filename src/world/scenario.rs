@@ -25,6 +25,19 @@ struct File {
     terrain: Vec<Spanned<RawTerrain>>,
     #[serde(default)]
     case: Vec<Spanned<RawCase>>,
+    #[serde(default)]
+    sensor: Option<Spanned<RawSensor>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSensor {
+    min_range: Option<f64>,
+    max_range: Option<f64>,
+    field_of_view: Option<f64>,
+    sd_range: Option<f64>,
+    sd_bearing: Option<f64>,
+    rate: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -201,7 +214,24 @@ pub fn parse(text: &str, source_name: &str) -> Result<World, ParseError> {
         });
     }
 
-    Ok(World { name: file.name, source: file.source, bounds, landmarks, terrain, cases })
+    let sensor = match file.sensor {
+        None => None,
+        Some(raw) => {
+            let span = raw.span();
+            let r = raw.into_inner();
+            let d = crate::control::SensorModel::default();
+            let model = crate::control::SensorModel {
+                range: (r.min_range.unwrap_or(d.range.0), r.max_range.unwrap_or(d.range.1)),
+                field_of_view: r.field_of_view.unwrap_or(d.field_of_view),
+                sd_range: r.sd_range.unwrap_or(d.sd_range),
+                sd_bearing: r.sd_bearing.unwrap_or(d.sd_bearing),
+                rate: r.rate.unwrap_or(d.rate),
+            };
+            model.check().map_err(|(field, message)| err(span, field, message))?;
+            Some(model)
+        }
+    };
+    Ok(World { name: file.name, source: file.source, bounds, landmarks, terrain, cases, sensor })
 }
 
 /// Reads and parses a scenario file.
@@ -237,6 +267,24 @@ mod tests {
         let case = "[[case]]\nname = \"A\"\nstart = [9.5, 0.5]\ngoal = [1.5, 1.5]\ncell = 1.0\n";
         let e = parse(&format!("{MINI}{case}"), "s.toml").unwrap_err();
         assert_eq!(e.field.as_deref(), Some("start"), "{e}");
+    }
+
+    #[test]
+    fn a_sensor_section_sets_the_camera_and_is_checked() {
+        let w = parse(&format!("{MINI}[sensor]\nmax_range = 3.0\nrate = 1.0\n"), "s.toml").unwrap();
+        let m = w.sensor.unwrap();
+        assert_eq!((m.range, m.rate, m.sd_range), ((0.5, 3.0), 1.0, 0.05));
+        for (section, field) in [
+            ("max_range = 0.2", "max_range"),
+            ("rate = 1.5", "rate"),
+            ("sd_bearing = 0.0", "sd_bearing"),
+            ("field_of_view = -1.0", "field_of_view"),
+        ] {
+            let e = parse(&format!("{MINI}[sensor]\n{section}\n"), "s.toml").unwrap_err().to_string();
+            assert!(e.contains(field) && e.contains("s.toml"), "{e}");
+        }
+        let e = parse(&format!("{MINI}[sensor]\nrange = 3.0\n"), "s.toml").unwrap_err().to_string();
+        assert!(e.contains("unknown field `range`"), "{e}");
     }
 
     #[test]
