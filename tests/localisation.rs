@@ -199,6 +199,23 @@ fn the_ekf_follows_the_real_log_where_dead_reckoning_drifts() {
     let (e, p) = (path("ekf"), path("pf"));
     let mean = e.iter().zip(&p).map(|(a, b)| (a.0 - b.0).hypot(a.1 - b.1)).sum::<f64>() / e.len() as f64;
     assert!(mean < 0.1, "the particle filter is {mean:.3} m from the EKF on average");
+    // Spread over the bounds, with no start, the particle filter finds the robot by itself: with
+    // 300 particles, seeds 1-3, within 0.1 m of the EKF after 100-136 s of the log, and 4.8-5.3
+    // cm from it on average after 120 s.
+    let out = localize(&["--estimator", "pf", "--spread", "--particles", "300"], &dir.join("spread"));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(read("spread")["start_source"].as_str().unwrap().contains("spread over the bounds"));
+    let times: Vec<f64> =
+        read("ekf")["trajectory"].as_array().unwrap().iter().map(|r| r[0].as_f64().unwrap()).collect();
+    let late: Vec<f64> = e
+        .iter()
+        .zip(&path("spread"))
+        .zip(&times)
+        .filter(|(_, t)| **t >= 150.0)
+        .map(|((a, b), _)| (a.0 - b.0).hypot(a.1 - b.1))
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!(mean < 0.1, "spread, the particle filter is {mean:.3} m from the EKF after 150 s");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1030,6 +1030,7 @@ fn localize<'py>(
         gate,
         particles,
         seed,
+        spread: false,
     };
     let world = gridnav::world::builtin();
     let marks = match &landmarks {

@@ -65,6 +65,10 @@ pub struct LocalizeArgs {
     /// to 2,735 of 5,114 sightings rejected, the track lost); 30 rejects 3.
     #[arg(long, value_name = "NIS")]
     gate: Option<f64>,
+    /// The particle filter without a start: its particles spread over the world's bounds at
+    /// first, headings uniform, to find the robot from the sightings alone.
+    #[arg(long, conflicts_with = "start")]
+    spread: bool,
     /// Particles of the particle filter.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
     particles: u32,
@@ -107,7 +111,11 @@ pub fn run(a: LocalizeArgs) -> Result<ExitCode> {
         gate: a.gate,
         particles: a.particles as usize,
         seed: a.seed,
+        spread: a.spread,
     };
+    if a.spread && a.estimator != EstimatorArg::Pf {
+        return Err(super::usage("--spread spreads a particle filter's particles: give --estimator pf"));
+    }
     let Localised { run, start, start_source, standing, estimator: name } =
         localise(&log, world.bounds, &settings)
             .context("no sighting before the robot first moves: give --start X,Y,THETA")?;

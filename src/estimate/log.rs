@@ -64,6 +64,9 @@ pub struct LogSettings {
     pub gate: Option<f64>,
     pub particles: usize,
     pub seed: u64,
+    /// The particle filter's particles spread over the world's bounds instead of around a start:
+    /// it finds itself from the sightings (global localisation).
+    pub spread: bool,
 }
 
 impl Default for LogSettings {
@@ -78,6 +81,7 @@ impl Default for LogSettings {
             gate: None,
             particles: 1000,
             seed: 1,
+            spread: false,
         }
     }
 }
@@ -96,17 +100,27 @@ pub struct Localised {
 /// Why a start is where it is.
 pub const START_GIVEN: &str = "given";
 pub const START_FITTED: &str = "fitted to the sightings before the robot first moves";
+pub const START_SPREAD: &str =
+    "the particle filter's own where the robot first moves, its particles spread over the bounds";
 
 /// Localises over `log` as `settings` say; `None` when no start is given and no sighting was made
 /// before the robot first moved to fit one to. The truth is not an estimator: it runs the EKF.
 pub fn localise(log: &Log, bounds: Bounds, settings: &LogSettings) -> Option<Localised> {
     use super::{DeadReckoning, Ekf, Localize, ParticleFilter};
     let standing = standing_sightings(log, 10.0);
+    let (motion, sensor, sd) = (settings.motion, settings.sensor, DS1_START_SD);
+    if settings.spread && settings.estimator == Localize::Pf {
+        let mut pf = ParticleFilter::spread(bounds, settings.particles, motion, sensor, settings.seed);
+        let run = run_log(log, &mut pf);
+        // Where it believed the robot stood when it first moved: the row before the first motion.
+        let moves = log.odometry.iter().position(|o| o.v != 0.0 || o.omega != 0.0).unwrap_or(0);
+        let start = run.rows.get(moves.saturating_sub(1)).map_or(pf.pose(), |r| r.pose);
+        return Some(Localised { run, start, start_source: START_SPREAD, standing, estimator: "pf" });
+    }
     let (start, start_source) = match settings.start {
         Some(p) => (p, START_GIVEN),
         None => (fit_start(&standing, settings.sensor, bounds)?, START_FITTED),
     };
-    let (motion, sensor, sd) = (settings.motion, settings.sensor, DS1_START_SD);
     let mut estimator: Box<dyn Estimator> = match settings.estimator {
         Localize::Odometry => Box::new(DeadReckoning::new(start, sd, motion)),
         Localize::Pf => {

@@ -128,6 +128,27 @@ impl ParticleFilter {
         }
     }
 
+    /// `n` particles spread uniformly over `bounds`, headings uniform: a robot that does not
+    /// know where it starts (global localisation), left to the sightings to find itself.
+    pub fn spread(
+        bounds: crate::grid::Bounds,
+        n: usize,
+        motion: MotionNoise,
+        sensor: SensorNoise,
+        seed: u64,
+    ) -> Self {
+        let mut filter = ParticleFilter::new(Pose::new(0.0, 0.0, 0.0), [0.0; 3], n, motion, sensor, seed);
+        for (p, h) in filter.particles.iter_mut().zip(&mut filter.headings) {
+            let x = bounds.xmin + filter.rng.random::<f64>() * bounds.width();
+            let y = bounds.ymin + filter.rng.random::<f64>() * bounds.height();
+            let theta = std::f64::consts::PI * (2.0 * filter.rng.random::<f64>() - 1.0);
+            *p = Pose::new(x, y, theta);
+            let (s, c) = p.theta.sin_cos();
+            *h = [s, c];
+        }
+        filter
+    }
+
     /// The effective sample size, `1 / sum w^2`.
     pub fn effective_size(&self) -> f64 {
         1.0 / self.weights.iter().map(|w| w * w).sum::<f64>()
