@@ -43,22 +43,17 @@ pub fn controller_figure(world: &World, s: &StudySettings) -> Result<Figure> {
     let problem = case.problem(world)?;
     let spec = *problem.grid.spec();
     let config = DriveConfig { mode: DriveMode::Follow, noise: s.drive_noise, seed: s.seed, ..s.drive };
-    let mut panels = Vec::new();
-    let mut seen = Vec::new();
-    for kind in [ControllerKind::Study, ControllerKind::Pursuit] {
-        let planner = s.online_planner.build(s.model, s.heuristic, spec, problem.goal, false);
-        let run = drive(world, &problem, case.start, planner, kind.build(), &config);
-        seen.extend(run.poses().map(|p| p.position()));
-        seen.extend(run.planned.iter().map(|&c| spec.cell_to_world(c)));
-        let mut panel = super::panels::drive_panel(world, case, &problem, &run);
-        panel.title = format!("{} controller, {}", kind.name(), panel.title);
-        panels.push(panel);
-    }
-    // One view for both, so that the panels compare cell for cell.
-    let view = (spec.cell_m() < 0.5).then(|| super::panels::view_around(&spec, &seen, 0.6));
-    for p in &mut panels {
-        p.view = view;
-    }
+    let runs: Vec<(String, crate::sim::DriveRun)> = [ControllerKind::Study, ControllerKind::Pursuit]
+        .into_iter()
+        .map(|kind| {
+            let planner = s.online_planner.build(s.model, s.heuristic, spec, problem.goal, false);
+            (
+                format!("{} controller", kind.name()),
+                drive(world, &problem, case.start, planner, kind.build(), &config),
+            )
+        })
+        .collect();
+    let panels = super::panels::side_by_side(world, case, &problem, &runs, 0.6);
     Ok(Figure::new(
         format!(
             "Q12: {} followed by the study's controller and by pursuit, noise sd {} m/s and rad/s, seed {}",

@@ -539,7 +539,13 @@ fn localisation_section(study: &Study) -> String {
     }
     let _ = write!(
         h,
-        "<p><b>A robot that localises itself.</b> Steering by its estimate, not the truth: the controller and the planner read the pose the robot believes (<code>gridnav drive --localize</code>), while the true pose scores the run, which ends when the robot believes it stands in the goal cell (by twice its position's standard deviation, at most 0.35 of a cell) and has reached it only if it truly does. The estimators predict by the commanded speeds, which the speed noise makes wrong, and correct by a camera like ds1's (landmarks 0.5–7.5 m away within 0.54 rad of the heading, each seen at 30 % of the steps, noise sd 0.05 m and 0.02 rad times the factor below): dead reckoning (odometry alone), an EKF with known correspondences (Probabilistic Robotics, Table 7.2) and a particle filter ({} particles; Table 8.2 with low-variance resampling). Set B ({}), planning while driving, speed noise sd {} m/s and rad/s, {} seeds per case and setting, pooled over the cases; intervals are 95 % Wilson; the error is each run's position RMSE over its steps (mean, and the 95th percentile over the runs); NEES is 3 on average for a consistent estimator (the median over the runs of each run's mean):</p>",
+        "<p><b>A robot that localises itself.</b> Steering by its estimate, not the truth: the controller and the planner read the pose the robot believes (<code>gridnav drive --localize</code>), while the true pose scores the run, which ends when the robot believes it stands in the goal cell (by twice its position's standard deviation, at most 0.35 of a cell) and has reached it only if it truly does. The estimators predict by the commanded speeds, which the speed noise makes wrong, and correct by a camera (landmarks {}–{} m away within {} rad of the heading, each seen at {} % of the steps, noise sd {} m and {} rad times the factor below): dead reckoning (odometry alone), an EKF with known correspondences (Probabilistic Robotics, Table 7.2) and a particle filter ({} particles; Table 8.2 with low-variance resampling). Set B ({}), planning while driving, speed noise sd {} m/s and rad/s, {} seeds per case and setting, pooled over the cases; intervals are 95 % Wilson; the error is each run's position RMSE over its steps (mean, and the 95th percentile over the runs); NEES is 3 on average for a consistent estimator (the median over the runs of each run's mean):</p>",
+        l.sensor.range.0,
+        l.sensor.range.1,
+        l.sensor.field_of_view,
+        100.0 * l.sensor.rate,
+        l.sensor.sd_range,
+        l.sensor.sd_bearing,
         l.particles,
         esc(&l.cases.join(", ")),
         l.noise,

@@ -76,6 +76,8 @@ pub struct LocalisationStudy {
     pub noise: f64,
     pub runs_per_group: u64,
     pub particles: usize,
+    /// The camera at sensor noise 1 (the world's, or ds1's).
+    pub sensor: crate::control::SensorModel,
     pub rows: Vec<LocalisationRow>,
     pub log: Option<LogStudy>,
 }
@@ -150,6 +152,7 @@ pub fn localisation_study(
         noise,
         runs_per_group: runs,
         particles: REPORT_PARTICLES,
+        sensor: world.sensor_model(),
         rows,
         log,
     };
@@ -165,28 +168,24 @@ fn drive_figure(world: &World, s: &StudySettings) -> Result<Figure> {
         .ok_or_else(|| crate::error::Error::Figure(format!("{} has no case to drive", world.name)))?;
     let problem = case.problem(world)?;
     let spec = *problem.grid.spec();
-    let mut panels = Vec::new();
-    let mut seen = Vec::new();
-    for localize in [Localize::Ekf, Localize::Odometry] {
-        let config = DriveConfig {
-            mode: DriveMode::PlanWhileDriving,
-            noise: s.drive_noise,
-            seed: s.seed,
-            localize,
-            ..s.drive
-        };
-        let planner = s.online_planner.build(s.model, s.heuristic, spec, problem.goal, false);
-        let run = drive(world, &problem, case.start, planner, s.controller, &config);
-        seen.extend(run.poses().map(|p| p.position()));
-        seen.extend(run.estimates.iter().map(|e| e.pose.position()));
-        let mut panel = super::panels::drive_panel(world, case, &problem, &run);
-        panel.title = format!("steering by {}: {}", localize.title(), panel.title);
-        panels.push(panel);
-    }
-    let view = (spec.cell_m() < 0.5).then(|| super::panels::view_around(&spec, &seen, 0.4));
-    for p in &mut panels {
-        p.view = view;
-    }
+    let runs: Vec<(String, crate::sim::DriveRun)> = [Localize::Ekf, Localize::Odometry]
+        .into_iter()
+        .map(|localize| {
+            let config = DriveConfig {
+                mode: DriveMode::PlanWhileDriving,
+                noise: s.drive_noise,
+                seed: s.seed,
+                localize,
+                sensor: world.sensor_model(),
+                ..s.drive
+            };
+            let planner = s.online_planner.build(s.model, s.heuristic, spec, problem.goal, false);
+            let run = drive(world, &problem, case.start, planner, s.controller, &config);
+            (format!("steering by {}", localize.title()), run)
+        })
+        .collect();
+    let panels = super::panels::side_by_side(world, case, &problem, &runs, 0.4);
+    let m = world.sensor_model();
     Ok(Figure::new(
         format!(
             "Q12: {} driven while planning, steering by the EKF and by dead reckoning, speed noise sd {} m/s and rad/s, seed {}",
@@ -195,7 +194,13 @@ fn drive_figure(world: &World, s: &StudySettings) -> Result<Figure> {
         panels,
     )
     .with_caption(format!(
-        "The camera of ds1: landmarks 0.5-7.5 m away within 0.54 rad of the heading, each seen at 30 % of the steps, noise sd 0.05 m and 0.02 rad. Landmarks: {}.",
+        "The camera: landmarks {}-{} m away within {} rad of the heading, each seen at {} % of the steps, noise sd {} m and {} rad. Landmarks: {}.",
+        m.range.0,
+        m.range.1,
+        m.field_of_view,
+        100.0 * m.rate,
+        m.sd_range,
+        m.sd_bearing,
         world.source
     )))
 }

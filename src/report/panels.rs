@@ -179,6 +179,34 @@ pub fn drive_panel(world: &World, case: &Case, problem: &Problem, run: &DriveRun
     panel
 }
 
+/// Drive panels side by side, each titled `name, ` and its own title, under one view (on fine
+/// grids, around every run's true and believed poses and its plan, `margin_m` wider) so that
+/// they compare cell for cell.
+pub fn side_by_side(
+    world: &World,
+    case: &Case,
+    problem: &Problem,
+    runs: &[(String, DriveRun)],
+    margin_m: f64,
+) -> Vec<Panel> {
+    let spec = problem.grid.spec();
+    let mut seen = Vec::new();
+    let mut panels = Vec::new();
+    for (name, run) in runs {
+        seen.extend(run.poses().map(|p| p.position()));
+        seen.extend(run.estimates.iter().map(|e| e.pose.position()));
+        seen.extend(run.planned.iter().map(|&c| spec.cell_to_world(c)));
+        let mut panel = drive_panel(world, case, problem, run);
+        panel.title = format!("{name}, {}", panel.title);
+        panels.push(panel);
+    }
+    let view = (spec.cell_m() < 0.5).then(|| view_around(spec, &seen, margin_m));
+    for p in &mut panels {
+        p.view = view;
+    }
+    panels
+}
+
 /// A view of `spec` around `points`, `margin_m` wider on every side, on cell edges and inside
 /// the bounds: figures of fine grids zoom on what happened.
 pub fn view_around(
