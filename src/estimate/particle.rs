@@ -195,7 +195,8 @@ impl ParticleFilter {
         let m = Pose::new(x, y, s.atan2(c));
         let mut cov: M3 = [[0.0; 3]; 3];
         for (q, w) in self.particles.iter().zip(&self.weights) {
-            let e = [q.x - m.x, q.y - m.y, wrap_any(q.theta - m.theta)];
+            // Both headings lie in [-pi, pi]: their difference is within a turn of it.
+            let e = [q.x - m.x, q.y - m.y, rewrap(q.theta - m.theta)];
             for (row, ei) in cov.iter_mut().zip(e) {
                 for (c, ej) in row.iter_mut().zip(e) {
                     *c += w * ei * ej;
