@@ -171,3 +171,28 @@ def test_an_online_plan_on_a_moving_ai_map_replays_what_was_known(browser: Any, 
         assert float(page.text("cost")) == round(steps[k]["plan_cost"], 3)
         assert int(page.text("expanded")) == steps[k]["expanded"]
     page.close()
+
+
+def test_a_drive_that_steers_by_the_ekf_replays_its_belief(browser: Any, tmp_path: pathlib.Path) -> None:
+    html = tmp_path / "b2-ekf.html"
+    run = gridnav("drive", "--case", "B2", "--noise-v", "0.2", "--noise-w", "0.2", "--localize", "ekf",
+                  "--seed", "2", "--html", str(html))
+    beliefs = run["estimates"]
+    page = Page(browser, html, 1280)
+    # The belief's layer, row and key show only for such a drive.
+    assert page.page.is_visible("#belief-layer") and page.page.is_visible("#belief-row")
+    frame = len(beliefs) // 2
+    page.page.fill("#slider", str(frame))
+    x, y = (float(v) for v in page.text("belief").split(" m,")[0].split(", "))
+    # Frame k is the belief after step k (frame 0 the start's, which the JSON leaves out).
+    assert abs(x - beliefs[frame - 1][0]) <= 1e-3 and abs(y - beliefs[frame - 1][1]) <= 1e-3
+    error = float(page.text("belief").split("(")[1].split(" m)")[0])
+    rx, ry = page.robot()[:2]
+    assert abs(error - ((x - rx) ** 2 + (y - ry) ** 2) ** 0.5) <= 2e-3
+    page.page.click("#l-belief")
+    page.close()
+    plain = tmp_path / "b2.html"
+    gridnav("drive", "--case", "B2", "--seed", "2", "--html", str(plain))
+    page = Page(browser, plain, 1280)
+    assert not page.page.is_visible("#belief-layer")
+    page.close()

@@ -412,8 +412,12 @@ pub fn run(a: DriveArgs) -> Result<ExitCode> {
         return Err(gridnav::error::Error::Plan(e.clone()).into());
     }
     if let Some(path) = &a.html {
+        let steering = match config.localize {
+            gridnav::estimate::Localize::Truth => String::new(),
+            l => format!(", steering by {}", l.title()),
+        };
         let title = format!(
-            "{}: {} ({} controller), noise sd {} m/s and {} rad/s, seed {}",
+            "{}: {} ({} controller{steering}), noise sd {} m/s and {} rad/s, seed {}",
             case.name,
             mode.name(),
             gridnav::control::Controller::name(&controller),

@@ -29,6 +29,8 @@ pub struct Replay {
     pub poses: Vec<(Pose, f64, f64)>,
     /// Each plan from the frame (`step`) it holds from: what was sensed just before, what it made.
     pub plans: Vec<PlanEvent>,
+    /// A drive that steered by an estimate: the belief at each frame (empty otherwise).
+    pub beliefs: Vec<crate::estimate::Estimate>,
 }
 
 impl Replay {
@@ -64,6 +66,7 @@ impl Replay {
             dt: run.trajectory.first().map_or(0.0, |r| r.t),
             poses,
             plans,
+            beliefs: run.estimate_start.into_iter().chain(run.estimates.iter().copied()).collect(),
         }
     }
 
@@ -98,6 +101,7 @@ impl Replay {
             dt: 0.0,
             poses,
             plans,
+            beliefs: Vec::new(),
         }
     }
 
@@ -154,6 +158,11 @@ impl Replay {
             "dt": self.dt,
             "poses": poses,
             "plans": plans,
+            // [x, y, theta, var x, cov xy, var y] a frame, or null.
+            "beliefs": (!self.beliefs.is_empty()).then(|| self.beliefs.iter().map(|e| {
+                let c = &e.covariance;
+                json!([r3(e.pose.x), r3(e.pose.y), r3(e.pose.theta), c[0][0], c[0][1], c[1][1]])
+            }).collect::<Vec<_>>()),
         })
     }
 
