@@ -36,10 +36,7 @@ pub fn controller_comparison(world: &World, s: &StudySettings, runs: u64) -> Res
 
 /// One seed of [`FIGURE_CASE`] followed (the plan made first) by each controller.
 pub fn controller_figure(world: &World, s: &StudySettings) -> Result<Figure> {
-    let case = world
-        .case(FIGURE_CASE)
-        .or(world.cases.first())
-        .ok_or_else(|| crate::error::Error::Figure(format!("{} has no case to drive", world.name)))?;
+    let case = super::figure_case(world, FIGURE_CASE)?;
     let problem = case.problem(world)?;
     let spec = *problem.grid.spec();
     let config = DriveConfig { mode: DriveMode::Follow, noise: s.drive_noise, seed: s.seed, ..s.drive };

@@ -162,10 +162,7 @@ pub fn localisation_study(
 /// One seed of [`FIGURE_CASE`] driven while planning at the study's noise, steering by the EKF
 /// and by dead reckoning.
 fn drive_figure(world: &World, s: &StudySettings) -> Result<Figure> {
-    let case = world
-        .case(FIGURE_CASE)
-        .or(world.cases.first())
-        .ok_or_else(|| crate::error::Error::Figure(format!("{} has no case to drive", world.name)))?;
+    let case = super::figure_case(world, FIGURE_CASE)?;
     let problem = case.problem(world)?;
     let spec = *problem.grid.spec();
     let runs: Vec<(String, crate::sim::DriveRun)> = [Localize::Ekf, Localize::Odometry]

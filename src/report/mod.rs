@@ -224,6 +224,14 @@ fn run_study_alongside<T: Send>(
     Ok((study, done))
 }
 
+/// The case a figure drives: `name`, or on a world without it the first case.
+fn figure_case<'w>(world: &'w World, name: &str) -> Result<&'w crate::world::Case> {
+    world
+        .case(name)
+        .or(world.cases.first())
+        .ok_or_else(|| crate::error::Error::Figure(format!("{} has no case to drive", world.name)))
+}
+
 /// A file to write: its name and its bytes.
 pub type NamedFile = (String, Vec<u8>);
 
