@@ -140,6 +140,16 @@ fn the_ds1_logs_parse_with_other_robots_counted_not_used() {
     assert!(log.sightings.iter().all(|s| s.range > 0.9 && s.range < 7.7 && s.bearing.abs() < 0.55));
 }
 
+/// Whether ../shared's ds1 log is here; where it is not, says so (and fails in CI).
+fn ds1_present() -> bool {
+    let here = ds1("ds1_Control.dat").exists();
+    if !here {
+        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
+        eprintln!("skipped: ../shared/data/ds1 is absent");
+    }
+    here
+}
+
 fn ds1(file: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ds1").join(file)
 }
@@ -158,9 +168,7 @@ fn localize(extra: &[&str], out: &std::path::Path) -> std::process::Output {
 /// dead reckoning from the same start does; both write their four files.
 #[test]
 fn the_ekf_follows_the_real_log_where_dead_reckoning_drifts() {
-    if !ds1("ds1_Control.dat").exists() {
-        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
-        eprintln!("skipped: ../shared/data/ds1 is absent");
+    if !ds1_present() {
         return;
     }
     let dir = std::env::temp_dir().join(format!("gridnav-localize-{}", std::process::id()));
@@ -359,9 +367,7 @@ fn the_particle_filter_steers_as_well_as_the_ekf() {
 /// within a few centimetres of it on average, dead reckoning metres away.
 #[test]
 fn the_reports_log_section_runs_the_three_estimators() {
-    if !ds1("ds1_Control.dat").exists() {
-        assert!(std::env::var("CI").is_err(), "../shared is missing in CI");
-        eprintln!("skipped: ../shared/data/ds1 is absent");
+    if !ds1_present() {
         return;
     }
     let world = gridnav::world::builtin();

@@ -106,7 +106,7 @@ pub const START_SPREAD: &str =
 /// Localises over `log` as `settings` say; `None` when no start is given and no sighting was made
 /// before the robot first moved to fit one to. The truth is not an estimator: it runs the EKF.
 pub fn localise(log: &Log, bounds: Bounds, settings: &LogSettings) -> Option<Localised> {
-    use super::{DeadReckoning, Ekf, Localize, ParticleFilter};
+    use super::{Localize, ParticleFilter};
     let standing = standing_sightings(log, 10.0);
     let (motion, sensor, sd) = (settings.motion, settings.sensor, DS1_START_SD);
     if settings.spread && settings.estimator == Localize::Pf {
@@ -121,17 +121,10 @@ pub fn localise(log: &Log, bounds: Bounds, settings: &LogSettings) -> Option<Loc
         Some(p) => (p, START_GIVEN),
         None => (fit_start(&standing, settings.sensor, bounds)?, START_FITTED),
     };
-    let mut estimator: Box<dyn Estimator> = match settings.estimator {
-        Localize::Odometry => Box::new(DeadReckoning::new(start, sd, motion)),
-        Localize::Pf => {
-            Box::new(ParticleFilter::new(start, sd, settings.particles, motion, sensor, settings.seed))
-        }
-        Localize::Ekf | Localize::Truth => {
-            let mut ekf = Ekf::new(start, sd, motion, sensor);
-            ekf.gate = settings.gate.unwrap_or(f64::INFINITY);
-            Box::new(ekf)
-        }
-    };
+    // The truth is not an estimator over a log: it runs the EKF.
+    let kind = if settings.estimator == Localize::Truth { Localize::Ekf } else { settings.estimator };
+    let gate = settings.gate.unwrap_or(f64::INFINITY);
+    let mut estimator = kind.estimator(start, sd, motion, sensor, gate, settings.particles, settings.seed)?;
     let run = run_log(log, &mut *estimator);
     Some(Localised { run, start, start_source, standing, estimator: estimator.name() })
 }

@@ -161,20 +161,27 @@ impl Localize {
     }
 
     /// Its estimator, started at `start` believed to within `sd` (of x, y, theta); `None` for
-    /// the truth. `particles` and `seed` are the particle filter's.
+    /// the truth. `gate` is the EKF's ([`Ekf::gate`]); `particles` and `seed` are the particle
+    /// filter's.
+    #[allow(clippy::too_many_arguments)]
     pub fn estimator(
         self,
         start: Pose,
         sd: [f64; 3],
         motion: MotionNoise,
         sensor: SensorNoise,
+        gate: f64,
         particles: usize,
         seed: u64,
     ) -> Option<Box<dyn Estimator + Send>> {
         match self {
             Localize::Truth => None,
             Localize::Odometry => Some(Box::new(DeadReckoning::new(start, sd, motion))),
-            Localize::Ekf => Some(Box::new(Ekf::new(start, sd, motion, sensor))),
+            Localize::Ekf => {
+                let mut ekf = Ekf::new(start, sd, motion, sensor);
+                ekf.gate = gate;
+                Some(Box::new(ekf))
+            }
             Localize::Pf => Some(Box::new(ParticleFilter::new(start, sd, particles, motion, sensor, seed))),
         }
     }

@@ -551,7 +551,7 @@ fn localisation_section(study: &Study) -> String {
         l.noise,
         l.runs_per_group
     );
-    let pct = |k: usize, n: usize, ci: [f64; 2]| {
+    let share = |k: usize, n: usize, ci: [f64; 2]| {
         format!("{}/{n} ({}–{} %)", k, f(100.0 * ci[0], 0), f(100.0 * ci[1], 0))
     };
     h.push_str(&table(
@@ -570,8 +570,8 @@ fn localisation_section(study: &Study) -> String {
                 vec![
                     r.localize.title().to_string(),
                     if r.localize.sees_landmarks() { r.sensor_noise.to_string() } else { "–".into() },
-                    pct(r.reached, r.runs, r.success_ci),
-                    pct(r.collisions, r.runs, r.collision_ci),
+                    share(r.reached, r.runs, r.success_ci),
+                    share(r.collisions, r.runs, r.collision_ci),
                     r.mislocalised.to_string(),
                     r.rmse_m.map_or("–".into(), |e| format!("{} ({})", f(e.mean, 3), f(e.p95, 3))),
                     opt(r.median_nees, 2),

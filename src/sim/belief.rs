@@ -71,6 +71,7 @@ impl Belief {
             START_SD,
             motion,
             sensor.noise(),
+            crate::estimate::GATE_NIS,
             config.particles,
             stream_seed(config.seed, 3),
         );
