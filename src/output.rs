@@ -53,20 +53,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Writes several files as one set: all of them land, or none changes. Each goes to a temporary
-/// name first; then the old files are moved aside and the new ones renamed in, and a failure on
-/// the way puts the old ones back.
+/// name first ([`staging_path`]); then they are committed together ([`commit`]).
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
-    let tmp_of = |path: &Path, tag: &str| -> Result<std::path::PathBuf> {
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let name = path.file_name().ok_or_else(|| Error::Write {
-            path: path.to_path_buf(),
-            error: std::io::Error::other("not a file name"),
-        })?;
-        Ok(dir.join(format!(".{}.{tag}-{}", name.to_string_lossy(), std::process::id())))
-    };
-    let mut staged = Vec::new();
+    let mut staged: Vec<(std::path::PathBuf, &Path)> = Vec::new();
     for &(path, bytes) in files {
-        let tmp = tmp_of(path, "tmp")?;
+        let tmp = staging_path(path)?;
         let written = (|| {
             let mut f = std::fs::File::create(&tmp)?;
             f.write_all(bytes)?;
@@ -74,16 +65,47 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
         })();
         if let Err(source) = written {
             let _ = std::fs::remove_file(&tmp);
-            for (t, _, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
+            discard(&staged);
             return Err(Error::Write { path: path.to_path_buf(), error: source });
         }
-        staged.push((tmp, tmp_of(path, "old")?, path));
+        staged.push((tmp, path));
+    }
+    commit(&staged)
+}
+
+fn side_path(path: &Path, tag: &str) -> Result<std::path::PathBuf> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| Error::Write {
+        path: path.to_path_buf(),
+        error: std::io::Error::other("not a file name"),
+    })?;
+    Ok(dir.join(format!(".{}.{tag}-{}", name.to_string_lossy(), std::process::id())))
+}
+
+/// Where a file of a set is written before the set is committed: beside it, hidden, so that a
+/// file too large to hold in memory can be streamed there.
+pub fn staging_path(path: &Path) -> Result<std::path::PathBuf> {
+    side_path(path, "tmp")
+}
+
+/// Removes staged files that will not be committed.
+pub fn discard(staged: &[(std::path::PathBuf, &Path)]) {
+    for (t, _) in staged {
+        let _ = std::fs::remove_file(t);
+    }
+}
+
+/// Renames staged files (`(staged, target)`, each written and synced) over their targets as
+/// one set: the old files are moved aside and the new ones renamed in, and a failure on the way
+/// puts the old ones back.
+pub fn commit(staged: &[(std::path::PathBuf, &Path)]) -> Result<()> {
+    let mut olds = Vec::new();
+    for (_, path) in staged {
+        olds.push(side_path(path, "old")?);
     }
     // (target, backup of what it held, if anything)
     let mut done: Vec<(&Path, Option<&std::path::PathBuf>)> = Vec::new();
-    for (tmp, old, path) in &staged {
+    for ((tmp, path), old) in staged.iter().zip(&olds) {
         let had = path.exists();
         let moved = (|| {
             if had {
@@ -102,14 +124,12 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
                     None => drop(std::fs::remove_file(target)),
                 }
             }
-            for (t, _, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
+            discard(staged);
             return Err(Error::Write { path: path.to_path_buf(), error: source });
         }
         done.push((path, had.then_some(old)));
     }
-    for (_, old, _) in &staged {
+    for old in &olds {
         let _ = std::fs::remove_file(old);
     }
     Ok(())

@@ -155,45 +155,185 @@ fn a_killed_run_resumes_to_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&killed);
 }
 
+/// Drives every `step`-th run of `dir`'s runs.csv again with its `replay` command (from `cwd`)
+/// and checks it measures what the row says.
+fn check_replays(dir: &Path, cwd: &Path, step: usize) {
+    let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+    let header: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for line in runs.lines().skip(1).step_by(step) {
+        let cols: Vec<&str> = line.splitn(header.len(), ',').collect();
+        let replay = cols[at("replay")].trim_matches('"');
+        let args: Vec<&str> = replay.split(' ').skip(1).collect();
+        let o = gridnav().current_dir(cwd).args(&args).arg("--json").output().unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|_| panic!("{replay}: {}", String::from_utf8_lossy(&o.stderr)));
+        // (serde_json reads floats to within an ulp, so compare as numbers)
+        let same =
+            |j: &serde_json::Value, c: &str| (j.as_f64().unwrap() - c.parse::<f64>().unwrap()).abs() <= 1e-12;
+        for (field, column) in [("time_s", "time_s"), ("distance_m", "distance_m"), ("expanded", "expanded")]
+        {
+            assert!(
+                same(&json[field], cols[at(column)]),
+                "{replay}: {} vs {}",
+                json[field],
+                cols[at(column)]
+            );
+        }
+        assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[at("reached")]);
+        assert_eq!(json["localize"].as_str().unwrap(), cols[at("localize")]);
+        match json["localisation_error"]["rmse_m"].as_f64() {
+            Some(_) => assert!(same(&json["localisation_error"]["rmse_m"], cols[at("localisation_rmse_m")])),
+            None => assert_eq!(cols[at("localisation_rmse_m")], ""),
+        }
+    }
+}
+
 #[test]
 fn a_runs_replay_command_drives_it_again() {
-    for (name, extra) in
-        [("replay", &[][..]), ("replay-ekf", &["--localize", "ekf,pf", "--sensor-noise", "1,3"][..])]
-    {
+    for (name, extra) in [
+        ("replay", &[][..]),
+        ("replay-ekf", &["--localize", "ekf,pf", "--sensor-noise", "1,3"][..]),
+        (
+            "replay-axes",
+            &["--sense-radius", "1,0.3m", "--cost", "unit,costmap", "--robot-radius", "0,0.15"][..],
+        ),
+    ] {
         let dir = tmp(name);
         run(&dir, extra);
-        let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
-        let header: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
-        let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
-        for line in runs.lines().skip(1).step_by(17) {
-            let cols: Vec<&str> = line.splitn(header.len(), ',').collect();
-            let replay = cols[at("replay")].trim_matches('"');
-            let args: Vec<&str> = replay.split(' ').skip(1).collect();
-            let o = gridnav().args(&args).arg("--json").output().unwrap();
-            let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-            // (serde_json reads floats to within an ulp, so compare as numbers)
-            let same = |j: &serde_json::Value, c: &str| {
-                (j.as_f64().unwrap() - c.parse::<f64>().unwrap()).abs() <= 1e-12
-            };
-            for (field, column) in [("time_s", "time_s"), ("distance_m", "distance_m")] {
-                assert!(
-                    same(&json[field], cols[at(column)]),
-                    "{replay}: {} vs {}",
-                    json[field],
-                    cols[at(column)]
-                );
-            }
-            assert_eq!(json["reached"].as_bool().unwrap().to_string(), cols[at("reached")]);
-            assert_eq!(json["localize"].as_str().unwrap(), cols[at("localize")]);
-            match json["localisation_error"]["rmse_m"].as_f64() {
-                Some(_) => {
-                    assert!(same(&json["localisation_error"]["rmse_m"], cols[at("localisation_rmse_m")]))
-                }
-                None => assert_eq!(cols[at("localisation_rmse_m")], ""),
-            }
-        }
+        check_replays(&dir, Path::new("."), 17);
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// A 40 x 24 Moving AI map of two rooms joined by a door, with a pillar.
+fn two_rooms(dir: &Path) -> PathBuf {
+    let mut rows = Vec::new();
+    for y in 0..24 {
+        let row: String = (0..40)
+            .map(|x| {
+                let wall = x == 20 && !(10..14).contains(&y);
+                let pillar = (8..11).contains(&x) && (6..9).contains(&y);
+                if wall || pillar { '@' } else { '.' }
+            })
+            .collect();
+        rows.push(row);
+    }
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("rooms.map");
+    std::fs::write(&path, format!("type octile\nheight 24\nwidth 40\nmap\n{}\n", rows.join("\n"))).unwrap();
+    path
+}
+
+#[test]
+fn a_map_experiment_draws_its_pairs_once_shards_merge_and_replays_drive_again() {
+    let root = tmp("map");
+    let map = two_rooms(&root);
+    let axes = [
+        "--draw-pairs",
+        "5",
+        "--min-distance",
+        "12",
+        "--robot-radius",
+        "0,1",
+        "--cost",
+        "unit,costmap",
+        "--sense-radius",
+        "1,3",
+        "--controller",
+        "study,pursuit",
+        "--noise",
+        "0.05",
+        "--seeds",
+        "3",
+        "--quiet",
+    ];
+    let eval = |out: &str, extra: &[&str]| {
+        let o = gridnav()
+            .current_dir(&root)
+            .args(["eval", "--map", "rooms.map"])
+            .args(axes)
+            .args(extra)
+            .args(["--out", out])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    eval("whole", &[]);
+    let whole = files(&root.join("whole"));
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("whole/experiment.json")).unwrap()).unwrap();
+    let pairs = meta["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 5);
+    let grid = gridnav::world::movingai::load_map(&map).unwrap();
+    for p in pairs {
+        let point = |e: &serde_json::Value| {
+            gridnav::geometry::Point::new(e["x"].as_f64().unwrap(), e["y"].as_f64().unwrap())
+        };
+        let (s, g) = (point(&p["start"]), point(&p["goal"]));
+        assert!(s.distance(g) >= 12.0, "{p}");
+        for q in [s, g] {
+            let c = grid.spec().world_to_cell(q).unwrap();
+            assert!(!grid.get(c).is_obstacle(), "{p} starts or ends on a wall");
+            // Outside the 1 m zone: no wall among its 8 neighbours.
+            for (dc, dr) in [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+                if let Some(n) = grid.spec().offset(c, dc, dr) {
+                    assert!(!grid.get(n).is_obstacle(), "{p} is inside the robot radius zone");
+                }
+            }
+        }
+    }
+    // 5 pairs x 2 radii x 2 cost models x 2 sensing radii x 2 controllers, 3 seeds each.
+    let runs = String::from_utf8(whole.iter().find(|(n, _)| n == "runs.csv").unwrap().1.clone()).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 5 * 2 * 2 * 2 * 2 * 3);
+    for k in 1..=3 {
+        eval(&format!("shard{k}"), &["--shard", &format!("{k}/3")]);
+    }
+    let o = gridnav()
+        .current_dir(&root)
+        .args(["eval", "merge", "shard3", "shard1", "shard2", "--out", "merged"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(files(&root.join("merged")), whole);
+    check_replays(&root.join("whole"), &root, 7);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn bad_map_experiments_are_refused_and_write_nothing() {
+    let root = tmp("bad-map");
+    two_rooms(&root);
+    let cases: [(&[&str], &str); 6] = [
+        // The rooms join at the door: the map spans 46 m corner to corner.
+        (&["--draw-pairs", "3", "--min-distance", "50"], "no two free cells"),
+        // Beside the pillar, inside a 1 m robot radius.
+        (&["--pair", "7.5,16.5,35.5,3.5", "--robot-radius", "1"], "p1"),
+        (&["--pair", "2.5,16.5,35.5,3.5", "--robot-radius", "0", "--pair", "8.5,16.5,30,4"], "p2"),
+        (&["--draw-pairs", "3", "--case", "A1"], "cases"),
+        (&[], "pairs"),
+        (&["--pair", "1,1,300,2"], "outside"),
+    ];
+    for (args, needle) in cases {
+        let o = gridnav()
+            .current_dir(&root)
+            .args(["eval", "--map", "rooms.map", "--seeds", "2", "--out", "out"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!root.join("out").exists(), "{args:?} wrote its folder");
+    }
+    // Pairs belong to maps.
+    let o = gridnav()
+        .args(["eval", "--seeds", "2", "--pair", "0,0,1,1", "--out"])
+        .arg(root.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]

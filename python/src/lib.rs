@@ -1072,12 +1072,12 @@ fn localize<'py>(
 #[pyo3(signature = (experiment, world = None))]
 fn eval(py: Python<'_>, experiment: &str, world: Option<&World>) -> PyResult<Py<PyAny>> {
     let e = gridnav::eval::Experiment::parse(experiment, "experiment").map_err(to_py)?;
-    let world = match (world, &e.scenario) {
-        (Some(w), _) => (*w.inner).clone(),
-        (None, Some(path)) => gridnav::world::scenario::load(path).map_err(to_py)?,
-        (None, None) => gridnav::world::builtin(),
-    };
-    let plan = e.plan(world, "experiment").map_err(to_py)?;
+    // A world given replaces the experiment's scenario; otherwise it opens its own (a map too).
+    let plan = match world {
+        Some(w) => e.plan((*w.inner).clone(), "experiment"),
+        None => e.open("experiment"),
+    }
+    .map_err(to_py)?;
     let summaries = py.detach(|| plan.summaries()).map_err(to_py)?;
     let text = serde_json::to_string(&summaries).map_err(|e| bad_value(e.to_string()))?;
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())

@@ -393,23 +393,13 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
     let groups = (world.cases.len() * 2) as u64;
     let experiment = Experiment {
         name: "bench".into(),
-        scenario: None,
-        cases: Vec::new(),
-        cells: Vec::new(),
-        inflation: None,
         modes: vec![gridnav::sim::DriveMode::Follow, gridnav::sim::DriveMode::PlanWhileDriving],
         noise: vec![0.2],
-        pose_noise: vec![0.0],
-        grids: Vec::new(),
-        planners: vec![gridnav::plan::online::OnlinePlannerKind::DStarLite],
         controllers: vec![ControllerKind::Study],
         localize: vec![a.localize.localize()],
-        sensor_noise: vec![1.0],
-        particles: 1000,
-        heuristic: None,
-        max_time_s: None,
         seeds: a.runs.div_ceil(groups),
         seed: 1,
+        ..Experiment::default()
     };
     let plan = experiment.plan(world, "bench")?;
     let dir = std::env::temp_dir().join(format!("gridnav-bench-eval-{}", std::process::id()));
@@ -420,12 +410,12 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
     let _ = std::fs::remove_dir_all(&dir);
     println!(
         "gridnav eval, {} runs ({} groups x {} seeds, steering by {}) on {} threads: {secs:.2} s, {:.0} runs/s, peak memory {}",
-        runs.len(),
+        runs.runs,
         plan.groups.len(),
         plan.experiment.seeds,
         a.localize.localize().title(),
         rayon::current_num_threads(),
-        runs.len() as f64 / secs,
+        runs.runs as f64 / secs,
         peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"))
     );
     Ok(ExitCode::SUCCESS)

@@ -5,7 +5,7 @@ use super::usage;
 use anyhow::Result;
 use clap::{Subcommand, ValueEnum};
 use gridnav::eval::output::{Shard, execute, merge, merged_experiment};
-use gridnav::eval::{ControllerKind, Experiment};
+use gridnav::eval::{ControllerKind, CostKind, Experiment};
 use gridnav::plan::online::OnlinePlannerKind;
 use gridnav::sim::DriveMode;
 use std::io::IsTerminal;
@@ -52,14 +52,71 @@ enum ControllerArg {
     Pursuit,
 }
 
+#[derive(ValueEnum, Debug, Clone, Copy)]
+enum CostArg {
+    Unit,
+    Octile,
+    Costmap,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum UnknownArg {
+    Blocked,
+    Free,
+}
+
+fn parse_pair(s: &str) -> Result<[f64; 4], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|_| format!("`{x}` is not a number")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [a, b, c, d] if v.iter().all(|x| x.is_finite()) => Ok([a, b, c, d]),
+        _ => Err(format!("a pair is X0,Y0,X1,Y1: four finite numbers, got `{s}`")),
+    }
+}
+
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// The experiment as a TOML file (see scenarios/sweep.toml); instead of the axis flags.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "particles", "seeds", "seed"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "particles", "seeds", "seed", "unknown", "pair", "draw_pairs", "min_distance", "sense_radius", "cost", "robot_radius", "inflation_radius", "cost_scaling_factor"])]
     experiment: Option<PathBuf>,
     /// A scenario file for the world [default: the built-in study].
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "map")]
     scenario: Option<PathBuf>,
+    /// A map file as the world (Moving AI `.map`, ROS map_server `.yaml`), its cases start/goal
+    /// pairs (--pair or --draw-pairs). With --experiment: where the experiment's map is.
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
+    /// What a ROS map's unknown cells are.
+    #[arg(long, value_enum, default_value = "blocked")]
+    unknown: UnknownArg,
+    /// A start/goal pair on the map, in metres (repeat for more: p1, p2, ...).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_pair, allow_hyphen_values = true)]
+    pair: Vec<[f64; 4]>,
+    /// Draw N start/goal pairs on the map at random (seeded by --seed), from the cells every
+    /// group can stand on, each goal reachable from its start.
+    #[arg(long, value_name = "N", conflicts_with = "pair", requires = "map")]
+    draw_pairs: Option<usize>,
+    /// With --draw-pairs: the least distance from start to goal, m.
+    #[arg(long, value_name = "D", default_value_t = 0.0, requires = "draw_pairs")]
+    min_distance: f64,
+    /// Sensing radii: cells (1: the 8 neighbours), or metres as `0.5m` [default: 1].
+    #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = gridnav::sim::SenseRadius::parse)]
+    sense_radius: Vec<gridnav::sim::SenseRadius>,
+    /// Cost models: unit (the study's binary one), octile, costmap (graded costs around
+    /// obstacles) [default: unit].
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    cost: Vec<CostArg>,
+    /// Robot radii, m: cells within one of an obstacle are blocked [default: 0, none].
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    robot_radius: Vec<f64>,
+    /// Where graded costs fall to 0, m [default: 0.55 for the costmap model, none otherwise].
+    #[arg(long, value_name = "D")]
+    inflation_radius: Option<f64>,
+    /// How fast graded costs fall beyond the robot radius, 1/m (Nav2's cost_scaling_factor).
+    #[arg(long, value_name = "K", default_value_t = gridnav::grid::InflationLayer::NAV2.cost_scaling_factor)]
+    cost_scaling_factor: f64,
     /// Cases [default: all the world's].
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     case: Vec<String>,
@@ -114,33 +171,57 @@ pub struct RunArgs {
 impl RunArgs {
     fn experiment(&self) -> Result<(Experiment, String)> {
         if let Some(path) = &self.experiment {
-            let text = std::fs::read_to_string(path)
-                .map_err(|error| gridnav::error::Error::Read { path: path.clone(), error })?;
-            let source = path.display().to_string();
-            return Ok((Experiment::parse(&text, &source)?, source));
+            let mut e = Experiment::load(path)?;
+            if let Some(map) = &self.map {
+                if e.map.is_none() {
+                    return Err(usage(format!("--map: {} names no map to replace", path.display())));
+                }
+                e.map = Some(map.clone());
+            }
+            return Ok((e, path.display().to_string()));
         }
         let seeds =
             self.seeds.ok_or_else(|| usage("give --seeds N (runs per group), or --experiment FILE"))?;
         let mut e = Experiment {
-            name: "experiment".into(),
             scenario: self.scenario.clone(),
+            map: self.map.clone(),
+            unknown: match self.unknown {
+                UnknownArg::Blocked => gridnav::world::ros_map::UnknownSpace::Blocked,
+                UnknownArg::Free => gridnav::world::ros_map::UnknownSpace::Free,
+            },
+            pairs: self.pair.clone(),
+            draw_pairs: self
+                .draw_pairs
+                .map(|count| gridnav::eval::pairs::DrawPairs { count, min_distance_m: self.min_distance }),
             cases: self.case.clone(),
             cells: self.cell.clone(),
             inflation: self.inflate,
-            modes: vec![DriveMode::PlanWhileDriving],
-            noise: vec![0.2],
-            pose_noise: vec![0.0],
-            grids: Vec::new(),
-            planners: vec![OnlinePlannerKind::DStarLite],
-            controllers: vec![ControllerKind::Study],
             localize: self.localize.iter().map(|l| l.localize()).collect(),
             sensor_noise: if self.sensor_noise.is_empty() { vec![1.0] } else { self.sensor_noise.clone() },
             particles: self.particles as usize,
-            heuristic: None,
-            max_time_s: None,
+            inflation_radius: self.inflation_radius,
+            cost_scaling_factor: self.cost_scaling_factor,
             seeds,
             seed: self.seed.unwrap_or(1),
+            ..Experiment::default()
         };
+        if !self.sense_radius.is_empty() {
+            e.sense_radius = self.sense_radius.clone();
+        }
+        if !self.robot_radius.is_empty() {
+            e.robot_radius = self.robot_radius.clone();
+        }
+        if !self.cost.is_empty() {
+            e.costs = self
+                .cost
+                .iter()
+                .map(|c| match c {
+                    CostArg::Unit => CostKind::Unit,
+                    CostArg::Octile => CostKind::Octile,
+                    CostArg::Costmap => CostKind::Costmap,
+                })
+                .collect();
+        }
         if !self.mode.is_empty() {
             e.modes = self
                 .mode
@@ -181,13 +262,6 @@ impl RunArgs {
     }
 }
 
-fn world_of(e: &Experiment) -> Result<gridnav::world::World> {
-    Ok(match &e.scenario {
-        Some(path) => gridnav::world::scenario::load(path)?,
-        None => gridnav::world::builtin(),
-    })
-}
-
 /// A progress bar on stderr when it is a terminal and not `--quiet`.
 fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
@@ -205,12 +279,12 @@ fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
     if let Some(EvalCommand::Merge { dirs, out }) = a.command {
         let experiment = merged_experiment(&dirs)?;
-        let plan = experiment.plan(world_of(&experiment)?, "the first shard's experiment.json")?;
+        let plan = experiment.open("the first shard's experiment.json")?;
         let runs = merge(&plan, &dirs, &out)?;
         println!(
             "merged {} shards: {} runs of {} groups into {}",
             dirs.len(),
-            runs.len(),
+            runs.runs,
             plan.groups.len(),
             out.display()
         );
@@ -219,7 +293,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let a = a.run;
     let out = a.out.clone().ok_or_else(|| usage("give --out DIR for the outputs"))?;
     let (experiment, source) = a.experiment()?;
-    let plan = experiment.plan(world_of(&experiment)?, &source)?;
+    let plan = experiment.open(&source)?;
     let bar = progress_bar(a.quiet);
     let report = |done: u64, total: u64| {
         if let Some(b) = &bar {
@@ -231,10 +305,10 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let reached = runs.iter().filter(|r| r.reached).count();
+    let reached = runs.reached;
     println!(
         "{} runs of {} groups ({}): {} reached the goal; wrote {}",
-        runs.len(),
+        runs.runs,
         plan.groups.len(),
         a.shard.map_or("all".to_string(), |s| format!("shard {}/{}", s.k, s.n)),
         reached,

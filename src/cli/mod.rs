@@ -16,6 +16,7 @@ use gridnav::geometry::Point;
 use gridnav::grid::{Bounds, InflationShape};
 use gridnav::plan::online::{OnlinePlanner, OnlinePlannerKind, PlannerPool};
 use gridnav::plan::{CostModel, Heuristic, Obstacles};
+use gridnav::sim::SenseRadius;
 use gridnav::world::{self, Case, World};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -231,22 +232,21 @@ impl WorldArgs {
         self.robot_radius
     }
 
-    /// What raises the grid around its walls: the inflation layer, or the robot-radius zone alone.
+    /// What raises the grid around its walls: the inflation layer (graded costs where wanted),
+    /// or the robot-radius zone alone.
     pub fn grid_layer(&self, graded: bool) -> Option<gridnav::grid::InflationLayer> {
-        self.inflation_layer(graded).or(self.robot_radius.map(gridnav::grid::InflationLayer::inscribed))
+        gridnav::grid::InflationLayer::asked(
+            self.robot_radius,
+            self.inflation_radius,
+            self.cost_scaling_factor,
+            graded,
+        )
     }
 
-    /// The inflation layer asked for: `--inflation-radius`, or Nav2's 0.55 m where `graded`
-    /// costs are wanted anyway (the costmap model); the robot radius is its inscribed radius.
+    /// The graded inflation layer asked for: `--inflation-radius`, or Nav2's 0.55 m where
+    /// `graded` costs are wanted anyway (the costmap model); none for the zone alone.
     pub fn inflation_layer(&self, graded: bool) -> Option<gridnav::grid::InflationLayer> {
-        let radius = self
-            .inflation_radius
-            .or(graded.then_some(gridnav::grid::InflationLayer::NAV2.inflation_radius_m))?;
-        Some(gridnav::grid::InflationLayer {
-            robot_radius_m: self.robot_radius.unwrap_or(0.0),
-            inflation_radius_m: radius,
-            cost_scaling_factor: self.cost_scaling_factor,
-        })
+        (self.inflation_radius.is_some() || graded).then(|| self.grid_layer(graded)).flatten()
     }
 
     /// Names the robot-radius zone in the figure's legend.
@@ -472,7 +472,7 @@ pub struct SearchArgs {
     no_corner_cutting: bool,
     /// Costmap model: how much a cell's cost adds to a move into it (Smac's cost_penalty): the
     /// move's length x (1 + P cost / 252).
-    #[arg(long, value_name = "P", default_value_t = 2.0, value_parser = parse_penalty)]
+    #[arg(long, value_name = "P", default_value_t = gridnav::plan::cost::DEFAULT_PENALTY, value_parser = parse_penalty)]
     cost_penalty: f64,
     /// Heuristic.
     #[arg(long, value_enum, default_value = "auto")]
@@ -551,34 +551,14 @@ pub struct OnlineArgs {
     verify: bool,
 }
 
-/// A sensing radius as the user gave it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SenseRadius {
-    Cells(u32),
-    Metres(f64),
-}
-
 fn parse_sense_radius(s: &str) -> Result<SenseRadius, String> {
-    if let Some(m) = s.strip_suffix('m') {
-        return match m.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Ok(SenseRadius::Metres(v)),
-            _ => Err(format!("expected metres > 0 before the `m`, got `{s}`")),
-        };
-    }
-    s.parse::<u32>()
-        .map(SenseRadius::Cells)
-        .map_err(|_| format!("expected a whole number of cells, or metres as `0.3m`, got `{s}`"))
+    SenseRadius::parse(s)
 }
 
 impl OnlineArgs {
     /// The sensing radius in cells of `cell_m` metres.
     pub fn sense_cells(&self, cell_m: f64) -> u32 {
-        match self.sense_radius {
-            SenseRadius::Cells(n) => n,
-            SenseRadius::Metres(m) => {
-                (gridnav::grid::snap_ratio(m / cell_m).floor().min(u32::MAX as f64) as u32).max(1)
-            }
-        }
+        self.sense_radius.cells(cell_m)
     }
 
     pub fn kind(&self) -> OnlinePlannerKind {

@@ -11,16 +11,21 @@
 //!   distance and clearance with intervals and quantiles ([`stats`]).
 
 pub mod output;
+pub mod pairs;
 pub mod stats;
 
 use crate::control::{SensorModel, StudyController};
 use crate::error::{Error, ParseError, Result};
 use crate::estimate::Localize;
+use crate::grid::{InflationLayer, InflationShape};
 use crate::plan::online::{OnlinePlannerKind, PlannerPool};
 use crate::plan::{CostModel, Heuristic};
-use crate::sim::{BatchStart, DriveConfig, DriveMode, DriveRun, NoiseLevels};
-use crate::world::{Case, World};
+use crate::sim::{BatchStart, DriveConfig, DriveMode, DriveRun, NoiseLevels, SenseRadius};
+use crate::world::ros_map::UnknownSpace;
+use crate::world::{Case, MapFile, Problem, World};
+use pairs::{DrawPairs, Pair};
 use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 
 /// The controllers an experiment can name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -51,6 +56,44 @@ impl ControllerKind {
     }
 }
 
+/// The cost models an experiment can name, with `gridnav drive --cost`'s settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CostKind {
+    /// The study's binary model: every move costs 1, obstacles 1000.
+    Unit,
+    /// Moves cost their length, obstacles blocked.
+    Octile,
+    /// Graded costs around obstacles (Nav2's inflation layer, 0.55 m unless the experiment's
+    /// `inflation_radius` says otherwise), moves charged for them (Smac's penalty 2).
+    Costmap,
+}
+
+impl CostKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            CostKind::Unit => "unit",
+            CostKind::Octile => "octile",
+            CostKind::Costmap => "costmap",
+        }
+    }
+
+    pub fn model(self) -> CostModel {
+        match self {
+            CostKind::Unit => CostModel::default(),
+            CostKind::Octile => CostModel::Octile { corner_cutting: true },
+            CostKind::Costmap => {
+                CostModel::Costmap { corner_cutting: true, penalty: crate::plan::cost::DEFAULT_PENALTY }
+            }
+        }
+    }
+
+    /// Whether its grid carries graded costs.
+    pub fn graded(self) -> bool {
+        self == CostKind::Costmap
+    }
+}
+
 /// What to run: the axes and the seeds. Every list is an axis of the cross product, in this
 /// order: case, cell, mode, noise, planner, controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,7 +103,20 @@ pub struct Experiment {
     pub name: String,
     /// A scenario file for the world; the built-in study when absent.
     #[serde(default)]
-    pub scenario: Option<std::path::PathBuf>,
+    pub scenario: Option<PathBuf>,
+    /// A map file as the world instead (a Moving AI `.map` or a ROS map_server `.yaml`), its
+    /// cases the start/goal `pairs`, listed or drawn.
+    #[serde(default)]
+    pub map: Option<PathBuf>,
+    /// What a ROS map's unknown cells are: `blocked` or `free`.
+    #[serde(default)]
+    pub unknown: UnknownSpace,
+    /// A map's start/goal pairs, `[x0, y0, x1, y1]` in metres (named p1, p2, ...).
+    #[serde(default)]
+    pub pairs: Vec<[f64; 4]>,
+    /// Or pairs drawn at random, seeded by `seed`, from the cells every group can stand on.
+    #[serde(default)]
+    pub draw_pairs: Option<DrawPairs>,
     /// Case names of the world; all of them when empty.
     #[serde(default)]
     pub cases: Vec<String>,
@@ -95,6 +151,23 @@ pub struct Experiment {
     /// Particles of the particle filter.
     #[serde(default = "default_particles")]
     pub particles: usize,
+    /// How far the robot senses: cells (`1`) or metres (`"0.5m"`).
+    #[serde(default = "default_sense_radius")]
+    pub sense_radius: Vec<SenseRadius>,
+    /// The planners' cost models.
+    #[serde(default = "default_costs")]
+    pub costs: Vec<CostKind>,
+    /// The robot's radius, m: cells whose centre lies within it of an occupied cell's are
+    /// blocked (Nav2's inscribed rule); 0: none.
+    #[serde(default = "default_robot_radius")]
+    pub robot_radius: Vec<f64>,
+    /// Where graded costs fall to 0, m (Nav2's inflation layer); the costmap model's 0.55 when
+    /// absent, and none for the others.
+    #[serde(default)]
+    pub inflation_radius: Option<f64>,
+    /// How fast the graded costs fall beyond the robot radius, 1/m (Nav2's cost_scaling_factor).
+    #[serde(default = "default_cost_scaling_factor")]
+    pub cost_scaling_factor: f64,
     /// The planners' heuristic; the tightest for the cost model when absent (as `gridnav drive`).
     #[serde(default)]
     pub heuristic: Option<Heuristic>,
@@ -138,6 +211,53 @@ fn default_sensor_noise() -> Vec<f64> {
 fn default_particles() -> usize {
     1000
 }
+fn default_sense_radius() -> Vec<SenseRadius> {
+    vec![SenseRadius::default()]
+}
+fn default_costs() -> Vec<CostKind> {
+    vec![CostKind::Unit]
+}
+fn default_robot_radius() -> Vec<f64> {
+    vec![0.0]
+}
+fn default_cost_scaling_factor() -> f64 {
+    InflationLayer::NAV2.cost_scaling_factor
+}
+
+impl Default for Experiment {
+    /// Every axis at its default, one seed a group.
+    fn default() -> Self {
+        Experiment {
+            name: default_name(),
+            scenario: None,
+            map: None,
+            unknown: UnknownSpace::default(),
+            pairs: Vec::new(),
+            draw_pairs: None,
+            cases: Vec::new(),
+            cells: Vec::new(),
+            inflation: None,
+            grids: Vec::new(),
+            modes: default_modes(),
+            noise: default_noise(),
+            pose_noise: default_pose_noise(),
+            planners: default_planners(),
+            controllers: default_controllers(),
+            localize: default_localize(),
+            sensor_noise: default_sensor_noise(),
+            particles: default_particles(),
+            sense_radius: default_sense_radius(),
+            costs: default_costs(),
+            robot_radius: default_robot_radius(),
+            inflation_radius: None,
+            cost_scaling_factor: default_cost_scaling_factor(),
+            heuristic: None,
+            max_time_s: None,
+            seeds: 1,
+            seed: default_seed(),
+        }
+    }
+}
 
 /// One combination of the axes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -154,7 +274,18 @@ pub struct Group {
     pub controller: ControllerKind,
     pub localize: Localize,
     pub sensor_noise: f64,
+    pub sense_radius: SenseRadius,
+    pub cost: CostKind,
+    /// 0: no robot-radius zone.
+    pub robot_radius_m: f64,
 }
+
+/// What tells two groups' grids apart: the case (on a world of landmarks; 0 on a map), the cell
+/// size and inflation (as bits), the robot radius (as bits), and whether it carries graded costs.
+type GroundKey = (usize, u64, u64, u64, bool);
+
+/// How many coordinate columns a group has in `runs.csv` and `summary.csv`.
+const GROUP_COLUMNS: usize = 13;
 
 impl Group {
     /// The landmark sensor of its runs: the world's camera (`base`), its noise scaled.
@@ -166,11 +297,12 @@ impl Group {
         }
     }
 
-    /// The coordinates as CSV fields: case, cell, inflation, mode, noise, pose noise, planner,
-    /// controller, localisation, sensor noise (the same in `runs.csv` and `summary.csv`).
+    /// The coordinates as CSV fields ([`GROUP_COLUMNS`] of them): case, cell, inflation, mode,
+    /// noise, pose noise, planner, controller, localisation, sensor noise, sensing radius, cost
+    /// model, robot radius (the same in `runs.csv` and `summary.csv`).
     fn csv_fields(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.case,
             self.cell_m,
             self.inflation_m,
@@ -180,7 +312,10 @@ impl Group {
             self.planner.name(),
             self.controller.name(),
             self.localize.name(),
-            self.sensor_noise
+            self.sensor_noise,
+            self.sense_radius.name(),
+            self.cost.name(),
+            self.robot_radius_m
         )
     }
 
@@ -196,6 +331,15 @@ impl Group {
         }
         if self.sensor_noise != 1.0 {
             localise += &format!(";sensor_noise={}", self.sensor_noise);
+        }
+        if self.sense_radius != SenseRadius::default() {
+            localise += &format!(";sense_radius={}", self.sense_radius.name());
+        }
+        if self.cost != CostKind::Unit {
+            localise += &format!(";cost={}", self.cost.name());
+        }
+        if self.robot_radius_m != 0.0 {
+            localise += &format!(";robot_radius={}", self.robot_radius_m);
         }
         format!(
             "case={};cell={};inflation={};mode={};noise={}{pose};planner={};controller={}{localise}",
@@ -228,19 +372,33 @@ pub fn run_seed(experiment_seed: u64, group: &Group, k: u64) -> u64 {
     mix(mix(experiment_seed ^ fnv(&group.key())) ^ k)
 }
 
-/// An experiment made concrete on its world: the groups and their cases.
+/// An experiment made concrete on its world: the groups, their cases and their grids.
 #[derive(Debug, Clone)]
 pub struct Plan {
     pub experiment: Experiment,
     pub world: World,
     pub groups: Vec<Group>,
+    /// A map experiment's start/goal pairs, listed or drawn: its cases p1, p2, ...
+    pub pairs: Vec<Pair>,
     cases: Vec<Case>,
+    /// The grids the groups drive on, each built once (a map's are large): a run's problem is
+    /// its group's grid with the run's start and goal.
+    grounds: Vec<Problem>,
+    ground_of: Vec<usize>,
     /// How each group's drives begin, made by its first run for all its seeds.
     starts: Vec<BatchStart>,
 }
 
 fn bad(source: &str, field: &str, msg: String) -> Error {
     Error::Parse(ParseError::new(source, msg).field(field))
+}
+
+/// An axis that must hold at least one value.
+fn nonempty(source: &str, field: &str, empty: bool) -> Result<()> {
+    if empty {
+        return Err(bad(source, field, format!("the `{field}` axis is empty: give at least one value")));
+    }
+    Ok(())
 }
 
 impl Experiment {
@@ -256,38 +414,65 @@ impl Experiment {
         })
     }
 
-    /// Checks the axes and expands them on `world`; `source` names the experiment in errors.
+    /// Reads an experiment file; its `scenario` and `map` are read relative to the file's folder.
+    pub fn load(path: &Path) -> Result<Experiment> {
+        let text =
+            std::fs::read_to_string(path).map_err(|error| Error::Read { path: path.to_path_buf(), error })?;
+        let mut e = Experiment::parse(&text, &path.display().to_string())?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        for p in [&mut e.scenario, &mut e.map].into_iter().flatten() {
+            if p.is_relative() {
+                *p = dir.join(&*p);
+            }
+        }
+        Ok(e)
+    }
+
+    /// Opens the experiment's world (its map, its scenario, or the built-in study) and plans on
+    /// it.
+    pub fn open(&self, source: &str) -> Result<Plan> {
+        match &self.map {
+            Some(path) => {
+                let file = MapFile::load(path)?;
+                let world = file.world(&path.display().to_string());
+                self.expand(world, Some(&file), source)
+            }
+            None => {
+                let world = match &self.scenario {
+                    Some(path) => crate::world::scenario::load(path)?,
+                    None => crate::world::builtin(),
+                };
+                self.expand(world, None, source)
+            }
+        }
+    }
+
+    /// Checks the axes and expands them on `world` (a world of landmarks: a map experiment is
+    /// [`open`](Self::open)ed); `source` names the experiment in errors.
     pub fn plan(&self, world: World, source: &str) -> Result<Plan> {
+        if self.map.is_some() {
+            return Err(bad(source, "map", "a map experiment reads its own world: open it".into()));
+        }
+        self.expand(world, None, source)
+    }
+
+    fn check_axes(&self, source: &str) -> Result<()> {
         if self.seeds == 0 {
             return Err(bad(source, "seeds", "an experiment needs at least 1 seed per group".into()));
         }
         for (field, empty) in [
             ("modes", self.modes.is_empty()),
             ("noise", self.noise.is_empty()),
+            ("pose_noise", self.pose_noise.is_empty()),
             ("planners", self.planners.is_empty()),
             ("controllers", self.controllers.is_empty()),
+            ("localize", self.localize.is_empty()),
+            ("sensor_noise", self.sensor_noise.is_empty()),
+            ("sense_radius", self.sense_radius.is_empty()),
+            ("costs", self.costs.is_empty()),
+            ("robot_radius", self.robot_radius.is_empty()),
         ] {
-            if empty {
-                return Err(bad(
-                    source,
-                    field,
-                    format!("the `{field}` axis is empty: give at least one value"),
-                ));
-            }
-        }
-        if self.localize.is_empty() {
-            return Err(bad(
-                source,
-                "localize",
-                "the `localize` axis is empty: give at least one value".into(),
-            ));
-        }
-        if self.localize.iter().any(|l| l.sees_landmarks()) && world.landmarks.is_empty() {
-            return Err(bad(
-                source,
-                "localize",
-                format!("{} has no landmarks to see: `ekf` and `pf` localise by them", world.name),
-            ));
+            nonempty(source, field, empty)?;
         }
         if let Some(v) = self.sensor_noise.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
             return Err(bad(
@@ -303,24 +488,31 @@ impl Experiment {
                 format!("particles must be 1 to 1,000,000, got {}", self.particles),
             ));
         }
-        if self.sensor_noise.is_empty() {
-            return Err(bad(
-                source,
-                "sensor_noise",
-                "the `sensor_noise` axis is empty: give at least one value".into(),
-            ));
-        }
         for (field, axis) in [("noise", &self.noise), ("pose_noise", &self.pose_noise)] {
-            if axis.is_empty() {
-                return Err(bad(
-                    source,
-                    field,
-                    format!("the `{field}` axis is empty: give at least one value"),
-                ));
-            }
             if let Some(v) = axis.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
                 return Err(bad(source, field, format!("noise levels must be finite and >= 0, got {v}")));
             }
+        }
+        if let Some(v) = self.robot_radius.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(bad(
+                source,
+                "robot_radius",
+                format!("a robot radius is metres, finite and >= 0, got {v}"),
+            ));
+        }
+        if let Some(v) = self.inflation_radius.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(bad(
+                source,
+                "inflation_radius",
+                format!("the inflation radius is metres, finite and >= 0, got {v}"),
+            ));
+        }
+        if !(self.cost_scaling_factor.is_finite() && self.cost_scaling_factor >= 0.0) {
+            return Err(bad(
+                source,
+                "cost_scaling_factor",
+                format!("the cost scaling factor must be finite and >= 0, got {}", self.cost_scaling_factor),
+            ));
         }
         if let Some(v) = self.grids.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
             return Err(bad(
@@ -342,7 +534,161 @@ impl Experiment {
         if let Some(v) = self.inflation.filter(|v| !(v.is_finite() && *v >= 0.0)) {
             return Err(bad(source, "inflation", format!("the inflation must be finite and >= 0, got {v}")));
         }
-        let names: Vec<String> = if self.cases.is_empty() {
+        Ok(())
+    }
+
+    /// The inflation layer of a group's grid: its robot radius, and graded costs for the costmap
+    /// model (or wherever `inflation_radius` is given).
+    fn layer(&self, robot_radius_m: f64, cost: CostKind) -> Option<InflationLayer> {
+        InflationLayer::asked(
+            (robot_radius_m > 0.0).then_some(robot_radius_m),
+            self.inflation_radius,
+            self.cost_scaling_factor,
+            cost.graded(),
+        )
+    }
+
+    /// Whether a group's grid carries graded costs (grids differ by this and the radius alone).
+    fn graded(&self, robot_radius_m: f64, cost: CostKind) -> bool {
+        self.layer(robot_radius_m, cost).is_some_and(|l| l.inflation_radius_m > l.robot_radius_m)
+    }
+
+    /// A map experiment's cases: its listed pairs, or pairs drawn on the grids of every robot
+    /// radius and cost model it names.
+    #[allow(clippy::type_complexity)]
+    fn map_cases(
+        &self,
+        file: &MapFile,
+        source: &str,
+    ) -> Result<(Vec<Pair>, Vec<((u64, bool), Problem)>, Vec<Case>)> {
+        for (field, given) in [
+            ("cases", !self.cases.is_empty()),
+            ("cells", !self.cells.is_empty()),
+            ("grids", !self.grids.is_empty()),
+            ("inflation", self.inflation.is_some()),
+        ] {
+            if given {
+                return Err(bad(
+                    source,
+                    field,
+                    format!(
+                        "a map has its own cells and its cases are `pairs`: drop `{field}` (robot_radius grows its walls)"
+                    ),
+                ));
+            }
+        }
+        let first = file.grid(self.unknown).spec().cell_to_world(crate::grid::Cell { col: 0, row: 0 });
+        // One grid per robot radius and graded-or-not, each with the distance field its drives
+        // measure clearance by.
+        let mut grounds: Vec<((u64, bool), Problem)> = Vec::new();
+        for &r in &self.robot_radius {
+            for &cost in &self.costs {
+                let key = (r.to_bits(), self.graded(r, cost));
+                if grounds.iter().any(|(k, _)| *k == key) {
+                    continue;
+                }
+                let mut p = file.problem(self.unknown, first, first)?;
+                if let Some(layer) = self.layer(r, cost) {
+                    p = p.with_inflation(&layer);
+                }
+                grounds.push((key, p.with_distance_field()));
+            }
+        }
+        let pairs: Vec<Pair> = match (&self.pairs[..], self.draw_pairs) {
+            ([], None) => {
+                return Err(bad(
+                    source,
+                    "pairs",
+                    "a map experiment needs start/goal `pairs` ([x0, y0, x1, y1] in metres) or `draw_pairs`"
+                        .into(),
+                ));
+            }
+            ([_, ..], Some(_)) => {
+                return Err(bad(source, "draw_pairs", "give `pairs` or `draw_pairs`, not both".into()));
+            }
+            (listed, None) => listed
+                .iter()
+                .map(|&[x0, y0, x1, y1]| Pair {
+                    start: crate::geometry::Point::new(x0, y0),
+                    goal: crate::geometry::Point::new(x1, y1),
+                })
+                .collect(),
+            ([], Some(d)) => {
+                if !(1..=100_000).contains(&d.count) {
+                    return Err(bad(
+                        source,
+                        "draw_pairs",
+                        format!("draw 1 to 100,000 pairs, not {}", d.count),
+                    ));
+                }
+                if !(d.min_distance_m.is_finite() && d.min_distance_m >= 0.0) {
+                    return Err(bad(
+                        source,
+                        "draw_pairs",
+                        format!("min_distance_m is metres, finite and >= 0, got {}", d.min_distance_m),
+                    ));
+                }
+                let grids: Vec<&crate::grid::OccupancyGrid> = grounds.iter().map(|(_, p)| &p.grid).collect();
+                pairs::draw(&grids, d, mix(self.seed ^ fnv("pairs"))).map_err(|e| {
+                    let largest = self.robot_radius.iter().copied().fold(0.0, f64::max);
+                    let zone = if largest > 0.0 { format!(" outside the {largest} m robot-radius zone") } else { String::new() };
+                    bad(source, "draw_pairs", match e {
+                        pairs::DrawError::NoFreeCell => format!("{} has no free cell{zone} to draw pairs from", file.file_name()),
+                        pairs::DrawError::TooClose { widest_m } => format!(
+                            "{} has no two free cells{zone} {} m apart in one connected region (the widest region spans {widest_m:.2} m): lower min_distance_m",
+                            file.file_name(),
+                            d.min_distance_m
+                        ),
+                    })
+                })?
+            }
+        };
+        let cell_m = grounds[0].1.grid.spec().cell_m();
+        let cases = pairs
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Case {
+                name: Pair::name(i),
+                start: p.start,
+                goal: p.goal,
+                cell_m,
+                inflation_m: 0.0,
+                shape: InflationShape::Square,
+            })
+            .collect();
+        Ok((pairs, grounds, cases))
+    }
+
+    fn expand(&self, mut world: World, map: Option<&MapFile>, source: &str) -> Result<Plan> {
+        self.check_axes(source)?;
+        if self.localize.iter().any(|l| l.sees_landmarks()) && world.landmarks.is_empty() {
+            return Err(bad(
+                source,
+                "localize",
+                format!("{} has no landmarks to see: `ekf` and `pf` localise by them", world.name),
+            ));
+        }
+        let field = if map.is_some() { "pairs" } else { "cases" };
+        // A map's grids, keyed by robot radius and whether graded; a landmark world's are made
+        // per case below.
+        let (pairs, map_grounds) = match map {
+            Some(file) => {
+                let (pairs, grounds, cases) = self.map_cases(file, source)?;
+                world.cases = cases;
+                (pairs, grounds)
+            }
+            None => {
+                if !self.pairs.is_empty() || self.draw_pairs.is_some() {
+                    return Err(bad(
+                        source,
+                        "pairs",
+                        "start/goal pairs are for a `map`; a world of landmarks names its `cases`".into(),
+                    ));
+                }
+                (Vec::new(), Vec::new())
+            }
+        };
+        let names: Vec<String> = if self.cases.is_empty() || map.is_some() {
             world.cases.iter().map(|c| c.name.clone()).collect()
         } else {
             self.cases.clone()
@@ -350,56 +696,32 @@ impl Experiment {
         if names.is_empty() {
             return Err(bad(source, "cases", format!("{} has no cases", world.name)));
         }
-        let mut cases = Vec::new();
-        let mut groups = Vec::new();
-        for name in &names {
-            let base = world.case(name).ok_or_else(|| {
-                let all: Vec<_> = world.cases.iter().map(|c| c.name.as_str()).collect();
-                bad(
-                    source,
-                    "cases",
-                    format!("no case `{name}` in {}; its cases: {}", world.name, all.join(", ")),
-                )
-            })?;
-            let grids: Vec<(f64, f64)> = if !self.grids.is_empty() {
-                self.grids.iter().map(|&[c, i]| (c, i)).collect()
-            } else if self.cells.is_empty() {
-                vec![(base.cell_m, self.inflation.unwrap_or(base.inflation_m))]
-            } else {
-                self.cells.iter().map(|&c| (c, self.inflation.unwrap_or(base.inflation_m))).collect()
-            };
-            for (cell_m, inflation_m) in grids {
-                let case = Case { cell_m, inflation_m, ..base.clone() };
-                // Fail now, not in the middle of the runs: the grid must exist and hold the case.
-                case.problem(&world)?;
-                for &mode in &self.modes {
-                    for &noise in &self.noise {
-                        for &pose_noise in &self.pose_noise {
-                            for &planner in &self.planners {
-                                for &controller in &self.controllers {
-                                    for &localize in &self.localize {
-                                        // The sensor's noise matters only to those who look.
-                                        let levels = if localize.sees_landmarks() {
-                                            &self.sensor_noise[..]
-                                        } else {
-                                            &[1.0][..]
-                                        };
-                                        for &sensor_noise in levels {
-                                            groups.push(Group {
-                                                index: groups.len(),
-                                                case: base.name.clone(),
-                                                cell_m,
-                                                inflation_m,
-                                                mode,
-                                                noise,
-                                                pose_noise,
-                                                planner,
-                                                controller,
-                                                localize,
-                                                sensor_noise,
-                                            });
-                                            cases.push(case.clone());
-                                        }
+        // The axes after the grid, in their order: mode, noise, pose noise, planner, controller,
+        // localisation, sensor noise (for those who look), sensing radius.
+        let mut drives = Vec::new();
+        for &mode in &self.modes {
+            for &noise in &self.noise {
+                for &pose_noise in &self.pose_noise {
+                    for &planner in &self.planners {
+                        for &controller in &self.controllers {
+                            for &localize in &self.localize {
+                                let levels = if localize.sees_landmarks() {
+                                    &self.sensor_noise[..]
+                                } else {
+                                    &[1.0][..]
+                                };
+                                for &sensor_noise in levels {
+                                    for &sense_radius in &self.sense_radius {
+                                        drives.push((
+                                            mode,
+                                            noise,
+                                            pose_noise,
+                                            planner,
+                                            controller,
+                                            localize,
+                                            sensor_noise,
+                                            sense_radius,
+                                        ));
                                     }
                                 }
                             }
@@ -408,8 +730,120 @@ impl Experiment {
                 }
             }
         }
+        let mut cases = Vec::new();
+        let mut groups = Vec::new();
+        let mut ground_of = Vec::new();
+        // A grid by its key: a map's by robot radius and graded-or-not (made above), a landmark
+        // world's by case, grid and both.
+        let (mut ground_keys, mut grounds): (Vec<GroundKey>, Vec<Problem>) =
+            map_grounds.into_iter().map(|((r, graded), p)| ((0, 0, 0, r, graded), p)).unzip();
+        let mut checked: Vec<(usize, usize)> = Vec::new();
+        for (case_index, name) in names.iter().enumerate() {
+            let base = world.case(name).ok_or_else(|| {
+                let all: Vec<_> = world.cases.iter().map(|c| c.name.as_str()).collect();
+                bad(
+                    source,
+                    "cases",
+                    format!("no case `{name}` in {}; its cases: {}", world.name, all.join(", ")),
+                )
+            })?;
+            let grids: Vec<(f64, f64)> = if map.is_some() {
+                vec![(base.cell_m, 0.0)]
+            } else if !self.grids.is_empty() {
+                self.grids.iter().map(|&[c, i]| (c, i)).collect()
+            } else if self.cells.is_empty() {
+                vec![(base.cell_m, self.inflation.unwrap_or(base.inflation_m))]
+            } else {
+                self.cells.iter().map(|&c| (c, self.inflation.unwrap_or(base.inflation_m))).collect()
+            };
+            for (cell_m, inflation_m) in grids {
+                let case = Case { cell_m, inflation_m, ..base.clone() };
+                for &robot_radius_m in &self.robot_radius {
+                    for &cost in &self.costs {
+                        let layer = self.layer(robot_radius_m, cost);
+                        let graded = self.graded(robot_radius_m, cost);
+                        let key = match map {
+                            Some(_) => (0, 0, 0, robot_radius_m.to_bits(), graded),
+                            None => (
+                                case_index,
+                                cell_m.to_bits(),
+                                inflation_m.to_bits(),
+                                robot_radius_m.to_bits(),
+                                graded,
+                            ),
+                        };
+                        let ground = match ground_keys.iter().position(|k| *k == key) {
+                            Some(i) => i,
+                            None => {
+                                // Fail now, not in the middle of the runs: the grid must exist.
+                                let p = case.problem(&world)?;
+                                let p = match layer {
+                                    Some(l) => p.with_inflation(&l),
+                                    None => p,
+                                };
+                                ground_keys.push(key);
+                                grounds.push(p);
+                                grounds.len() - 1
+                            }
+                        };
+                        // The start and goal must be cells the robot can stand on, in every grid.
+                        if !checked.contains(&(ground, case_index)) {
+                            checked.push((ground, case_index));
+                            let mut p = grounds[ground]
+                                .retarget(case.start, case.goal)
+                                .map_err(|e| bad(source, field, format!("{}: {e}", case.name)))?;
+                            p.check_endpoints(case.start, case.goal, map.is_none()).map_err(|e| {
+                                let radius = if robot_radius_m > 0.0 {
+                                    format!(" with the robot radius {robot_radius_m} m")
+                                } else {
+                                    String::new()
+                                };
+                                bad(
+                                    source,
+                                    field,
+                                    format!(
+                                        "{} (({}, {}) to ({}, {})){radius}: {e}",
+                                        case.name, case.start.x, case.start.y, case.goal.x, case.goal.y
+                                    ),
+                                )
+                            })?;
+                        }
+                        for &(
+                            mode,
+                            noise,
+                            pose_noise,
+                            planner,
+                            controller,
+                            localize,
+                            sensor_noise,
+                            sense_radius,
+                        ) in &drives
+                        {
+                            groups.push(Group {
+                                index: groups.len(),
+                                case: base.name.clone(),
+                                cell_m,
+                                inflation_m,
+                                mode,
+                                noise,
+                                pose_noise,
+                                planner,
+                                controller,
+                                localize,
+                                sensor_noise,
+                                sense_radius,
+                                cost,
+                                robot_radius_m,
+                            });
+                            cases.push(case.clone());
+                            ground_of.push(ground);
+                        }
+                    }
+                }
+            }
+        }
         let starts = groups.iter().map(|_| BatchStart::new()).collect();
-        Ok(Plan { experiment: self.clone(), world, groups, cases, starts })
+        Ok(Plan { experiment: self.clone(), world, groups, pairs, cases, grounds, ground_of, starts })
     }
 }
 
@@ -440,7 +874,7 @@ pub struct Run {
 }
 
 /// The columns of `runs.csv`.
-pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,localisation_rmse_m,localisation_max_m,mean_nees,replay";
+pub const RUNS_HEADER: &str = "run,group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,sense_radius,cost,robot_radius_m,k,seed,reached,failure,time_s,distance_m,replans,expanded,min_clearance_m,time_in_occupied_s,time_in_landmark_cells_s,time_near_obstacles_s,max_accel,localisation_rmse_m,localisation_max_m,mean_nees,replay";
 
 impl Plan {
     pub fn runs_total(&self) -> u64 {
@@ -475,12 +909,46 @@ impl Plan {
             let m = group.sensor(self.world.sensor_model());
             extra += &format!(" --sensor-sd-range {} --sensor-sd-bearing {}", m.sd_range, m.sd_bearing);
         }
-        let scenario = e.scenario.as_ref().map_or(String::new(), |p| format!(" --scenario {}", p.display()));
+        if group.sense_radius != SenseRadius::default() {
+            extra += &format!(" --sense-radius {}", group.sense_radius.name());
+        }
+        let mut grid = String::new();
+        if group.robot_radius_m > 0.0 {
+            grid += &format!(" --robot-radius {}", group.robot_radius_m);
+        }
+        if group.cost != CostKind::Unit {
+            grid += &format!(" --cost {}", group.cost.name());
+        }
+        if let Some(r) = e.inflation_radius {
+            grid += &format!(" --inflation-radius {r}");
+        }
+        if e.cost_scaling_factor != default_cost_scaling_factor() {
+            grid += &format!(" --cost-scaling-factor {}", e.cost_scaling_factor);
+        }
+        let world = match (&e.map, &e.scenario) {
+            (Some(map), _) => {
+                let case = self.world.case(&group.case).expect("a group's case is the world's");
+                let unknown = if e.unknown == UnknownSpace::Free { " --unknown free" } else { "" };
+                format!(
+                    " --map {}{unknown} --start {},{} --goal {},{}",
+                    map.display(),
+                    case.start.x,
+                    case.start.y,
+                    case.goal.x,
+                    case.goal.y
+                )
+            }
+            (None, scenario) => {
+                let scenario =
+                    scenario.as_ref().map_or(String::new(), |p| format!(" --scenario {}", p.display()));
+                format!(
+                    "{scenario} --case {} --cell {} --inflate {}",
+                    group.case, group.cell_m, group.inflation_m
+                )
+            }
+        };
         format!(
-            "gridnav drive{scenario} --case {} --cell {} --inflate {} --mode {} --noise-v {} --noise-w {}{extra} --planner {} --controller {} --seed {seed}",
-            group.case,
-            group.cell_m,
-            group.inflation_m,
+            "gridnav drive{world}{grid} --mode {} --noise-v {} --noise-w {}{extra} --planner {} --controller {} --seed {seed}",
             group.mode.name(),
             group.noise,
             group.noise,
@@ -500,9 +968,12 @@ impl Plan {
         let (g, k) = self.locate(index);
         let group = &self.groups[g];
         let case = &self.cases[g];
-        let problem = case.problem(&self.world)?;
+        let mut problem = self.grounds[self.ground_of[g]].retarget(case.start, case.goal)?;
+        // Checked when planned; a start inside the zone of a landmark world drives out of it,
+        // as `gridnav drive` does.
+        problem.check_endpoints(case.start, case.goal, true)?;
         let seed = run_seed(self.experiment.seed, group, k);
-        let model = CostModel::default();
+        let model = group.cost.model();
         let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
         let controller = group.controller.build();
         let config = DriveConfig {
@@ -516,6 +987,7 @@ impl Plan {
             localize: group.localize,
             sensor: group.sensor(self.world.sensor_model()),
             particles: self.experiment.particles,
+            sense_radius: group.sense_radius.cells(case.cell_m),
             ..DriveConfig::default()
         };
         let planner =
@@ -575,34 +1047,35 @@ impl Plan {
         if cols.len() != n {
             return None;
         }
-        // By their place in `RUNS_HEADER`.
+        // By their place in `RUNS_HEADER`: run, group, the group's coordinates, then these.
         let index: u64 = cols[0].parse().ok()?;
         let group: usize = cols[1].parse().ok()?;
+        let m = &cols[2 + GROUP_COLUMNS..];
         let (g, k) = self.locate(index);
-        if g != group || g >= self.groups.len() || cols[12].parse::<u64>().ok()? != k {
+        if g != group || g >= self.groups.len() || m[0].parse::<u64>().ok()? != k {
             return None;
         }
-        let f = |i: usize| cols[i].parse::<f64>().ok();
-        let opt = |i: usize| if cols[i].is_empty() { Some(None) } else { f(i).map(Some) };
+        let f = |i: usize| m[i].parse::<f64>().ok();
+        let opt = |i: usize| if m[i].is_empty() { Some(None) } else { f(i).map(Some) };
         let run = Run {
             index,
             group,
             k,
-            seed: cols[13].parse().ok()?,
-            reached: cols[14].parse().ok()?,
-            failure: cols[15].to_string(),
-            time_s: f(16)?,
-            distance_m: f(17)?,
-            replans: cols[18].parse().ok()?,
-            expanded: cols[19].parse().ok()?,
-            min_clearance_m: f(20)?,
-            time_in_occupied_s: f(21)?,
-            time_in_landmark_cells_s: f(22)?,
-            time_near_obstacles_s: f(23)?,
-            max_accel: f(24)?,
-            localisation_rmse_m: opt(25)?,
-            localisation_max_m: opt(26)?,
-            mean_nees: opt(27)?,
+            seed: m[1].parse().ok()?,
+            reached: m[2].parse().ok()?,
+            failure: m[3].to_string(),
+            time_s: f(4)?,
+            distance_m: f(5)?,
+            replans: m[6].parse().ok()?,
+            expanded: m[7].parse().ok()?,
+            min_clearance_m: f(8)?,
+            time_in_occupied_s: f(9)?,
+            time_in_landmark_cells_s: f(10)?,
+            time_near_obstacles_s: f(11)?,
+            max_accel: f(12)?,
+            localisation_rmse_m: opt(13)?,
+            localisation_max_m: opt(14)?,
+            mean_nees: opt(15)?,
         };
         // The line must be exactly what this plan writes for that run.
         (self.row(&run) == line).then_some(run)
@@ -686,56 +1159,127 @@ pub fn summarise(plan: &Plan, runs: &[Run]) -> Vec<GroupSummary> {
     for r in runs {
         by_group[r.group].push(r);
     }
-    plan.groups
-        .iter()
-        .zip(by_group)
-        .map(|(g, rs)| {
-            let n = rs.len();
-            let reached = rs.iter().filter(|r| r.reached).count();
-            let collisions = rs.iter().filter(|r| r.time_in_occupied_s > 0.0).count();
-            let ok: Vec<&&Run> = rs.iter().filter(|r| r.reached).collect();
-            let mut clear: Vec<f64> = rs.iter().map(|r| r.min_clearance_m).collect();
-            clear.sort_by(f64::total_cmp);
-            let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
-            let (s_lo, s_hi) = stats::wilson(reached, n);
-            let (c_lo, c_hi) = stats::wilson(collisions, n);
-            let landmark_entries = rs.iter().filter(|r| r.time_in_landmark_cells_s > 0.0).count();
-            let (l_lo, l_hi) = stats::wilson(landmark_entries, n);
-            GroupSummary {
-                group: g.clone(),
-                n,
-                reached,
-                success_rate: rate(reached),
-                success_ci: [s_lo, s_hi],
-                collisions,
-                collision_rate: rate(collisions),
-                collision_ci: [c_lo, c_hi],
-                collision_rule_of_three: if collisions == 0 { stats::rule_of_three(n) } else { None },
-                time_s: stats::spread(&ok.iter().map(|r| r.time_s).collect::<Vec<_>>()),
-                distance_m: stats::spread(&ok.iter().map(|r| r.distance_m).collect::<Vec<_>>()),
-                clearance_p5_m: stats::quantile(&clear, 0.05),
-                clearance_p50_m: stats::quantile(&clear, 0.5),
-                time_in_occupied_s: stats::spread(
-                    &rs.iter().map(|r| r.time_in_occupied_s).collect::<Vec<_>>(),
-                ),
-                time_near_obstacles_s: stats::spread(
-                    &rs.iter().map(|r| r.time_near_obstacles_s).collect::<Vec<_>>(),
-                ),
-                replans: stats::spread(&rs.iter().map(|r| r.replans as f64).collect::<Vec<_>>()),
-                left_map: rs.iter().filter(|r| r.failure == "left-map").count(),
-                landmark_entries,
-                landmark_entry_ci: [l_lo, l_hi],
-                time_in_landmark_cells_s: stats::spread(
-                    &rs.iter().map(|r| r.time_in_landmark_cells_s).collect::<Vec<_>>(),
-                ),
-                mislocalised: rs.iter().filter(|r| r.failure == "mislocalised").count(),
-                localisation_rmse_m: stats::spread(
-                    &rs.iter().filter_map(|r| r.localisation_rmse_m).collect::<Vec<_>>(),
-                ),
-                mean_nees: stats::spread(&rs.iter().filter_map(|r| r.mean_nees).collect::<Vec<_>>()),
-            }
-        })
-        .collect()
+    plan.groups.iter().zip(by_group).map(|(g, rs)| GroupSummary::of(g, &rs)).collect()
+}
+
+impl GroupSummary {
+    /// A group's statistics from its runs.
+    pub fn of(g: &Group, rs: &[&Run]) -> GroupSummary {
+        let n = rs.len();
+        let reached = rs.iter().filter(|r| r.reached).count();
+        let collisions = rs.iter().filter(|r| r.time_in_occupied_s > 0.0).count();
+        let ok: Vec<&&Run> = rs.iter().filter(|r| r.reached).collect();
+        let mut clear: Vec<f64> = rs.iter().map(|r| r.min_clearance_m).collect();
+        clear.sort_by(f64::total_cmp);
+        let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+        let (s_lo, s_hi) = stats::wilson(reached, n);
+        let (c_lo, c_hi) = stats::wilson(collisions, n);
+        let landmark_entries = rs.iter().filter(|r| r.time_in_landmark_cells_s > 0.0).count();
+        let (l_lo, l_hi) = stats::wilson(landmark_entries, n);
+        GroupSummary {
+            group: g.clone(),
+            n,
+            reached,
+            success_rate: rate(reached),
+            success_ci: [s_lo, s_hi],
+            collisions,
+            collision_rate: rate(collisions),
+            collision_ci: [c_lo, c_hi],
+            collision_rule_of_three: if collisions == 0 { stats::rule_of_three(n) } else { None },
+            time_s: stats::spread(&ok.iter().map(|r| r.time_s).collect::<Vec<_>>()),
+            distance_m: stats::spread(&ok.iter().map(|r| r.distance_m).collect::<Vec<_>>()),
+            clearance_p5_m: stats::quantile(&clear, 0.05),
+            clearance_p50_m: stats::quantile(&clear, 0.5),
+            time_in_occupied_s: stats::spread(&rs.iter().map(|r| r.time_in_occupied_s).collect::<Vec<_>>()),
+            time_near_obstacles_s: stats::spread(
+                &rs.iter().map(|r| r.time_near_obstacles_s).collect::<Vec<_>>(),
+            ),
+            replans: stats::spread(&rs.iter().map(|r| r.replans as f64).collect::<Vec<_>>()),
+            left_map: rs.iter().filter(|r| r.failure == "left-map").count(),
+            landmark_entries,
+            landmark_entry_ci: [l_lo, l_hi],
+            time_in_landmark_cells_s: stats::spread(
+                &rs.iter().map(|r| r.time_in_landmark_cells_s).collect::<Vec<_>>(),
+            ),
+            mislocalised: rs.iter().filter(|r| r.failure == "mislocalised").count(),
+            localisation_rmse_m: stats::spread(
+                &rs.iter().filter_map(|r| r.localisation_rmse_m).collect::<Vec<_>>(),
+            ),
+            mean_nees: stats::spread(&rs.iter().filter_map(|r| r.mean_nees).collect::<Vec<_>>()),
+        }
+    }
+}
+
+/// A group's times to the goal as a box plot's quantiles (p5, p25, p50, p75, p95) and count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeBox {
+    pub q: [f64; 5],
+    pub n: usize,
+}
+
+impl TimeBox {
+    fn of(rs: &[&Run]) -> TimeBox {
+        let mut t: Vec<f64> = rs.iter().filter(|r| r.reached).map(|r| r.time_s).collect();
+        t.sort_by(f64::total_cmp);
+        TimeBox { q: [0.05, 0.25, 0.5, 0.75, 0.95].map(|p| stats::quantile(&t, p)), n: t.len() }
+    }
+}
+
+/// Summaries made as runs arrive in run order (a group's runs are consecutive): it holds one
+/// group's runs at a time, so a million runs are summarised in the memory of one group.
+#[derive(Debug)]
+pub struct Tally<'p> {
+    plan: &'p Plan,
+    /// The runs of the group being gathered.
+    gathering: Vec<Run>,
+    tallied: Tallied,
+}
+
+/// What a tally found: every group's summary and time box, and the counts.
+#[derive(Debug, Clone, Default)]
+pub struct Tallied {
+    pub summaries: Vec<GroupSummary>,
+    pub times: Vec<TimeBox>,
+    pub runs: u64,
+    pub reached: u64,
+}
+
+impl<'p> Tally<'p> {
+    pub fn new(plan: &'p Plan) -> Self {
+        Tally { plan, gathering: Vec::new(), tallied: Tallied::default() }
+    }
+
+    /// Adds the next run; runs must come in run order (any subset of them, a shard's).
+    pub fn add(&mut self, run: Run) {
+        assert!(
+            run.group >= self.tallied.summaries.len(),
+            "runs are tallied in run order: run {} of group {} came after group {}",
+            run.index,
+            run.group,
+            self.tallied.summaries.len()
+        );
+        self.close_before(run.group);
+        self.tallied.runs += 1;
+        self.tallied.reached += run.reached as u64;
+        self.gathering.push(run);
+    }
+
+    /// Summarises every group before `group` (those with no runs too).
+    fn close_before(&mut self, group: usize) {
+        while self.tallied.summaries.len() < group {
+            let g = self.tallied.summaries.len();
+            let (mine, rest): (Vec<&Run>, Vec<&Run>) = self.gathering.iter().partition(|r| r.group == g);
+            debug_assert!(rest.iter().all(|r| r.group > g));
+            self.tallied.summaries.push(GroupSummary::of(&self.plan.groups[g], &mine));
+            self.tallied.times.push(TimeBox::of(&mine));
+            self.gathering.retain(|r| r.group != g);
+        }
+    }
+
+    pub fn finish(mut self) -> Tallied {
+        self.close_before(self.plan.groups.len());
+        self.tallied
+    }
 }
 
 /// What tells groups apart in a label: the axes with more than one value.
@@ -772,6 +1316,15 @@ fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
     if e.sensor_noise.len() > 1 && g.localize.sees_landmarks() {
         parts.push(format!("sensor x{}", g.sensor_noise));
     }
+    if e.sense_radius.len() > 1 {
+        parts.push(format!("sensing {}", g.sense_radius.name()));
+    }
+    if e.costs.len() > 1 {
+        parts.push(g.cost.name().to_string());
+    }
+    if e.robot_radius.len() > 1 {
+        parts.push(format!("radius {} m", g.robot_radius_m));
+    }
     parts.join(" ")
 }
 
@@ -779,9 +1332,9 @@ fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
 /// group of the other axes; and the time to the goal of every group as box plots.
 pub fn figures(
     plan: &Plan,
-    runs: &[Run],
-    summaries: &[GroupSummary],
+    tallied: &Tallied,
 ) -> (crate::figure::chart::RateChart, crate::figure::chart::BoxChart) {
+    let summaries = &tallied.summaries;
     let label = labeller(plan);
     use crate::figure::chart::{BoxChart, BoxRow, RateChart, RateSeries};
     let mut series: Vec<RateSeries> = Vec::new();
@@ -799,21 +1352,13 @@ pub fn figures(
         x_label: "noise sd on v [m/s] and omega [rad/s]".into(),
         y_label: "reached the goal (95 % Wilson interval)".into(),
         series,
-        caption: format!("{n} seeds per point; {} runs in all.", runs.len()),
+        caption: format!("{n} seeds per point; {} runs in all.", tallied.runs),
     };
-    let mut times: Vec<Vec<f64>> = vec![Vec::new(); plan.groups.len()];
-    for r in runs.iter().filter(|r| r.reached) {
-        times[r.group].push(r.time_s);
-    }
     let rows = plan
         .groups
         .iter()
-        .zip(times)
-        .map(|(g, mut t)| {
-            t.sort_by(f64::total_cmp);
-            let q = [0.05, 0.25, 0.5, 0.75, 0.95].map(|p| stats::quantile(&t, p));
-            BoxRow { label: label(g, true), q, n: t.len() }
-        })
+        .zip(&tallied.times)
+        .map(|(g, t)| BoxRow { label: label(g, true), q: t.q, n: t.n })
         .collect();
     let boxes = BoxChart {
         title: format!("{}: time to the goal", plan.experiment.name),
@@ -827,7 +1372,7 @@ pub fn figures(
 /// The summaries as CSV, one row per group.
 pub fn summary_csv(summaries: &[GroupSummary]) -> String {
     let mut out = String::from(
-        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map,landmark_entries,landmark_lo,landmark_hi,time_in_landmark_cells_mean_s,mislocalised,localisation_rmse_mean_m,localisation_rmse_p95_m,mean_nees_mean\n",
+        "group,case,cell_m,inflation_m,mode,noise,pose_noise,planner,controller,localize,sensor_noise,sense_radius,cost,robot_radius_m,n,reached,success_rate,success_lo,success_hi,collisions,collision_rate,collision_lo,collision_hi,collision_rule_of_three,time_mean_s,time_lo_s,time_hi_s,time_median_s,time_p5_s,time_p95_s,distance_mean_m,distance_lo_m,distance_hi_m,distance_median_m,clearance_p5_m,clearance_p50_m,time_in_occupied_mean_s,time_near_obstacles_mean_s,replans_mean,left_map,landmark_entries,landmark_lo,landmark_hi,time_in_landmark_cells_mean_s,mislocalised,localisation_rmse_mean_m,localisation_rmse_p95_m,mean_nees_mean\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for s in summaries {
@@ -886,23 +1431,15 @@ mod tests {
         let world = crate::world::builtin();
         let experiment = Experiment {
             name: "begun".into(),
-            scenario: None,
             cases: vec!["A3".into(), "B2".into()],
-            cells: Vec::new(),
-            inflation: None,
-            grids: Vec::new(),
             modes: vec![DriveMode::Follow, DriveMode::PlanWhileDriving],
             noise: vec![0.2],
             pose_noise: vec![0.0],
             planners: vec![OnlinePlannerKind::DStarLite, OnlinePlannerKind::Replan],
             controllers: vec![ControllerKind::Study, ControllerKind::Pursuit],
-            localize: vec![Localize::Truth],
-            sensor_noise: vec![1.0],
-            particles: 1000,
-            heuristic: None,
-            max_time_s: None,
             seeds: 4,
             seed: 7,
+            ..Experiment::default()
         };
         let plan = experiment.plan(world.clone(), "test").unwrap();
         let runs = plan.run_all().unwrap();

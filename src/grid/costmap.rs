@@ -47,6 +47,26 @@ impl InflationLayer {
         InflationLayer { robot_radius_m: radius_m, inflation_radius_m: radius_m, cost_scaling_factor: 0.0 }
     }
 
+    /// What raises a grid around its walls, as `plan`, `drive` and `eval` are told it: graded
+    /// costs out to `inflation_radius_m` (Nav2's 0.55 m when none is given and `graded` costs
+    /// are wanted, by the costmap model), inside them the robot-radius zone; the zone alone
+    /// without graded costs; `None` when neither is asked for.
+    pub fn asked(
+        robot_radius_m: Option<f64>,
+        inflation_radius_m: Option<f64>,
+        cost_scaling_factor: f64,
+        graded: bool,
+    ) -> Option<Self> {
+        match inflation_radius_m.or(graded.then_some(Self::NAV2.inflation_radius_m)) {
+            Some(inflation_radius_m) => Some(InflationLayer {
+                robot_radius_m: robot_radius_m.unwrap_or(0.0),
+                inflation_radius_m,
+                cost_scaling_factor,
+            }),
+            None => robot_radius_m.map(Self::inscribed),
+        }
+    }
+
     /// The cost of a cell `d` metres from the nearest occupied cell's centre.
     pub fn cost_at(&self, d: f64) -> u8 {
         if d == 0.0 {

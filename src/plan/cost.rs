@@ -35,6 +35,9 @@ pub enum CostModel {
     Costmap { corner_cutting: bool, penalty: f64 },
 }
 
+/// The costmap model's penalty unless told otherwise (Smac's default `cost_penalty`).
+pub const DEFAULT_PENALTY: f64 = 2.0;
+
 /// The largest `--cost-penalty`: costs stay far inside integer ticks.
 pub const MAX_PENALTY: f64 = 1000.0;
 

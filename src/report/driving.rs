@@ -306,6 +306,7 @@ pub(crate) fn study_experiment(s: &StudySettings, name: &str, cases: Vec<String>
         max_time_s: s.drive.max_time_s,
         seeds: s.runs,
         seed: s.seed,
+        ..crate::eval::Experiment::default()
     }
 }
 

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 /// The costmap model's penalty in this section: a mud cell (180) then costs 1 + 2 x 180 / 252
 /// = 2.43 times its length, against the 3.4 times the speed law makes it take.
-pub const PENALTY: f64 = 2.0;
+pub const PENALTY: f64 = crate::plan::cost::DEFAULT_PENALTY;
 /// Noise on the executed speeds, m/s and rad/s.
 pub const NOISE: f64 = 0.05;
 

@@ -136,6 +136,80 @@ pub struct DriveConfig {
     pub particles: usize,
 }
 
+/// How far the robot senses, as a user gives it: whole cells (Chebyshev; 1: the 8 neighbours),
+/// or metres, for maps whose cells are small. Written `1` or `"0.3m"` (TOML, JSON and flags).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SenseRadius {
+    Cells(u32),
+    Metres(f64),
+}
+
+impl Default for SenseRadius {
+    fn default() -> Self {
+        SenseRadius::Cells(1)
+    }
+}
+
+impl SenseRadius {
+    /// Parses `N` (cells) or `Xm` (metres, > 0).
+    pub fn parse(s: &str) -> Result<SenseRadius, String> {
+        if let Some(m) = s.trim().strip_suffix('m') {
+            return match m.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() && v > 0.0 => Ok(SenseRadius::Metres(v)),
+                _ => Err(format!("expected metres > 0 before the `m`, got `{s}`")),
+            };
+        }
+        s.trim()
+            .parse::<u32>()
+            .map(SenseRadius::Cells)
+            .map_err(|_| format!("expected a whole number of cells, or metres as `0.3m`, got `{s}`"))
+    }
+
+    /// The radius in cells of `cell_m` metres: as many whole cells as fit, and at least 1.
+    pub fn cells(self, cell_m: f64) -> u32 {
+        match self {
+            SenseRadius::Cells(n) => n,
+            SenseRadius::Metres(m) => {
+                (crate::grid::snap_ratio(m / cell_m).floor().min(u32::MAX as f64) as u32).max(1)
+            }
+        }
+    }
+
+    /// As written: `2`, `0.3m`.
+    pub fn name(self) -> String {
+        match self {
+            SenseRadius::Cells(n) => n.to_string(),
+            SenseRadius::Metres(m) => format!("{m}m"),
+        }
+    }
+}
+
+impl Serialize for SenseRadius {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            SenseRadius::Cells(n) => s.serialize_u32(*n),
+            SenseRadius::Metres(_) => s.serialize_str(&self.name()),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SenseRadius {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Cells(u32),
+            Text(String),
+        }
+        match Written::deserialize(d).map_err(|_| {
+            serde::de::Error::custom("a sensing radius is whole cells (2) or metres as a string (\"0.3m\")")
+        })? {
+            Written::Cells(n) => Ok(SenseRadius::Cells(n)),
+            Written::Text(t) => SenseRadius::parse(&t).map_err(serde::de::Error::custom),
+        }
+    }
+}
+
 /// The shortest default time limit, s.
 pub const DEFAULT_MAX_TIME_S: f64 = 300.0;
 

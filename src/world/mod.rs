@@ -201,6 +201,19 @@ impl Problem {
         Ok(Problem { grid, start, goal, escape: None, distance: None, terrain: None })
     }
 
+    /// The same grid (its layers shared) with another start and goal, not yet checked: the
+    /// many start/goal pairs of one map share one grid, built once.
+    pub fn retarget(&self, start: Point, goal: Point) -> Result<Problem, GridError> {
+        Ok(Problem {
+            start: self.grid.spec().locate("start", start)?,
+            goal: self.grid.spec().locate("goal", goal)?,
+            grid: self.grid.clone(),
+            escape: None,
+            distance: self.distance.clone(),
+            terrain: self.terrain.clone(),
+        })
+    }
+
     /// Raises the grid by a terrain layer (one cost per cell), keeping both apart for drives.
     pub fn with_terrain(mut self, costs: Vec<u8>) -> Self {
         if costs.len() == self.grid.spec().len() && costs.iter().any(|&c| c > 0) {

@@ -58,7 +58,8 @@ impl MapMode {
 }
 
 /// What unknown cells (-1) mean to a planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum UnknownSpace {
     /// Nobody has seen them: do not plan through them (the default).
     #[default]
