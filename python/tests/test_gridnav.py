@@ -270,6 +270,18 @@ def test_an_experiment_returns_every_groups_summary() -> None:
     assert gridnav.eval(text) == summaries, "the same experiment, the same numbers"
 
 
+def test_an_experiment_on_a_map_draws_its_pairs(tmp_path: pathlib.Path) -> None:
+    rows = ["." * 30] * 10 + ["." * 12 + "@" * 6 + "." * 12] + ["." * 30] * 9
+    (tmp_path / "hall.map").write_text("type octile\nheight 20\nwidth 30\nmap\n" + "\n".join(rows) + "\n")
+    text = (f'map = "{tmp_path / "hall.map"}"\ndraw_pairs = {{ count = 3, min_distance_m = 10.0 }}\n'
+            'costs = ["unit", "costmap"]\nrobot_radius = [1.0]\nsense_radius = [2]\nseeds = 2\n')
+    summaries = gridnav.eval(text)
+    assert [(s["case"], s["cost"]) for s in summaries] == [
+        (p, c) for p in ("p1", "p2", "p3") for c in ("unit", "costmap")]
+    assert all(s["robot_radius_m"] == 1.0 and s["sense_radius"] == 2 and s["n"] == 2 for s in summaries)
+    assert gridnav.eval(text) == summaries, "the same draw, the same numbers"
+
+
 def test_figures_show_inline_as_svg_and_render_as_png() -> None:
     world = gridnav.builtin_world()
     grid = world.grid(cell=1.0)

@@ -51,11 +51,22 @@ pub struct LocalizeBenchArgs {
 #[derive(clap::Args, Debug)]
 pub struct EvalBenchArgs {
     /// About how many runs (rounded up to whole seeds per group).
-    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..))]
-    runs: u64,
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    runs: Option<u64>,
     /// What the robot steers by (10,000 drives steering by the EKF should take under 10 s on 2 cores).
     #[arg(long, value_enum, default_value = "truth")]
     localize: super::drive::LocalizeArg,
+    /// An experiment file instead of the six cases, both modes, noise 0.2 (its seeds scaled to
+    /// about --runs, when given); e.g. scenarios/sweep.toml, or scenarios/warehouse.toml as it is.
+    #[arg(long, value_name = "FILE", conflicts_with = "localize")]
+    experiment: Option<PathBuf>,
+    /// With --experiment: where its map is.
+    #[arg(long, value_name = "FILE", requires = "experiment")]
+    map: Option<PathBuf>,
+    /// Run it as N shards, one after another (each one's rate and peak memory), then merge them
+    /// (the merge's time and peak memory).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    shards: u64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -387,37 +398,100 @@ fn peak_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// Starts measuring peak memory afresh (Linux: the resident set's high-water mark reset to what
+/// is resident now); false where it cannot.
+fn reset_peak() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
 fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
+    use gridnav::eval::output::{Shard, execute, merge};
     use gridnav::eval::{ControllerKind, Experiment};
-    let world = gridnav::world::builtin();
-    let groups = (world.cases.len() * 2) as u64;
-    let experiment = Experiment {
-        name: "bench".into(),
-        modes: vec![gridnav::sim::DriveMode::Follow, gridnav::sim::DriveMode::PlanWhileDriving],
-        noise: vec![0.2],
-        controllers: vec![ControllerKind::Study],
-        localize: vec![a.localize.localize()],
-        seeds: a.runs.div_ceil(groups),
-        seed: 1,
-        ..Experiment::default()
+    let (mut experiment, source) = match &a.experiment {
+        Some(path) => {
+            let mut e = Experiment::load(path)?;
+            if a.map.is_some() {
+                e.map = a.map.clone();
+            }
+            (e, path.display().to_string())
+        }
+        None => (
+            Experiment {
+                name: "bench".into(),
+                modes: vec![gridnav::sim::DriveMode::Follow, gridnav::sim::DriveMode::PlanWhileDriving],
+                noise: vec![0.2],
+                controllers: vec![ControllerKind::Study],
+                localize: vec![a.localize.localize()],
+                seed: 1,
+                ..Experiment::default()
+            },
+            "bench".to_string(),
+        ),
     };
-    let plan = experiment.plan(world, "bench")?;
+    let groups = experiment.open(&source)?.groups.len() as u64;
+    if let Some(n) = a.runs.or(a.experiment.is_none().then_some(100_000)) {
+        experiment.seeds = n.div_ceil(groups);
+    }
+    let plan = experiment.open(&source)?;
     let dir = std::env::temp_dir().join(format!("gridnav-bench-eval-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let t = std::time::Instant::now();
-    let runs = gridnav::eval::output::execute(&plan, &dir, None, false, &|_, _| {})?;
-    let secs = t.elapsed().as_secs_f64();
-    let _ = std::fs::remove_dir_all(&dir);
+    let peak = || peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"));
+    let steering = match a.experiment {
+        Some(_) => String::new(),
+        None => format!(", steering by {}", a.localize.localize().title()),
+    };
     println!(
-        "gridnav eval, {} runs ({} groups x {} seeds, steering by {}) on {} threads: {secs:.2} s, {:.0} runs/s, peak memory {}",
-        runs.runs,
+        "gridnav eval, {}: {} runs ({} groups x {} seeds{steering}) on {} threads{}",
+        plan.experiment.name,
+        plan.runs_total(),
         plan.groups.len(),
         plan.experiment.seeds,
-        a.localize.localize().title(),
         rayon::current_num_threads(),
-        runs.runs as f64 / secs,
-        peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"))
+        if a.shards > 1 { format!(", as {} shards", a.shards) } else { String::new() }
     );
+    let peaks = reset_peak();
+    if a.shards == 1 {
+        let t = std::time::Instant::now();
+        let runs = execute(&plan, &dir, None, false, &|_, _| {})?;
+        let secs = t.elapsed().as_secs_f64();
+        println!("  {secs:.2} s, {:.0} runs/s, peak memory {}", runs.runs as f64 / secs, peak());
+    } else {
+        let mut dirs = Vec::new();
+        let mut total = 0.0;
+        for k in 1..=a.shards {
+            let shard_dir = dir.join(format!("shard-{k}"));
+            reset_peak();
+            let t = std::time::Instant::now();
+            let runs = execute(&plan, &shard_dir, Some(Shard { k, n: a.shards }), false, &|_, _| {})?;
+            let secs = t.elapsed().as_secs_f64();
+            total += secs;
+            println!(
+                "  shard {k}/{}: {} runs in {secs:.2} s, {:.0} runs/s, peak memory {}",
+                a.shards,
+                runs.runs,
+                runs.runs as f64 / secs,
+                peak()
+            );
+            dirs.push(shard_dir);
+        }
+        let out = dir.join("merged");
+        reset_peak();
+        let t = std::time::Instant::now();
+        let merged = merge(&plan, &dirs, &out)?;
+        let secs = t.elapsed().as_secs_f64();
+        let size = std::fs::metadata(out.join("runs.csv")).map_or(0, |m| m.len());
+        println!(
+            "  merge: {} runs in {secs:.2} s ({:.0} runs/s), peak memory {} (runs.csv {:.0} MB); the shards took {total:.1} s in all",
+            merged.runs,
+            merged.runs as f64 / secs,
+            peak(),
+            size as f64 / 1e6
+        );
+    }
+    if !peaks {
+        println!("  (peak memory is the whole process's: /proc/self/clear_refs cannot be written here)");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
     Ok(ExitCode::SUCCESS)
 }
 
