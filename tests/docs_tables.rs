@@ -121,6 +121,45 @@ fn controllers() -> String {
 }
 
 /// The study's sweep: success and mean time against noise, and collisions at 0.2.
+/// The sensing radius as an axis: set B planning while driving at noise 0.2 with each
+/// controller, sensing the 8 neighbours or 10 cells (1 m) around.
+fn sensing() -> String {
+    let rows = eval(&[
+        "eval",
+        "--case",
+        "B1,B2,B3",
+        "--controller",
+        "study,pursuit",
+        "--sense-radius",
+        "1,10",
+        "--seeds",
+        "50",
+    ]);
+    let mut t = String::from(
+        "| case | controller | sensing | reached [95 % CI, %] | time s [CI] | replans | entered inflated/occupied [CI] |\n\
+         | --- | --- | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    for r in &rows {
+        let cells = if r["sense_radius"] == "1" {
+            "1 cell".to_string()
+        } else {
+            format!("{} cells", r["sense_radius"])
+        };
+        t += &format!(
+            "| {} | {} | {cells} | {} | {:.1} [{:.1}–{:.1}] | {:.1} | {} |\n",
+            r["case"],
+            r["controller"],
+            count_ci(r, "reached", "success_lo", "success_hi"),
+            num(r, "time_mean_s"),
+            num(r, "time_lo_s"),
+            num(r, "time_hi_s"),
+            num(r, "replans_mean"),
+            count_ci(r, "collisions", "collision_lo", "collision_hi"),
+        );
+    }
+    t
+}
+
 fn sweep() -> String {
     let rows = eval(&[
         "eval",
@@ -182,6 +221,7 @@ fn generate(name: &str) -> String {
         "heuristics" => heuristics(),
         "controllers" => controllers(),
         "sweep" => sweep(),
+        "sensing" => sensing(),
         _ => panic!("no generator for table {name:?}"),
     }
 }
