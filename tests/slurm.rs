@@ -78,7 +78,7 @@ impl Cluster {
             &conf,
             format!(
                 "ClusterName=gridnav-test\n\
-                 SlurmctldHost={host}\n\
+                 SlurmctldHost={host}(127.0.0.1)\n\
                  SlurmctldPort={}\n\
                  SlurmdPort={}\n\
                  SlurmUser=root\n\
@@ -104,7 +104,7 @@ impl Cluster {
                  SwitchType=switch/none\n\
                  ReturnToService=2\n\
                  KillWait=2\n\
-                 NodeName={host} CPUs={cpus} State=UNKNOWN\n\
+                 NodeName={host} NodeAddr=127.0.0.1 CPUs={cpus} State=UNKNOWN\n\
                  PartitionName=test Nodes={host} Default=YES MaxTime=INFINITE State=UP\n",
                 free_port(),
                 free_port(),

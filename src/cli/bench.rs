@@ -432,7 +432,7 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
     if let Some(n) = a.runs.or(a.experiment.is_none().then_some(100_000)) {
         experiment.seeds = n.div_ceil(groups);
     }
-    let plan = experiment.open(&source)?;
+    let mut plan = experiment.open(&source)?;
     let dir = std::env::temp_dir().join(format!("gridnav-bench-eval-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let peak = || peak_mb().map_or("n/a".to_string(), |m| format!("{m:.0} MB"));
@@ -452,7 +452,7 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
     let peaks = reset_peak();
     if a.shards == 1 {
         let t = std::time::Instant::now();
-        let runs = execute(&plan, &dir, None, false, &|_, _| {})?;
+        let runs = execute(&mut plan, &dir, None, false, &|_, _| {})?;
         let secs = t.elapsed().as_secs_f64();
         println!("  {secs:.2} s, {:.0} runs/s, peak memory {}", runs.runs as f64 / secs, peak());
     } else {
@@ -462,7 +462,7 @@ fn eval_bench(a: EvalBenchArgs) -> Result<ExitCode> {
             let shard_dir = dir.join(format!("shard-{k}"));
             reset_peak();
             let t = std::time::Instant::now();
-            let runs = execute(&plan, &shard_dir, Some(Shard { k, n: a.shards }), false, &|_, _| {})?;
+            let runs = execute(&mut plan, &shard_dir, Some(Shard { k, n: a.shards }), false, &|_, _| {})?;
             let secs = t.elapsed().as_secs_f64();
             total += secs;
             println!(

@@ -293,7 +293,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let a = a.run;
     let out = a.out.clone().ok_or_else(|| usage("give --out DIR for the outputs"))?;
     let (experiment, source) = a.experiment()?;
-    let plan = experiment.open(&source)?;
+    let mut plan = experiment.open(&source)?;
     let bar = progress_bar(a.quiet);
     let report = |done: u64, total: u64| {
         if let Some(b) = &bar {
@@ -301,7 +301,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
             b.set_position(done);
         }
     };
-    let runs = execute(&plan, &out, a.shard, a.resume, &report)?;
+    let runs = execute(&mut plan, &out, a.shard, a.resume, &report)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

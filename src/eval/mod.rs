@@ -373,7 +373,7 @@ pub fn run_seed(experiment_seed: u64, group: &Group, k: u64) -> u64 {
 }
 
 /// An experiment made concrete on its world: the groups, their cases and their grids.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Plan {
     pub experiment: Experiment,
     pub world: World,
@@ -387,6 +387,8 @@ pub struct Plan {
     ground_of: Vec<usize>,
     /// How each group's drives begin, made by its first run for all its seeds.
     starts: Vec<BatchStart>,
+    /// The groups before this one have had their starts let go ([`Plan::release_starts_before`]).
+    released: usize,
 }
 
 fn bad(source: &str, field: &str, msg: String) -> Error {
@@ -843,7 +845,17 @@ impl Experiment {
             }
         }
         let starts = groups.iter().map(|_| BatchStart::new()).collect();
-        Ok(Plan { experiment: self.clone(), world, groups, pairs, cases, grounds, ground_of, starts })
+        Ok(Plan {
+            experiment: self.clone(),
+            world,
+            groups,
+            pairs,
+            cases,
+            grounds,
+            ground_of,
+            starts,
+            released: 0,
+        })
     }
 }
 
@@ -994,6 +1006,17 @@ impl Plan {
             pool.planner(group.planner, model, heuristic, *problem.grid.spec(), problem.goal, false);
         let d = self.starts[g].drive(&self.world, &problem, case.start, planner, controller, &config);
         Ok(Run::of(index, g, k, seed, &d, config.dt))
+    }
+
+    /// Lets go of how the groups before `group` began, their runs done: on a large map a start
+    /// holds the planner's state after its first plan (6 MB a group on Nav2's warehouse). A run
+    /// of such a group made later would begin it again, to the same bytes.
+    pub fn release_starts_before(&mut self, group: usize) {
+        let group = group.min(self.starts.len());
+        for s in self.starts.get_mut(self.released..group).unwrap_or(&mut []) {
+            *s = BatchStart::new();
+        }
+        self.released = self.released.max(group);
     }
 
     /// Every run, in parallel, in run order (for callers that keep them all: the report).
@@ -1228,8 +1251,8 @@ impl TimeBox {
 /// Summaries made as runs arrive in run order (a group's runs are consecutive): it holds one
 /// group's runs at a time, so a million runs are summarised in the memory of one group.
 #[derive(Debug)]
-pub struct Tally<'p> {
-    plan: &'p Plan,
+pub struct Tally {
+    groups: Vec<Group>,
     /// The runs of the group being gathered.
     gathering: Vec<Run>,
     tallied: Tallied,
@@ -1244,9 +1267,9 @@ pub struct Tallied {
     pub reached: u64,
 }
 
-impl<'p> Tally<'p> {
-    pub fn new(plan: &'p Plan) -> Self {
-        Tally { plan, gathering: Vec::new(), tallied: Tallied::default() }
+impl Tally {
+    pub fn new(plan: &Plan) -> Self {
+        Tally { groups: plan.groups.clone(), gathering: Vec::new(), tallied: Tallied::default() }
     }
 
     /// Adds the next run; runs must come in run order (any subset of them, a shard's).
@@ -1270,14 +1293,14 @@ impl<'p> Tally<'p> {
             let g = self.tallied.summaries.len();
             let (mine, rest): (Vec<&Run>, Vec<&Run>) = self.gathering.iter().partition(|r| r.group == g);
             debug_assert!(rest.iter().all(|r| r.group > g));
-            self.tallied.summaries.push(GroupSummary::of(&self.plan.groups[g], &mine));
+            self.tallied.summaries.push(GroupSummary::of(&self.groups[g], &mine));
             self.tallied.times.push(TimeBox::of(&mine));
             self.gathering.retain(|r| r.group != g);
         }
     }
 
     pub fn finish(mut self) -> Tallied {
-        self.close_before(self.plan.groups.len());
+        self.close_before(self.groups.len());
         self.tallied
     }
 }
@@ -1441,7 +1464,7 @@ mod tests {
             seed: 7,
             ..Experiment::default()
         };
-        let plan = experiment.plan(world.clone(), "test").unwrap();
+        let mut plan = experiment.plan(world.clone(), "test").unwrap();
         let runs = plan.run_all().unwrap();
         assert_eq!(runs.len(), 64);
         for r in &runs {
@@ -1469,5 +1492,7 @@ mod tests {
         // The seeds of a group differ (the noise is theirs), how they begin does not.
         assert!(runs[0].time_s != runs[1].time_s || runs[1].time_s != runs[2].time_s);
         assert_eq!(plan.starts.iter().filter(|s| s.is_made()).count(), 16);
+        plan.release_starts_before(3);
+        assert_eq!(plan.starts.iter().filter(|s| s.is_made()).count(), 13);
     }
 }

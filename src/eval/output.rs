@@ -107,7 +107,7 @@ fn read_done(plan: &Plan, path: &Path, wanted: &[u64], each: &mut dyn FnMut(Run)
 /// an error. `progress(done, total)` hears of every finished chunk of runs. The runs are
 /// summarised as they are written, not kept.
 pub fn execute(
-    plan: &Plan,
+    plan: &mut Plan,
     dir: &Path,
     shard: Option<Shard>,
     resume: bool,
@@ -153,9 +153,9 @@ pub fn execute(
     let total = wanted.len() as u64;
     progress(done as u64, total);
     // Chunks run in parallel and are written in order: the file only ever grows by whole rows of
-    // consecutive runs.
-    const CHUNK: usize = 256;
-    for chunk in wanted[done..].chunks(CHUNK) {
+    // consecutive runs. A chunk holds at most 256 runs of at most 8 groups, so that at most 8
+    // groups' starts are held at once (a group's start on a large map is megabytes).
+    for chunk in chunks(plan, &wanted[done..], 256, 8) {
         let runs: Vec<Run> = chunk
             .par_iter()
             .map_init(PlannerPool::default, |pool, &i| plan.run_with(i, pool))
@@ -169,6 +169,8 @@ pub fn execute(
         file.flush().map_err(io)?;
         done += runs.len();
         runs.into_iter().for_each(|r| tally.add(r));
+        // The groups before the next run's are done with.
+        plan.release_starts_before(wanted.get(done).map_or(plan.groups.len(), |&i| plan.locate(i).0));
         progress(done as u64, total);
     }
     file.sync_all().map_err(io)?;
@@ -177,6 +179,28 @@ pub fn execute(
         &summary_files(plan, dir, &tallied)?.iter().map(|(p, b)| (p.as_path(), &b[..])).collect::<Vec<_>>(),
     )?;
     Ok(tallied)
+}
+
+/// `runs` cut into consecutive chunks of at most `most` runs from at most `groups` groups.
+fn chunks<'a>(plan: &Plan, runs: &'a [u64], most: usize, groups: usize) -> Vec<&'a [u64]> {
+    let mut out = Vec::new();
+    let (mut from, mut seen, mut last) = (0, 0, usize::MAX);
+    for (i, &run) in runs.iter().enumerate() {
+        let g = plan.locate(run).0;
+        let new_group = g != last;
+        if i > from && (i - from == most || new_group && seen == groups) {
+            out.push(&runs[from..i]);
+            (from, seen) = (i, 0);
+        }
+        if new_group || seen == 0 {
+            seen += 1;
+            last = g;
+        }
+    }
+    if from < runs.len() {
+        out.push(&runs[from..]);
+    }
+    out
 }
 
 /// `summary.json`, `summary.csv` and the figures (`success`, `time`, SVG and PNG): written as one
