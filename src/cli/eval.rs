@@ -79,7 +79,7 @@ fn parse_pair(s: &str) -> Result<[f64; 4], String> {
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// The experiment as a TOML file (see scenarios/sweep.toml); instead of the axis flags.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "particles", "seeds", "seed", "unknown", "pair", "draw_pairs", "min_distance", "sense_radius", "cost", "robot_radius", "inflation_radius", "cost_scaling_factor"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "case", "cell", "inflate", "mode", "noise", "planner", "controller", "localize", "sensor_noise", "particles", "seeds", "seed", "unknown", "pair", "draw_pairs", "min_distance", "sense_radius", "cost", "robot_radius", "inflation_radius", "cost_scaling_factor", "cost_penalty"])]
     experiment: Option<PathBuf>,
     /// A scenario file for the world [default: the built-in study].
     #[arg(long, value_name = "FILE", conflicts_with = "map")]
@@ -117,6 +117,9 @@ pub struct RunArgs {
     /// How fast graded costs fall beyond the robot radius, 1/m (Nav2's cost_scaling_factor).
     #[arg(long, value_name = "K", default_value_t = gridnav::grid::InflationLayer::NAV2.cost_scaling_factor)]
     cost_scaling_factor: f64,
+    /// The costmap model's charge for a cell's cost: a move's length x (1 + P cost / 252).
+    #[arg(long, value_name = "P", default_value_t = gridnav::plan::cost::DEFAULT_PENALTY)]
+    cost_penalty: f64,
     /// Cases [default: all the world's].
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     case: Vec<String>,
@@ -201,6 +204,7 @@ impl RunArgs {
             particles: self.particles as usize,
             inflation_radius: self.inflation_radius,
             cost_scaling_factor: self.cost_scaling_factor,
+            cost_penalty: self.cost_penalty,
             seeds,
             seed: self.seed.unwrap_or(1),
             ..Experiment::default()

@@ -65,7 +65,8 @@ pub enum CostKind {
     /// Moves cost their length, obstacles blocked.
     Octile,
     /// Graded costs around obstacles (Nav2's inflation layer, 0.55 m unless the experiment's
-    /// `inflation_radius` says otherwise), moves charged for them (Smac's penalty 2).
+    /// `inflation_radius` says otherwise), moves charged for them (the experiment's
+    /// `cost_penalty`, Smac's 2 by default).
     Costmap,
 }
 
@@ -78,13 +79,12 @@ impl CostKind {
         }
     }
 
-    pub fn model(self) -> CostModel {
+    /// The model, the costmap's with `penalty` (Smac's cost_penalty).
+    pub fn model(self, penalty: f64) -> CostModel {
         match self {
             CostKind::Unit => CostModel::default(),
             CostKind::Octile => CostModel::Octile { corner_cutting: true },
-            CostKind::Costmap => {
-                CostModel::Costmap { corner_cutting: true, penalty: crate::plan::cost::DEFAULT_PENALTY }
-            }
+            CostKind::Costmap => CostModel::Costmap { corner_cutting: true, penalty },
         }
     }
 
@@ -168,6 +168,9 @@ pub struct Experiment {
     /// How fast the graded costs fall beyond the robot radius, 1/m (Nav2's cost_scaling_factor).
     #[serde(default = "default_cost_scaling_factor")]
     pub cost_scaling_factor: f64,
+    /// The costmap model's charge for a cell's cost: a move's length x (1 + P cost / 252).
+    #[serde(default = "default_cost_penalty")]
+    pub cost_penalty: f64,
     /// The planners' heuristic; the tightest for the cost model when absent (as `gridnav drive`).
     #[serde(default)]
     pub heuristic: Option<Heuristic>,
@@ -220,6 +223,9 @@ fn default_costs() -> Vec<CostKind> {
 fn default_robot_radius() -> Vec<f64> {
     vec![0.0]
 }
+fn default_cost_penalty() -> f64 {
+    crate::plan::cost::DEFAULT_PENALTY
+}
 fn default_cost_scaling_factor() -> f64 {
     InflationLayer::NAV2.cost_scaling_factor
 }
@@ -251,6 +257,7 @@ impl Default for Experiment {
             robot_radius: default_robot_radius(),
             inflation_radius: None,
             cost_scaling_factor: default_cost_scaling_factor(),
+            cost_penalty: default_cost_penalty(),
             heuristic: None,
             max_time_s: None,
             seeds: 1,
@@ -507,6 +514,17 @@ impl Experiment {
                 source,
                 "inflation_radius",
                 format!("the inflation radius is metres, finite and >= 0, got {v}"),
+            ));
+        }
+        if !(0.0..=crate::plan::cost::MAX_PENALTY).contains(&self.cost_penalty) {
+            return Err(bad(
+                source,
+                "cost_penalty",
+                format!(
+                    "the cost penalty must be 0 to {}, got {}",
+                    crate::plan::cost::MAX_PENALTY,
+                    self.cost_penalty
+                ),
             ));
         }
         if !(self.cost_scaling_factor.is_finite() && self.cost_scaling_factor >= 0.0) {
@@ -937,6 +955,9 @@ impl Plan {
         if e.cost_scaling_factor != default_cost_scaling_factor() {
             grid += &format!(" --cost-scaling-factor {}", e.cost_scaling_factor);
         }
+        if group.cost == CostKind::Costmap && e.cost_penalty != default_cost_penalty() {
+            grid += &format!(" --cost-penalty {}", e.cost_penalty);
+        }
         let world = match (&e.map, &e.scenario) {
             (Some(map), _) => {
                 let case = self.world.case(&group.case).expect("a group's case is the world's");
@@ -985,7 +1006,7 @@ impl Plan {
         // as `gridnav drive` does.
         problem.check_endpoints(case.start, case.goal, true)?;
         let seed = run_seed(self.experiment.seed, group, k);
-        let model = group.cost.model();
+        let model = group.cost.model(self.experiment.cost_penalty);
         let heuristic = self.experiment.heuristic.unwrap_or_else(|| Heuristic::tightest(&model));
         let controller = group.controller.build();
         let config = DriveConfig {
