@@ -1040,6 +1040,34 @@ impl Plan {
         self.released = self.released.max(group);
     }
 
+    /// Whether the figures pool a map's start/goal pairs: they are samples of the map's tasks,
+    /// not an axis, and one line or box per pair would bury the axes that are.
+    pub fn pools_pairs(&self) -> bool {
+        self.experiment.map.is_some()
+    }
+
+    /// The time figure's row of each group, and how many rows: one per group, or on a map one
+    /// per combination of the other axes, its pairs pooled.
+    fn time_rows(&self) -> (Vec<usize>, usize) {
+        if !self.pools_pairs() {
+            return ((0..self.groups.len()).collect(), self.groups.len());
+        }
+        let label = labeller(self);
+        let mut names: Vec<String> = Vec::new();
+        let rows = self
+            .groups
+            .iter()
+            .map(|g| {
+                let name = label(g, true);
+                names.iter().position(|n| *n == name).unwrap_or_else(|| {
+                    names.push(name);
+                    names.len() - 1
+                })
+            })
+            .collect();
+        (rows, names.len())
+    }
+
     /// Every run, in parallel, in run order (for callers that keep them all: the report).
     pub fn run_all(&self) -> Result<Vec<Run>> {
         use rayon::prelude::*;
@@ -1262,27 +1290,31 @@ pub struct TimeBox {
 }
 
 impl TimeBox {
-    fn of(rs: &[&Run]) -> TimeBox {
-        let mut t: Vec<f64> = rs.iter().filter(|r| r.reached).map(|r| r.time_s).collect();
+    fn of(mut t: Vec<f64>) -> TimeBox {
         t.sort_by(f64::total_cmp);
         TimeBox { q: [0.05, 0.25, 0.5, 0.75, 0.95].map(|p| stats::quantile(&t, p)), n: t.len() }
     }
 }
 
 /// Summaries made as runs arrive in run order (a group's runs are consecutive): it holds one
-/// group's runs at a time, so a million runs are summarised in the memory of one group.
+/// group's runs at a time, and the time of each run that arrived for the time figure (8 bytes a
+/// run), so a million runs are summarised in the memory of one group and 8 MB.
 #[derive(Debug)]
 pub struct Tally {
     groups: Vec<Group>,
     /// The runs of the group being gathered.
     gathering: Vec<Run>,
+    /// The time figure's row of each group, and each row's times to the goal.
+    row_of: Vec<usize>,
+    times: Vec<Vec<f64>>,
     tallied: Tallied,
 }
 
-/// What a tally found: every group's summary and time box, and the counts.
+/// What a tally found: every group's summary, each row of the time figure, and the counts.
 #[derive(Debug, Clone, Default)]
 pub struct Tallied {
     pub summaries: Vec<GroupSummary>,
+    /// By the time figure's row: a group's, or on a map the pooled pairs' of one combination.
     pub times: Vec<TimeBox>,
     pub runs: u64,
     pub reached: u64,
@@ -1290,7 +1322,14 @@ pub struct Tallied {
 
 impl Tally {
     pub fn new(plan: &Plan) -> Self {
-        Tally { groups: plan.groups.clone(), gathering: Vec::new(), tallied: Tallied::default() }
+        let (row_of, rows) = plan.time_rows();
+        Tally {
+            groups: plan.groups.clone(),
+            gathering: Vec::new(),
+            row_of,
+            times: vec![Vec::new(); rows],
+            tallied: Tallied::default(),
+        }
     }
 
     /// Adds the next run; runs must come in run order (any subset of them, a shard's).
@@ -1305,6 +1344,9 @@ impl Tally {
         self.close_before(run.group);
         self.tallied.runs += 1;
         self.tallied.reached += run.reached as u64;
+        if run.reached {
+            self.times[self.row_of[run.group]].push(run.time_s);
+        }
         self.gathering.push(run);
     }
 
@@ -1315,27 +1357,31 @@ impl Tally {
             let (mine, rest): (Vec<&Run>, Vec<&Run>) = self.gathering.iter().partition(|r| r.group == g);
             debug_assert!(rest.iter().all(|r| r.group > g));
             self.tallied.summaries.push(GroupSummary::of(&self.groups[g], &mine));
-            self.tallied.times.push(TimeBox::of(&mine));
             self.gathering.retain(|r| r.group != g);
         }
     }
 
     pub fn finish(mut self) -> Tallied {
         self.close_before(self.groups.len());
+        self.tallied.times = self.times.into_iter().map(TimeBox::of).collect();
         self.tallied
     }
 }
 
-/// What tells groups apart in a label: the axes with more than one value.
+/// What tells groups apart in a label: the axes with more than one value. A map's pairs are
+/// pooled ([`Plan::pools_pairs`]): its label leaves the pair out.
 fn labeller(plan: &Plan) -> impl Fn(&Group, bool) -> String + '_ {
     let cells: std::collections::BTreeSet<u64> = plan.groups.iter().map(|x| x.cell_m.to_bits()).collect();
     let cells_vary = cells.len() > 1;
-    move |g, with_noise| label(plan, g, with_noise, cells_vary)
+    move |g, with_noise| {
+        let l = label(plan, g, with_noise, cells_vary);
+        if l.is_empty() { format!("{} pairs", plan.pairs.len()) } else { l }
+    }
 }
 
 fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
     let e = &plan.experiment;
-    let mut parts = vec![g.case.clone()];
+    let mut parts = if plan.pools_pairs() { Vec::new() } else { vec![g.case.clone()] };
     if cells_vary {
         parts.push(format!("{} m", g.cell_m));
     }
@@ -1373,42 +1419,62 @@ fn label(plan: &Plan, g: &Group, with_noise: bool, cells_vary: bool) -> String {
 }
 
 /// The experiment's figures: success rate against noise with Wilson intervals, one series per
-/// group of the other axes; and the time to the goal of every group as box plots.
+/// group of the other axes; and the time to the goal of every group as box plots. On a map the
+/// pairs are pooled: a point counts the runs of every pair.
 pub fn figures(
     plan: &Plan,
     tallied: &Tallied,
 ) -> (crate::figure::chart::RateChart, crate::figure::chart::BoxChart) {
-    let summaries = &tallied.summaries;
     let label = labeller(plan);
     use crate::figure::chart::{BoxChart, BoxRow, RateChart, RateSeries};
-    let mut series: Vec<RateSeries> = Vec::new();
-    for s in summaries {
+    // (series, noise) -> (reached, runs), in the order first met: a point per group, or on a
+    // map per combination of the other axes.
+    let mut counts: Vec<(String, f64, usize, usize)> = Vec::new();
+    for s in &tallied.summaries {
         let name = label(&s.group, false);
-        let point = (s.group.noise, s.success_rate, s.success_ci[0], s.success_ci[1]);
+        let pooled =
+            plan.pools_pairs().then(|| counts.iter_mut().find(|c| c.0 == name && c.1 == s.group.noise));
+        match pooled.flatten() {
+            Some(c) => (c.2, c.3) = (c.2 + s.reached, c.3 + s.n),
+            None => counts.push((name, s.group.noise, s.reached, s.n)),
+        }
+    }
+    let mut series: Vec<RateSeries> = Vec::new();
+    for (name, noise, reached, n) in counts {
+        let (lo, hi) = stats::wilson(reached, n);
+        let point = (noise, if n == 0 { 0.0 } else { reached as f64 / n as f64 }, lo, hi);
         match series.iter_mut().find(|x| x.label == name) {
             Some(x) => x.points.push(point),
             None => series.push(RateSeries { label: name, points: vec![point] }),
         }
     }
     let n = plan.experiment.seeds;
+    let per_point = if plan.pools_pairs() {
+        format!("{} start/goal pairs x {n} seeds per point", plan.pairs.len())
+    } else {
+        format!("{n} seeds per point")
+    };
     let rates = RateChart {
         title: format!("{}: success rate against noise", plan.experiment.name),
         x_label: "noise sd on v [m/s] and omega [rad/s]".into(),
         y_label: "reached the goal (95 % Wilson interval)".into(),
         series,
-        caption: format!("{n} seeds per point; {} runs in all.", tallied.runs),
+        caption: format!("{per_point}; {} runs in all.", tallied.runs),
     };
-    let rows = plan
-        .groups
-        .iter()
-        .zip(&tallied.times)
-        .map(|(g, t)| BoxRow { label: label(g, true), q: t.q, n: t.n })
-        .collect();
+    let (row_of, _) = plan.time_rows();
+    let mut rows: Vec<BoxRow> = Vec::new();
+    for (g, &r) in plan.groups.iter().zip(&row_of) {
+        if r == rows.len() {
+            let t = &tallied.times[r];
+            rows.push(BoxRow { label: label(g, true), q: t.q, n: t.n });
+        }
+    }
+    let pooled = if plan.pools_pairs() { ", every pair's pooled" } else { "" };
     let boxes = BoxChart {
         title: format!("{}: time to the goal", plan.experiment.name),
         x_label: "time [s] (whiskers p5 and p95, box p25 to p75, line: median)".into(),
         rows,
-        caption: "Over the runs that reached the goal.".into(),
+        caption: format!("Over the runs that reached the goal{pooled}."),
     };
     (rates, boxes)
 }

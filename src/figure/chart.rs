@@ -103,7 +103,14 @@ impl RateChart {
             xs.iter().cloned().fold(f64::INFINITY, f64::min),
             xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         );
-        let (xmin, xmax) = if xmin.is_finite() && xmax > xmin { (xmin, xmax) } else { (0.0, 1.0) };
+        let (xmin, xmax) = if xmin.is_finite() && xmax > xmin {
+            (xmin, xmax)
+        } else if xmin.is_finite() && xmin > 0.0 {
+            // One level: in the middle, from 0.
+            (0.0, 2.0 * xmin)
+        } else {
+            (0.0, 1.0)
+        };
         let pad = (xmax - xmin) * 0.06;
         let (x0, x1) = (xmin - pad, xmax + pad);
         let px = |x: f64| left + (x - x0) / (x1 - x0) * w;
@@ -152,10 +159,18 @@ impl RateChart {
             esc(&self.y_label)
         );
         let n = self.series.len().max(1) as f64;
+        // Series side by side at each level, so that their bars do not hide each other: 6 px
+        // apart at most, the outermost within the padding beside the levels (inside the plot),
+        // and each level's within two thirds of the gap to the next.
+        let mut levels: Vec<f64> = xs.clone();
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        let gap = levels.windows(2).map(|p| px(p[1]) - px(p[0])).fold(f64::INFINITY, f64::min);
+        let spread = (2.0 * (px(xmin) - left)).min(gap * 2.0 / 3.0);
+        let apart = if n > 1.0 { (w / 200.0).min(6.0).min(spread / (n - 1.0)) } else { 0.0 };
         for (i, series) in self.series.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
-            // Series side by side at each level, so that their bars do not hide each other.
-            let dodge = (i as f64 - (n - 1.0) / 2.0) * (w / 200.0).min(6.0);
+            let dodge = (i as f64 - (n - 1.0) / 2.0) * apart;
             let pts: Vec<String> =
                 series.points.iter().map(|p| format!("{:.1},{:.1}", px(p.0) + dodge, py(p.1))).collect();
             let _ = write!(
