@@ -326,6 +326,21 @@ fn bad_map_experiments_are_refused_and_write_nothing() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!root.join("out").exists(), "{args:?} wrote its folder");
     }
+    // A map and a scenario are two worlds.
+    std::fs::write(root.join("both.toml"), "map = \"rooms.map\"\nscenario = \"ds1.toml\"\nseeds = 1\n")
+        .unwrap();
+    let o = gridnav()
+        .current_dir(&root)
+        .args(["eval", "--experiment", "both.toml", "--out", "out"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("not both"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!root.join("out").exists());
     // Pairs belong to maps.
     let o = gridnav()
         .args(["eval", "--seeds", "2", "--pair", "0,0,1,1", "--out"])

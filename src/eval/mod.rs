@@ -581,6 +581,13 @@ impl Experiment {
         file: &MapFile,
         source: &str,
     ) -> Result<(Vec<Pair>, Vec<((u64, bool), Problem)>, Vec<Case>)> {
+        if self.scenario.is_some() {
+            return Err(bad(
+                source,
+                "scenario",
+                "give a `map` or a `scenario` as the world, not both".into(),
+            ));
+        }
         for (field, given) in [
             ("cases", !self.cases.is_empty()),
             ("cells", !self.cells.is_empty()),
