@@ -569,7 +569,7 @@ impl Experiment {
     }
 
     /// Whether a group's grid carries graded costs (grids differ by this and the radius alone).
-    fn graded(&self, robot_radius_m: f64, cost: CostKind) -> bool {
+    fn grid_graded(&self, robot_radius_m: f64, cost: CostKind) -> bool {
         self.layer(robot_radius_m, cost).is_some_and(|l| l.inflation_radius_m > l.robot_radius_m)
     }
 
@@ -610,7 +610,7 @@ impl Experiment {
         let mut grounds: Vec<((u64, bool), Problem)> = Vec::new();
         for &r in &self.robot_radius {
             for &cost in &self.costs {
-                let key = (r.to_bits(), self.graded(r, cost));
+                let key = (r.to_bits(), self.grid_graded(r, cost));
                 if grounds.iter().any(|(k, _)| *k == key) {
                     continue;
                 }
@@ -788,7 +788,7 @@ impl Experiment {
                 for &robot_radius_m in &self.robot_radius {
                     for &cost in &self.costs {
                         let layer = self.layer(robot_radius_m, cost);
-                        let graded = self.graded(robot_radius_m, cost);
+                        let graded = self.grid_graded(robot_radius_m, cost);
                         let key = match map {
                             Some(_) => (0, 0, 0, robot_radius_m.to_bits(), graded),
                             None => (
