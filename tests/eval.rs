@@ -383,3 +383,26 @@ fn bad_experiments_are_refused_and_change_nothing() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_file(&file);
 }
+
+/// The experiment files in scenarios/ read and plan: the study's sweep, and the two on Nav2's
+/// maps (from ../shared/bench/ros, where the tests find Nav2's maps; said plainly when absent).
+#[test]
+fn the_shipped_experiments_plan() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let maps = root.join("../shared/bench/ros");
+    for (file, groups, runs) in
+        [("sweep.toml", 60, 12_000), ("depot.toml", 80, 800), ("warehouse.toml", 100, 1_000)]
+    {
+        let mut e = gridnav::eval::Experiment::load(&root.join("scenarios").join(file)).unwrap();
+        if let Some(map) = &e.map {
+            if !maps.exists() {
+                assert!(std::env::var_os("CI").is_none(), "../shared is missing in CI");
+                eprintln!("{file}: not planned, ../shared/bench/ros is absent");
+                continue;
+            }
+            e.map = Some(maps.join(map.file_name().unwrap()));
+        }
+        let plan = e.open(file).unwrap_or_else(|err| panic!("{file}: {err}"));
+        assert_eq!((plan.groups.len(), plan.runs_total()), (groups, runs), "{file}");
+    }
+}
