@@ -1,11 +1,11 @@
 //! `gridnav eval`: a Monte Carlo experiment from flags or a file, into a folder; `gridnav eval
 //! merge` puts shards together.
 
-use super::usage;
+use super::{CostArg, UnknownArg, usage};
 use anyhow::Result;
 use clap::{Subcommand, ValueEnum};
 use gridnav::eval::output::{Shard, execute, merge, merged_experiment};
-use gridnav::eval::{ControllerKind, CostKind, Experiment};
+use gridnav::eval::{ControllerKind, Experiment};
 use gridnav::plan::online::OnlinePlannerKind;
 use gridnav::sim::DriveMode;
 use std::io::IsTerminal;
@@ -50,19 +50,6 @@ enum PlannerArg {
 enum ControllerArg {
     Study,
     Pursuit,
-}
-
-#[derive(ValueEnum, Debug, Clone, Copy)]
-enum CostArg {
-    Unit,
-    Octile,
-    Costmap,
-}
-
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum UnknownArg {
-    Blocked,
-    Free,
 }
 
 fn parse_pair(s: &str) -> Result<[f64; 4], String> {
@@ -188,10 +175,7 @@ impl RunArgs {
         let mut e = Experiment {
             scenario: self.scenario.clone(),
             map: self.map.clone(),
-            unknown: match self.unknown {
-                UnknownArg::Blocked => gridnav::world::ros_map::UnknownSpace::Blocked,
-                UnknownArg::Free => gridnav::world::ros_map::UnknownSpace::Free,
-            },
+            unknown: self.unknown.space(),
             pairs: self.pair.clone(),
             draw_pairs: self
                 .draw_pairs
@@ -216,15 +200,7 @@ impl RunArgs {
             e.robot_radius = self.robot_radius.clone();
         }
         if !self.cost.is_empty() {
-            e.costs = self
-                .cost
-                .iter()
-                .map(|c| match c {
-                    CostArg::Unit => CostKind::Unit,
-                    CostArg::Octile => CostKind::Octile,
-                    CostArg::Costmap => CostKind::Costmap,
-                })
-                .collect();
+            e.costs = self.cost.iter().map(|c| c.kind()).collect();
         }
         if !self.mode.is_empty() {
             e.modes = self

@@ -191,9 +191,18 @@ pub struct WorldArgs {
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum UnknownArg {
+pub(crate) enum UnknownArg {
     Blocked,
     Free,
+}
+
+impl UnknownArg {
+    pub(crate) fn space(self) -> gridnav::world::ros_map::UnknownSpace {
+        match self {
+            UnknownArg::Blocked => gridnav::world::ros_map::UnknownSpace::Blocked,
+            UnknownArg::Free => gridnav::world::ros_map::UnknownSpace::Free,
+        }
+    }
 }
 
 impl WorldArgs {
@@ -222,10 +231,7 @@ impl WorldArgs {
     }
 
     pub fn unknown_space(&self) -> gridnav::world::ros_map::UnknownSpace {
-        match self.unknown {
-            UnknownArg::Blocked => gridnav::world::ros_map::UnknownSpace::Blocked,
-            UnknownArg::Free => gridnav::world::ros_map::UnknownSpace::Free,
-        }
+        self.unknown.space()
     }
 
     pub fn robot_radius(&self) -> Option<f64> {
@@ -427,13 +433,24 @@ impl CaseArgs {
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-enum CostArg {
+pub(crate) enum CostArg {
     /// Every move costs 1 (the study's).
     Unit,
     /// r straight, r sqrt 2 diagonal (metres).
     Octile,
     /// Octile lengths x (1 + penalty cost / 252) of the cell entered (Nav2's cost scale).
     Costmap,
+}
+
+impl CostArg {
+    /// The experiment's name for the model (`gridnav eval --cost`).
+    pub(crate) fn kind(self) -> gridnav::eval::CostKind {
+        match self {
+            CostArg::Unit => gridnav::eval::CostKind::Unit,
+            CostArg::Octile => gridnav::eval::CostKind::Octile,
+            CostArg::Costmap => gridnav::eval::CostKind::Costmap,
+        }
+    }
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -544,15 +561,11 @@ pub struct OnlineArgs {
     planner: OnlinePlannerArg,
     /// Sensing radius (Chebyshev): N cells (1: the 8 neighbours), or metres with an `m`
     /// (`0.3m`: as many whole cells as fit in 0.3 m, at least 1), for maps of small cells.
-    #[arg(long, value_name = "N|Xm", default_value = "1", value_parser = parse_sense_radius)]
+    #[arg(long, value_name = "N|Xm", default_value = "1", value_parser = SenseRadius::parse)]
     sense_radius: SenseRadius,
     /// Check every online plan against A* from scratch; stop at the first disagreement.
     #[arg(long)]
     verify: bool,
-}
-
-fn parse_sense_radius(s: &str) -> Result<SenseRadius, String> {
-    SenseRadius::parse(s)
 }
 
 impl OnlineArgs {

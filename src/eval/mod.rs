@@ -1357,14 +1357,18 @@ impl Tally {
         self.gathering.push(run);
     }
 
-    /// Summarises every group before `group` (those with no runs too).
+    /// Summarises every group before `group` (those with no runs too). The runs gathered are
+    /// all of one group, the last one added to.
     fn close_before(&mut self, group: usize) {
         while self.tallied.summaries.len() < group {
             let g = self.tallied.summaries.len();
-            let (mine, rest): (Vec<&Run>, Vec<&Run>) = self.gathering.iter().partition(|r| r.group == g);
-            debug_assert!(rest.iter().all(|r| r.group > g));
+            let mine = if self.gathering.first().is_some_and(|r| r.group == g) {
+                std::mem::take(&mut self.gathering)
+            } else {
+                Vec::new()
+            };
+            let mine: Vec<&Run> = mine.iter().collect();
             self.tallied.summaries.push(GroupSummary::of(&self.groups[g], &mine));
-            self.gathering.retain(|r| r.group != g);
         }
     }
 
