@@ -75,29 +75,6 @@ pub fn thin(grid: &OccupancyGrid, cells: &[Cell]) -> Vec<Cell> {
     kept
 }
 
-/// The path with a cell put in at every diagonal step past an obstacle's corner: the free cell
-/// beside the step. Two cells that meet only at a corner next to an obstacle cell can be passed
-/// between only through that corner point, with no room at all; through the cell beside, the way
-/// keeps its distance. Steps with both cells beside free, or both blocked, stay as they are.
-pub fn round_corners(grid: &OccupancyGrid, cells: &[Cell]) -> Vec<Cell> {
-    let mut out = Vec::with_capacity(cells.len());
-    for (k, &c) in cells.iter().enumerate() {
-        if let Some(&prev) = k.checked_sub(1).and_then(|j| cells.get(j))
-            && prev.col != c.col
-            && prev.row != c.row
-        {
-            let (a, b) = (Cell::new(c.col, prev.row), Cell::new(prev.col, c.row));
-            match (grid.is_obstacle(a), grid.is_obstacle(b)) {
-                (true, false) => out.push(b),
-                (false, true) => out.push(a),
-                _ => {}
-            }
-        }
-        out.push(c);
-    }
-    out
-}
-
 /// The kept cells as waypoints, each but the last moved off its cell centre away from the
 /// obstacle cells around it and from the map's edge (the sum of the unit vectors from their centres), by `margin` of a
 /// cell. A path that turns round an obstacle's corner runs exactly through the corner point
@@ -139,6 +116,41 @@ pub fn waypoints(grid: &OccupancyGrid, kept: &[Cell], margin: f64) -> Vec<Point>
         }
     }
     points
+}
+
+/// [`waypoints`], with a point put in at every diagonal step between kept cells that passes an
+/// obstacle's corner (its two cells meet only at that corner point, one cell beside it blocked):
+/// the corner point moved into the free cell beside by `margin` of a cell, so that the way keeps
+/// the diagonal and passes the corner at that distance. (Going round by the free cell's centre
+/// instead made a diagonal through a one-cell gap between two obstacles, A3's, three right
+/// angles: pursuit turned 4.4 rad there for a plan that turns 0.8.)
+pub fn waypoints_past_corners(grid: &OccupancyGrid, kept: &[Cell], margin: f64) -> Vec<Point> {
+    let points = waypoints(grid, kept, margin);
+    let spec = grid.spec();
+    let mut out = Vec::with_capacity(points.len() + 2);
+    for (k, &p) in points.iter().enumerate() {
+        if k > 0 {
+            let (a, b) = (kept[k - 1], kept[k]);
+            if a.col.abs_diff(b.col) == 1 && a.row.abs_diff(b.row) == 1 {
+                let (s1, s2) = (Cell::new(b.col, a.row), Cell::new(a.col, b.row));
+                let free = match (grid.is_obstacle(s1), grid.is_obstacle(s2)) {
+                    (true, false) => Some(s2),
+                    (false, true) => Some(s1),
+                    _ => None,
+                };
+                if let Some(f) = free {
+                    let (ca, cb, cf) = (spec.cell_to_world(a), spec.cell_to_world(b), spec.cell_to_world(f));
+                    let corner = Point::new((ca.x + cb.x) / 2.0, (ca.y + cb.y) / 2.0);
+                    let (dx, dy) = (cf.x - corner.x, cf.y - corner.y);
+                    let len = dx.hypot(dy);
+                    let m = margin * spec.cell_m() / len;
+                    out.push(Point::new(corner.x + dx * m, corner.y + dy * m));
+                }
+            }
+        }
+        out.push(p);
+    }
+    out
 }
 
 /// Whether the segment from `a` to `b` passes through an obstacle cell (sampled every tenth of a
@@ -221,16 +233,20 @@ mod tests {
     }
 
     #[test]
-    fn a_diagonal_step_past_a_corner_goes_by_the_free_cell_beside_it() {
+    fn a_diagonal_step_past_a_corner_passes_it_at_the_margin() {
+        // (1, 0) blocked: the step (0, 0) -> (1, 1) meets it at the corner point (1, 1).
         let spec = GridSpec::with_size(3, 3, 1.0).unwrap();
         let mut grid = OccupancyGrid::filled(spec, CellState::Free);
         grid.set(Cell::new(1, 0), CellState::Occupied);
-        let path = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(2, 2)];
-        assert_eq!(
-            round_corners(&grid, &path),
-            [Cell::new(0, 0), Cell::new(0, 1), Cell::new(1, 1), Cell::new(2, 2)]
-        );
+        let kept = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(2, 2)];
+        let w = waypoints_past_corners(&grid, &kept, 0.3);
+        assert_eq!(w.len(), 4, "{w:?}");
+        // The corner moved 0.3 of a cell towards the free cell (0, 1)'s centre, (0.5, 1.5).
+        let d = 0.3 / 2f64.sqrt();
+        assert!((w[1].x - (1.0 - d)).abs() < 1e-12 && (w[1].y - (1.0 + d)).abs() < 1e-12, "{:?}", w[1]);
+        assert_eq!(&w[2..], &waypoints(&grid, &kept, 0.3)[1..]);
+        // Nothing beside blocked, or both: no point put in.
         let open = OccupancyGrid::filled(spec, CellState::Free);
-        assert_eq!(round_corners(&open, &path), path);
+        assert_eq!(waypoints_past_corners(&open, &kept, 0.3), waypoints(&open, &kept, 0.3));
     }
 }

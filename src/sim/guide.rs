@@ -49,13 +49,12 @@ enum Way<'a, P> {
 const WAYPOINT_MARGIN: f64 = 0.45;
 
 /// A plan's waypoints, its first cell (where the robot is) included: every cell centre, or (for
-/// a controller that wants them) the cells that line of sight on `known` keeps of the path with
-/// its corners rounded, moved off the obstacles beside them.
+/// a controller that wants them) the cells that line of sight on `known` keeps of the path, moved
+/// off the obstacles beside them, with a point past each obstacle corner a diagonal step grazes.
 fn waypoints_of(cells: &[Cell], known: &OccupancyGrid, thinned: bool) -> Vec<Point> {
     if thinned {
-        let rounded = crate::plan::smooth::round_corners(known, cells);
-        let kept = crate::plan::smooth::thin(known, &rounded);
-        crate::plan::smooth::waypoints(known, &kept, WAYPOINT_MARGIN)
+        let kept = crate::plan::smooth::thin(known, cells);
+        crate::plan::smooth::waypoints_past_corners(known, &kept, WAYPOINT_MARGIN)
     } else {
         cells.iter().map(|&c| known.spec().cell_to_world(c)).collect()
     }
