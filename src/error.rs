@@ -125,6 +125,9 @@ pub enum Error {
     Write { path: PathBuf, error: std::io::Error },
     #[error("{0}")]
     Figure(String),
+    /// A peer program a benchmark compares against: missing, failed, or printed what it should not.
+    #[error("{0}")]
+    Peer(String),
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -42,6 +42,7 @@ fn to_py(e: impl Into<Error>) -> PyErr {
         Error::Read { .. } => "ReadError",
         Error::Write { .. } => "WriteError",
         Error::Figure(_) => "FigureError",
+        Error::Peer(_) => "GridnavError",
     };
     raise(class, e.to_string())
 }

@@ -4,12 +4,14 @@
 //! - [`movingai`]: A* and JPS against the published optimal lengths and the `pathfinding` crate;
 //! - [`online`]: replanning from scratch against D* Lite, in lockstep on the same steps;
 //! - [`ros`]: ROS maps loaded, given their robot-radius zone, and planned against the peer;
-//! - [`costmap`]: binary planning against costmap planning on the same queries.
+//! - [`costmap`]: binary planning against costmap planning on the same queries;
+//! - [`warthog`]: A* and JPS against warthog's C++ A* and jps2+, programs the user builds.
 
 pub mod costmap;
 pub mod movingai;
 pub mod online;
 pub mod ros;
+pub mod warthog;
 
 /// `n` start/goal pairs drawn (seeded) from the cells of `grid` no planner blocks.
 pub fn random_free_pairs(

@@ -19,6 +19,10 @@ pub enum BenchCommand {
     /// Every scenario of Moving AI maps with A* and JPS, checked against the published optimal
     /// lengths, and a subsample timed against the `pathfinding` crate.
     Movingai(MovingaiArgs),
+    /// A* and JPS against warthog's A* and jps2+ (ShortestPathLab's C++ library; build its
+    /// `warthog` and `warthog-jps` programs yourself) on Moving AI maps, search against search,
+    /// in alternating rounds; every cost checked.
+    Warthog(WarthogArgs),
     /// ROS map_server maps: loading, the robot-radius zone, and random free start/goal pairs
     /// with A* and JPS against the `pathfinding` crate, every cost checked.
     Ros(RosArgs),
@@ -85,6 +89,24 @@ pub struct MovingaiArgs {
     /// again for the ratios, in rounds), each planner in its own pass.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     every: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct WarthogArgs {
+    /// The folder holding warthog-core's `warthog` and warthog-jps's `warthog-jps`.
+    #[arg(long, value_name = "DIR")]
+    warthog: PathBuf,
+    /// `.map.scen` files (the `.map` beside each). Default: every one in ../shared/bench/movingai.
+    scen: Vec<PathBuf>,
+    /// Every N-th query of each file.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
+    /// Rounds per map; each figure is the median of its rounds.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    rounds: u64,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -180,6 +202,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode> {
     match cmd {
         BenchCommand::Online(a) => online(a),
         BenchCommand::Movingai(a) => movingai(a),
+        BenchCommand::Warthog(a) => warthog(a),
         BenchCommand::Ros(a) => ros(a),
         BenchCommand::Costmap(a) => costmap(a),
         BenchCommand::Large(a) => large(a),
@@ -870,6 +893,60 @@ fn movingai(a: MovingaiArgs) -> Result<ExitCode> {
         }
     }
     Ok(if mismatches > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn warthog(a: WarthogArgs) -> Result<ExitCode> {
+    use gridnav::bench::movingai::median;
+    use gridnav::bench::warthog::{Warthog, run_map};
+    let peer = Warthog::in_dir(&a.warthog)?;
+    let scens = if a.scen.is_empty() { all_scens()? } else { a.scen.clone() };
+    let mut reports = Vec::new();
+    for path in &scens {
+        let r = run_map(path, &peer, a.every as usize, a.rounds as usize)?;
+        eprintln!("gridnav: {} done ({} queries, {} mismatches)", r.map, r.queries, r.mismatches.len());
+        reports.push(r);
+    }
+    let med_a = median(reports.iter().map(|r| r.ratio_astar).collect());
+    let med_j = median(reports.iter().map(|r| r.ratio_jps).collect());
+    let mismatches: usize = reports.iter().map(|r| r.mismatches.len()).sum();
+    if a.json {
+        let all = json!({ "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "mismatches": mismatches });
+        println!("{}", serde_json::to_string(&all)?);
+    } else {
+        println!("| map | queries | gridnav A* µs | warthog A* µs | warthog / A* | gridnav JPS search µs | unfold µs | warthog jps2+ µs | jps2+ / JPS | table ms |");
+        println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+        for r in &reports {
+            println!(
+                "| {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
+                r.map, r.queries, r.astar_us, r.warthog_astar_us, r.ratio_astar, r.jps_search_us,
+                r.jps_unfold_us, r.warthog_jps_us, r.ratio_jps, r.table_ms
+            );
+        }
+        println!(
+            "\nmedian over {} maps: warthog / A* {med_a:.2} (lowest {:.2}), jps2+ / JPS {med_j:.2} (lowest {:.2}); {} rounds each; {mismatches} mismatches",
+            reports.len(),
+            reports.iter().map(|r| r.ratio_astar).fold(f64::INFINITY, f64::min),
+            reports.iter().map(|r| r.ratio_jps).fold(f64::INFINITY, f64::min),
+            a.rounds
+        );
+        for r in &reports {
+            for m in &r.mismatches {
+                println!("mismatch: {}.map.scen line {}: {} got {:?}, published {}", r.map, m.line, m.planner, m.got, m.expected);
+            }
+        }
+    }
+    Ok(if mismatches > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+/// Every `.map.scen` of ../shared/bench/movingai, sorted; an error when the folder is absent.
+fn all_scens() -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(SHARED).map_err(|_| usage(&format!("{SHARED} is absent: name the .map.scen files")))?;
+    let mut scens: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_string_lossy().ends_with(".map.scen"))
+        .collect();
+    scens.sort();
+    Ok(scens)
 }
 
 fn large(a: LargeArgs) -> Result<ExitCode> {

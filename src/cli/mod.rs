@@ -85,7 +85,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
                 Error::Parse(_) | Error::Grid(_) | Error::Read { .. } | Error::Endpoint(_) => 2,
                 Error::Plan(gridnav::error::PlanError::Disagreement { .. }) => 1,
                 Error::Plan(_) => 3,
-                Error::Write { .. } | Error::Figure(_) => 1,
+                Error::Write { .. } | Error::Figure(_) | Error::Peer(_) => 1,
             };
         }
         if cause.is::<ParseError>() || cause.is::<gridnav::error::GridError>() || cause.is::<UsageError>() {

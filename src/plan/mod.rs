@@ -30,7 +30,7 @@ pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use escape::{Escape, escape};
 pub use heuristic::Heuristic;
-pub use jps::{Jps, MAX_TABLE_CELLS, MIN_REACH, Precompute};
+pub use jps::{Jps, JumpPoints, MAX_TABLE_CELLS, MIN_REACH, Precompute};
 
 use crate::error::PlanError;
 use crate::geometry::Point;

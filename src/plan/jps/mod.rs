@@ -295,15 +295,27 @@ impl Directions {
     }
 }
 
-impl Planner for Jps {
-    /// Plans under [`CostModel::Octile`](super::CostModel::Octile) without corner cutting,
-    /// costs in metres (`r` per straight move).
-    fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
+/// A finished search: its cost and expansions, and where its jump points end, for
+/// [`Jps::unfold`]. Apart from the path's cells so that a benchmark can time the search alone, as
+/// other JPS implementations report theirs.
+#[derive(Debug, Clone, Copy)]
+pub struct JumpPoints {
+    pub cost: f64,
+    pub expanded: usize,
+    /// The goal's index, whose parents lead back to the start; `None` when start is the goal.
+    end: Option<usize>,
+    start: Cell,
+}
+
+impl Jps {
+    /// Searches over jump points only, leaving them in the search space: [`Jps::unfold`] turns
+    /// them into cells until the next search. Costs in metres (`r` per straight move).
+    pub fn search(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<JumpPoints, PlanError> {
         let spec = *grid.spec();
         let model = super::CostModel::Octile { corner_cutting: false };
         let ticks = model.step_ticks(&spec);
         if start == goal {
-            return Ok(Plan { cells: vec![start], cost: 0.0, expanded: 0 });
+            return Ok(JumpPoints { cost: 0.0, expanded: 0, end: None, start });
         }
         if grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
@@ -335,7 +347,7 @@ impl Planner for Jps {
             let g = space.g(ui);
             if ui == goal_i {
                 let cost = model.cost_of_ticks(g, &spec);
-                return Ok(Plan { cells: unfold(space, &spec, goal_i), cost, expanded });
+                return Ok(JumpPoints { cost, expanded, end: Some(goal_i), start });
             }
             expanded += 1;
             let (x, y) = ((ui % spec.cols() as usize) as i32, (ui / spec.cols() as usize) as i32);
@@ -367,6 +379,23 @@ impl Planner for Jps {
             }
         }
         Err(PlanError::NoPath)
+    }
+
+    /// The full cell path of `search`, the last one made on `grid`.
+    pub fn unfold(&self, grid: &OccupancyGrid, search: &JumpPoints) -> Vec<Cell> {
+        match search.end {
+            Some(end) => unfold(&self.space, grid.spec(), end),
+            None => vec![search.start],
+        }
+    }
+}
+
+impl Planner for Jps {
+    /// Plans under [`CostModel::Octile`](super::CostModel::Octile) without corner cutting,
+    /// costs in metres (`r` per straight move).
+    fn plan(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<Plan, PlanError> {
+        let search = self.search(grid, start, goal)?;
+        Ok(Plan { cells: self.unfold(grid, &search), cost: search.cost, expanded: search.expanded })
     }
 }
 
