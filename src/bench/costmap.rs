@@ -26,6 +26,30 @@ pub struct ModelResult {
     /// Mean microseconds per query (every query, found or not).
     pub plan_us: f64,
     pub expanded: usize,
+    /// FNV-1a over every query's answer (its cost's bits and cells, or none), in hex: two
+    /// builds planned the same paths when their digests agree.
+    pub digest: String,
+}
+
+/// [`ModelResult::digest`] of some answers.
+pub fn digest(plans: &[Option<Plan>]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for p in plans {
+        match p {
+            None => eat(u64::MAX),
+            Some(p) => {
+                eat(p.cost.to_bits());
+                eat(p.cells.len() as u64);
+                p.cells.iter().for_each(|c| eat((c.col as u64) << 32 | c.row as u64));
+            }
+        }
+    }
+    format!("{h:016x}")
 }
 
 /// A map's comparison.
@@ -42,8 +66,9 @@ pub struct CostmapReport {
     pub found: usize,
     pub binary: ModelResult,
     pub costmap: ModelResult,
-    /// Costmap A*'s time over binary A*'s.
+    /// Costmap A*'s time over binary A*'s: the median of the rounds' ratios.
     pub time_ratio: f64,
+    pub rounds: usize,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -60,22 +85,35 @@ pub fn path_clearance(field: &DistanceField, cells: &[Cell]) -> f64 {
     cells.iter().map(|&c| field.metres(field.spec().index(c))).fold(f64::INFINITY, f64::min)
 }
 
-/// The same queries planned on `binary` and on `costmap` (the costmap model), each in its own pass.
+/// The same queries planned on `binary` and on `costmap` (the costmap model), each in its own
+/// pass, in `rounds` rounds (the order alternating); a model's time is the median of its rounds'
+/// and the ratio the median of theirs, so that a pause of the machine moves one round only.
 fn compare(
     binary: &OccupancyGrid,
     costmap: &OccupancyGrid,
     field: &DistanceField,
     pairs: &[(Cell, Cell)],
     penalty: f64,
-) -> (ModelResult, ModelResult, usize) {
-    let run = |grid: &OccupancyGrid, model: CostModel| {
-        let mut astar = AStar::new(model, Heuristic::Octile);
-        let t = Instant::now();
-        let plans: Vec<Option<Plan>> = pairs.iter().map(|&(s, g)| astar.plan(grid, s, g).ok()).collect();
-        (plans, t.elapsed().as_secs_f64() * 1e6 / pairs.len().max(1) as f64)
-    };
-    let (b, b_us) = run(binary, CostModel::Octile { corner_cutting: false });
-    let (c, c_us) = run(costmap, CostModel::Costmap { corner_cutting: false, penalty });
+    rounds: usize,
+) -> (ModelResult, ModelResult, usize, f64) {
+    let models = [CostModel::Octile { corner_cutting: false }, CostModel::Costmap { corner_cutting: false, penalty }];
+    let mut planners = models.map(|m| AStar::new(m, Heuristic::Octile));
+    let grids = [binary, costmap];
+    let mut answers: [Vec<Option<Plan>>; 2] = Default::default();
+    let mut times: [Vec<f64>; 2] = Default::default();
+    for r in 0..rounds.max(1) {
+        for m in if r % 2 == 0 { [0, 1] } else { [1, 0] } {
+            let t = Instant::now();
+            let plans: Vec<Option<Plan>> = pairs.iter().map(|&(s, g)| planners[m].plan(grids[m], s, g).ok()).collect();
+            times[m].push(t.elapsed().as_secs_f64() * 1e6 / pairs.len().max(1) as f64);
+            if r == 0 {
+                answers[m] = plans;
+            }
+        }
+    }
+    let ratio = median(times[1].iter().zip(&times[0]).map(|(c, b)| c / b).collect());
+    let [b_us, c_us] = times.map(median);
+    let [b, c] = answers;
     let both: Vec<usize> = (0..pairs.len()).filter(|&k| b[k].is_some() && c[k].is_some()).collect();
     let spec = *binary.spec();
     let summary = |name: &str, plans: &[Option<Plan>], us: f64| {
@@ -91,9 +129,10 @@ fn compare(
             within_0_3_m: clear.iter().filter(|&&c| c < 0.3).count(),
             plan_us: us,
             expanded: found.iter().map(|p| p.expanded).sum(),
+            digest: digest(plans),
         }
     };
-    (summary("binary (octile)", &b, b_us), summary("costmap", &c, c_us), both.len())
+    (summary("binary (octile)", &b, b_us), summary("costmap", &c, c_us), both.len(), ratio)
 }
 
 /// A map made ready for the comparison: its binary zone, its costmap, the distance field and
@@ -123,17 +162,17 @@ pub fn prepare(yaml: &Path, layer: InflationLayer, queries: usize, seed: u64) ->
     Ok(Prepared { binary, costmap, field, pairs, build_ms })
 }
 
-/// [`prepare`]s `yaml` and compares the two models on its queries.
+/// [`prepare`]s `yaml` and compares the two models on its queries, in `rounds` rounds.
 pub fn run_map(
     yaml: &Path,
     layer: InflationLayer,
     penalty: f64,
     queries: usize,
     seed: u64,
+    rounds: usize,
 ) -> Result<CostmapReport> {
     let p = prepare(yaml, layer, queries, seed)?;
-    let (b, c, found) = compare(&p.binary, &p.costmap, &p.field, &p.pairs, penalty);
-    let time_ratio = c.plan_us / b.plan_us;
+    let (b, c, found, time_ratio) = compare(&p.binary, &p.costmap, &p.field, &p.pairs, penalty, rounds);
     Ok(CostmapReport {
         map: yaml.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
         cells: p.binary.spec().len(),
@@ -145,5 +184,6 @@ pub fn run_map(
         binary: b,
         costmap: c,
         time_ratio,
+        rounds,
     })
 }

@@ -153,6 +153,10 @@ pub struct CostmapArgs {
     /// The costmap model's penalty.
     #[arg(long, default_value_t = 2.0, value_parser = super::parse_penalty)]
     cost_penalty: f64,
+    /// Rounds, each model planning every query once per round, the order alternating; times
+    /// and the ratio are the medians of the rounds.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    rounds: u64,
     #[command(flatten)]
     q: QueryArgs,
     /// Draw one query of the first map both ways, side by side, as PNG: the longest of those
@@ -651,7 +655,7 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
     };
     let mut reports = Vec::new();
     for path in &files {
-        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.q.queries, a.q.seed)?);
+        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.q.queries, a.q.seed, a.rounds as usize)?);
     }
     if let Some(png) = &a.png {
         costmap_figure(&files[0], layer, a.cost_penalty, a.q.queries, a.q.seed, png)?;
@@ -661,7 +665,7 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{:<16} {:<16} {:>6} {:>10} {:>12} {:>12} {:>10} {:>8} {:>9} {:>10}",
+        "{:<16} {:<16} {:>6} {:>10} {:>12} {:>12} {:>10} {:>8} {:>9} {:>10} {:>10} {:>16}",
         "map",
         "model",
         "found",
@@ -671,12 +675,14 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
         "min clear",
         "< 0.3 m",
         "plan us",
-        "build ms"
+        "build ms",
+        "expanded",
+        "plans (digest)"
     );
     for r in &reports {
         for m in [&r.binary, &r.costmap] {
             println!(
-                "{:<16} {:<16} {:>6} {:>10.2} {:>12.3} {:>12.3} {:>10.3} {:>8} {:>9.1} {:>10.1}",
+                "{:<16} {:<16} {:>6} {:>10.2} {:>12.3} {:>12.3} {:>10.3} {:>8} {:>9.1} {:>10.1} {:>10} {:>16}",
                 r.map,
                 m.model,
                 r.found,
@@ -686,10 +692,12 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
                 m.min_clearance_m,
                 m.within_0_3_m,
                 m.plan_us,
-                r.build_ms
+                r.build_ms,
+                m.expanded,
+                m.digest
             );
         }
-        println!("{:<16} costmap / binary time {:.2} x", r.map, r.time_ratio);
+        println!("{:<16} costmap / binary time {:.2} x (median of {} rounds)", r.map, r.time_ratio, r.rounds);
     }
     Ok(ExitCode::SUCCESS)
 }
