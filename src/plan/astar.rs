@@ -106,6 +106,27 @@ impl SearchSpace {
             | below(&south[2], diagonal, 7)
     }
 
+    /// [`improved_around`](Self::improved_around) for moves whose costs differ one by one (the
+    /// costmap's): bit `k` when `next[k]`, the cost through the cell at `i` by move `k`, is below
+    /// its neighbour's g.
+    #[inline(always)]
+    pub(crate) fn improved_each(&self, i: usize, cols: usize, next: &[u64; 8]) -> u32 {
+        let (south, here, north) = super::cost::three_rows(&self.nodes, i, cols);
+        let generation = self.generation | 1;
+        let below = |n: &Node, k: usize| {
+            let g = std::hint::select_unpredictable(n.stamp | 1 == generation, n.g, u64::MAX);
+            ((next[k] < g) as u32) << k
+        };
+        below(&here[2], 0)
+            | below(&north[1], 1)
+            | below(&here[0], 2)
+            | below(&south[1], 3)
+            | below(&north[2], 4)
+            | below(&north[0], 5)
+            | below(&south[0], 6)
+            | below(&south[2], 7)
+    }
+
     /// Records a cheaper way to a cell; it is open again if it was expanded.
     #[inline]
     pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
@@ -203,6 +224,26 @@ fn search(
         }
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
+        let inside = super::cost::interior(cols as usize, spec.rows() as usize, col as usize, row as usize);
+        // Graded costs away from the edges: each move's cost from the block of cell costs, and
+        // which improve their neighbour from the block of records, the moves taken in the order
+        // the general path below takes them, so the search is the same one (with the ring's
+        // insertion sort, depot's costmap over binary A* 3.84 -> 3.30 x, warehouse's 1.55 -> 1.32 x).
+        if inside && let Some((allowed, cost)) = model.graded_steps(grid, ticks, i) {
+            let next = cost.map(|c| g.saturating_add(c));
+            let mut left = allowed & space.improved_each(i, cols as usize, &next);
+            while left != 0 {
+                let k = left.trailing_zeros() as usize;
+                left &= left - 1;
+                let j = i.wrapping_add_signed(offsets[k]);
+                space.set(j, next[k], index);
+                let (dc, dr, _) = MOVES[k];
+                let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
+                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
+                space.push(Open { f: next[k].saturating_add(h), index: j as u32 }, f);
+            }
+            continue;
+        }
         let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
         // Which moves improve their neighbour's g. Where each move's cost is its direction's,
         // more than two moves are allowed and all eight neighbours are on the grid, that is read
@@ -217,7 +258,7 @@ fn search(
         let steps = (model.direction_step(ticks, 0), model.direction_step(ticks, 4));
         let improving = if let (Some(straight), Some(diagonal)) = steps
             && more_than_two(moves.allowed)
-            && super::cost::interior(cols as usize, spec.rows() as usize, col as usize, row as usize)
+            && inside
         {
             let (straight, diagonal) = (g.saturating_add(straight), g.saturating_add(diagonal));
             moves.allowed & space.improved_around(i, cols as usize, straight, diagonal)

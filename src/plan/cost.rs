@@ -410,6 +410,29 @@ impl CostModel {
         Neighbours { allowed, to, cost, blocked }
     }
 
+    /// Under the costmap model, the moves out of a cell away from the grid's edges, as
+    /// [`neighbours`](Self::neighbours) gives them, without the arrays: which are allowed
+    /// (bit `k` of [`MOVES`](super::MOVES)) and each one's cost in ticks, from the 3 x 3 block
+    /// of cell costs read as three rows. `None` under the other models, whose costs
+    /// [`direction_step`](Self::direction_step) gives.
+    #[inline(always)]
+    pub fn graded_steps(&self, grid: &OccupancyGrid, steps: StepCosts<u64>, index: usize) -> Option<(u32, [u64; 8])> {
+        if !matches!(self, CostModel::Costmap { .. }) {
+            return None;
+        }
+        let (south, here, north) = three_rows(grid.costs(), index, grid.spec().cols() as usize);
+        // In the order of MOVES: E N W S, NE NW SW SE.
+        let around = [here[2], north[1], here[0], south[1], north[2], north[0], south[0], south[2]];
+        let blocked =
+            (0..8).fold(0u32, |acc, k| acc | (crate::grid::cost::is_obstacle(around[k]) as u32) << k);
+        let cost = std::array::from_fn(|k| {
+            let (base, per) =
+                if k < 4 { (steps.straight, steps.per_cost_straight) } else { (steps.diagonal, steps.per_cost_diagonal) };
+            base + around[k] as u64 * per
+        });
+        Some((self.allowed_out(0xff, blocked), cost))
+    }
+
     /// The allowed move out of the cell at `index` with the least `cost + value(neighbour)`,
     /// the first of equals, as `(k, sum)`, where `values` holds a record per cell of the grid
     /// and `value` reads one: [`neighbours`](Self::neighbours) then [`Neighbours::cheapest`],

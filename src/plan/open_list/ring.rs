@@ -133,7 +133,7 @@ impl Ring {
                 self.take_far();
             }
             let b = self.cur as usize & (RING - 1);
-            self.ring[b].sort_by_key(|e| std::cmp::Reverse(e.f));
+            sort_largest_first(&mut self.ring[b]);
         }
     }
 
@@ -167,5 +167,26 @@ impl Ring {
                 self.far.push(e);
             }
         }
+    }
+}
+
+/// Sorts a bucket largest key first, equal keys in the order they came (so that the newest pops
+/// first): by insertion for the few keys a bucket usually holds, where the standard library's
+/// stable sort spent more in its set-up than in sorting (graded costs spread a search's keys
+/// over more of each bucket).
+#[inline]
+fn sort_largest_first(bucket: &mut [Open]) {
+    if bucket.len() > 24 {
+        bucket.sort_by_key(|e| std::cmp::Reverse(e.f));
+        return;
+    }
+    for i in 1..bucket.len() {
+        let e = bucket[i];
+        let mut j = i;
+        while j > 0 && bucket[j - 1].f < e.f {
+            bucket[j] = bucket[j - 1];
+            j -= 1;
+        }
+        bucket[j] = e;
     }
 }
