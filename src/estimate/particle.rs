@@ -35,9 +35,10 @@ pub struct ParticleFilter {
     /// Times the set was resampled.
     pub resamplings: usize,
     /// Each particle's squared normalised innovation at the last update, a step's speed noise
-    /// draws, and the resampler's second set: kept to save allocations a step.
+    /// draws, and the resampler's picks and second set: kept to save allocations a step.
     scratch: Vec<f64>,
     draws: (Vec<f64>, Vec<f64>),
+    picks: Vec<usize>,
     spare: Particles,
     /// The mean and covariance, made once after each step however often a drive reads them.
     summary: std::cell::Cell<Option<(Pose, M3)>>,
@@ -71,16 +72,6 @@ impl Particles {
         self.theta.push(p.theta);
         self.sin.push(s);
         self.cos.push(c);
-    }
-
-    /// Particle `i`'s pose.
-    fn pose(&self, i: usize) -> Pose {
-        Pose { x: self.x[i], y: self.y[i], theta: self.theta[i] }
-    }
-
-    /// Appends particle `i` of `from`.
-    fn push_from(&mut self, from: &Particles, i: usize) {
-        self.push(from.pose(i), [from.sin[i], from.cos[i]]);
     }
 
     fn len(&self) -> usize {
@@ -177,6 +168,7 @@ impl ParticleFilter {
             resamplings: 0,
             scratch: Vec::with_capacity(n),
             draws: (Vec::with_capacity(n), Vec::with_capacity(n)),
+            picks: Vec::with_capacity(n),
             spare: Particles::with_capacity(n),
             summary: std::cell::Cell::new(None),
         }
@@ -215,15 +207,22 @@ impl ParticleFilter {
         let step = 1.0 / n as f64;
         let r = self.rng.random::<f64>() * step;
         let (mut c, mut i) = (self.weights[0], 0);
-        let next = &mut self.spare;
-        next.clear();
+        // The particles drawn, by index, then each column gathered.
+        let picks = &mut self.picks;
+        picks.clear();
         for m in 0..n {
             let u = r + m as f64 * step;
             while u > c && i + 1 < n {
                 i += 1;
                 c += self.weights[i];
             }
-            next.push_from(&self.set, i);
+            picks.push(i);
+        }
+        let (next, set) = (&mut self.spare, &self.set);
+        let columns = [(&mut next.x, &set.x), (&mut next.y, &set.y), (&mut next.theta, &set.theta)];
+        for (to, from) in columns.into_iter().chain([(&mut next.sin, &set.sin), (&mut next.cos, &set.cos)]) {
+            to.clear();
+            to.extend(picks.iter().map(|&p| from[p]));
         }
         std::mem::swap(&mut self.set, next);
         self.weights.fill(step);
