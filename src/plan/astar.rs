@@ -74,6 +74,19 @@ impl SearchSpace {
         self.open.push(entry, f_min);
     }
 
+    /// Queues a node found while expanding a neighbour of it, whose own neighbours' records
+    /// are brought toward the cache when it ties with the node being expanded: it is then
+    /// expanded next, or nearly, and its rows above and below are far from the rows in use.
+    #[inline(always)]
+    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize) {
+        if entry.f <= f_min {
+            let i = entry.index as usize;
+            prefetch(self.nodes.as_ptr().wrapping_add(i.wrapping_sub(cols)));
+            prefetch(self.nodes.as_ptr().wrapping_add(i.wrapping_add(cols)));
+        }
+        self.open.push(entry, f_min);
+    }
+
     /// The cell's cost so far, `u64::MAX` if this search has not reached it.
     #[inline]
     pub(crate) fn g(&self, i: usize) -> u64 {
@@ -240,7 +253,7 @@ fn search(
                 let (dc, dr, _) = MOVES[k];
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push(Open { f: next[k].saturating_add(h), index: j as u32 }, f);
+                space.push_near(Open { f: next[k].saturating_add(h), index: j as u32 }, f, cols as usize);
             }
             continue;
         }
@@ -283,9 +296,23 @@ fn search(
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push(Open { f: g_next.saturating_add(h), index: j as u32 }, f);
+                space.push_near(Open { f: g_next.saturating_add(h), index: j as u32 }, f, cols as usize);
             }
         }
     }
     Err(PlanError::NoPath)
+}
+
+/// A hint to bring the cache line at `p` in (nothing where there is no such instruction). The
+/// pointer may be anywhere: a prefetch never faults.
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `prefetcht0` reads nothing and cannot fault, whatever the address; SSE is part of
+    // the x86-64 baseline.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }

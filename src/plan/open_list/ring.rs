@@ -113,16 +113,34 @@ impl Ring {
         self.filled[b >> 6] |= 1 << (b & 63);
     }
 
+    /// The smallest key, newest first among equals: from the current bucket inlined, the move
+    /// to the next one out of line.
+    #[inline(always)]
     pub(super) fn pop(&mut self) -> Option<Open> {
+        match self.pop_current() {
+            Some(e) => Some(e),
+            None => self.pop_next(),
+        }
+    }
+
+    #[inline(always)]
+    fn pop_current(&mut self) -> Option<Open> {
+        let b = self.cur as usize & (RING - 1);
+        let e = self.ring[b].pop()?;
+        if self.ring[b].is_empty() {
+            self.filled[b >> 6] &= !(1 << (b & 63));
+        }
+        self.last = e.f;
+        Some(e)
+    }
+
+    #[inline(never)]
+    fn pop_next(&mut self) -> Option<Open> {
         loop {
-            let b = self.cur as usize & (RING - 1);
-            if let Some(e) = self.ring[b].pop() {
-                if self.ring[b].is_empty() {
-                    self.filled[b >> 6] &= !(1 << (b & 63));
-                }
-                self.last = e.f;
+            if let Some(e) = self.pop_current() {
                 return Some(e);
             }
+            let b = self.cur as usize & (RING - 1);
             // The current bucket is empty: on to the next non-empty one, or to the far keys.
             match self.next_filled(b) {
                 Some(next) => self.cur += ((next + RING - b) & (RING - 1)) as u64,
