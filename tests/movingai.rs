@@ -127,3 +127,52 @@ fn bench_online_plans_the_same_with_planners_kept() {
     assert_eq!(kept, built);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `gridnav bench warthog` against stand-ins for warthog's two programs (shell scripts printing
+/// its table), on a small map written here: every query is read, the peers' costs checked
+/// against the published ones (a peer that answers one wrongly is caught), the per-query
+/// nanoseconds taken as its time, and a folder without the programs refused by name.
+#[cfg(unix)]
+#[test]
+fn the_warthog_bench_reads_and_checks_the_peers_answers() {
+    use gridnav::bench::warthog::{Warthog, run_map};
+    use std::os::unix::fs::PermissionsExt;
+    let dir = std::env::temp_dir().join(format!("gridnav-warthog-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("m.map"), "type octile\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n").unwrap();
+    // Along the top row, round the wall, and corner to corner (no corner cutting past the wall:
+    // straight moves only; rows from the top).
+    let scen = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t0\t3\n0\tm.map\t4\t3\t0\t1\t3\t1\t5\n0\tm.map\t4\t3\t0\t0\t3\t2\t5\n";
+    std::fs::write(dir.join("m.map.scen"), scen).unwrap();
+    let peer = |name: &str, lie: bool| {
+        let body = format!(
+            "#!/bin/sh\nwhile [ \"$1\" != --scen ]; do shift; done\necho mapfile=x\nprintf 'id\\talg\\texpanded\\tgenerated\\treopen\\tsurplus\\theapops\\tnanos\\tplen\\tpcost\\tscost\\tmap\\n'\nawk -v lie={} 'NR > 1 {{ c = $9 + (lie && NR == 2); printf \"%d\\tx\\t7\\t9\\t0\\t0\\t9\\t2000\\t3\\t%s\\t%s\\tm\\n\", NR - 2, c, $9 }}' \"$2\"\n",
+            lie as u8
+        );
+        let path = dir.join(name);
+        std::fs::write(&path, body).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    };
+    let bins = dir.join("bin");
+    std::fs::create_dir_all(&bins).unwrap();
+    let bad = Warthog::in_dir(&bins).unwrap_err().to_string();
+    assert!(bad.contains("no `warthog` program") && bad.contains("bin"), "{bad}");
+    let (dir_bins, scen_path) = (dir.clone(), dir.join("m.map.scen"));
+    peer("warthog", false);
+    peer("warthog-jps", false);
+    let honest = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, 3).unwrap();
+    assert_eq!(honest.queries, 3);
+    assert!(honest.mismatches.is_empty(), "{:?}", honest.mismatches);
+    // 2,000 ns a query, and 7 expansions each.
+    assert!((honest.warthog_astar_us - 2.0).abs() < 1e-9 && (honest.warthog_jps_us - 2.0).abs() < 1e-9);
+    assert_eq!((honest.warthog_astar_expanded, honest.warthog_jps_expanded), (21, 21));
+    assert!(honest.astar_us > 0.0 && honest.jps_search_us > 0.0 && honest.ratio_jps > 0.0);
+    // Every other query of the file: the subsample is what the peer is given too.
+    assert_eq!(run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 2, 1).unwrap().queries, 2);
+    peer("warthog-jps", true);
+    let caught = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, 1).unwrap();
+    assert_eq!(caught.mismatches.len(), 1, "{:?}", caught.mismatches);
+    assert_eq!((caught.mismatches[0].planner, caught.mismatches[0].line), ("warthog-jps2+", 2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

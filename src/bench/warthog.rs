@@ -129,13 +129,13 @@ fn subsample(scen: &Path, every: usize, dir: &Path) -> Result<PathBuf> {
         return Ok(scen.to_path_buf());
     }
     let text = std::fs::read_to_string(scen).map_err(|error| Error::Read { path: scen.to_path_buf(), error })?;
-    let mut lines = text.lines();
-    let mut out = String::new();
-    if let Some(version) = lines.next() {
-        out += version;
-        out.push('\n');
-    }
-    for line in lines.filter(|l| !l.trim().is_empty()).step_by(every) {
+    // The queries as the loader counts them: blank lines skipped, and a first `version` line.
+    let mut out = String::from("version 1\n");
+    let queries = text.lines().enumerate().filter(|(n, l)| {
+        let l = l.trim();
+        !(l.is_empty() || (*n == 0 && l.starts_with("version")))
+    });
+    for (_, line) in queries.step_by(every) {
         out += line;
         out.push('\n');
     }
