@@ -310,6 +310,21 @@ pub struct JumpPoints {
 impl Jps {
     /// Searches over jump points only, leaving them in the search space: [`Jps::unfold`] turns
     /// them into cells until the next search. Costs in metres (`r` per straight move).
+    ///
+    /// ```
+    /// use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
+    /// use gridnav::plan::{Jps, Planner};
+    /// let mut grid = OccupancyGrid::filled(GridSpec::with_size(8, 5, 1.0)?, CellState::Free);
+    /// (0..4).for_each(|row| grid.set(Cell::new(4, row), CellState::Occupied));
+    /// let mut jps = Jps::new();
+    /// let found = jps.search(&grid, Cell::new(0, 0), Cell::new(7, 0))?;
+    /// let cells = jps.unfold(&grid, &found);
+    /// // Up the free column past the wall's top and down again: 5 straight moves, 5 diagonal.
+    /// assert_eq!(cells.len(), 11);
+    /// assert!((found.cost - (5.0 + 5.0 * std::f64::consts::SQRT_2)).abs() < 1e-9);
+    /// assert_eq!(jps.plan(&grid, Cell::new(0, 0), Cell::new(7, 0))?.cells, cells);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn search(&mut self, grid: &OccupancyGrid, start: Cell, goal: Cell) -> Result<JumpPoints, PlanError> {
         let spec = *grid.spec();
         let model = super::CostModel::Octile { corner_cutting: false };
