@@ -77,12 +77,16 @@ impl SearchSpace {
     /// Queues a node found while expanding a neighbour of it, whose own neighbours' records
     /// are brought toward the cache when it ties with the node being expanded: it is then
     /// expanded next, or nearly, and its rows above and below are far from the rows in use.
+    /// The grid's cost rows around it too, which its expansion reads first.
     #[inline(always)]
-    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize) {
+    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize, costs: &[u8]) {
         if entry.f <= f_min {
             let i = entry.index as usize;
-            prefetch(self.nodes.as_ptr().wrapping_add(i.wrapping_sub(cols)));
-            prefetch(self.nodes.as_ptr().wrapping_add(i.wrapping_add(cols)));
+            let (above, below) = (i.wrapping_add(cols), i.wrapping_sub(cols));
+            prefetch(self.nodes.as_ptr().wrapping_add(below));
+            prefetch(self.nodes.as_ptr().wrapping_add(above));
+            prefetch(costs.as_ptr().wrapping_add(below));
+            prefetch(costs.as_ptr().wrapping_add(above));
         }
         self.open.push(entry, f_min);
     }
@@ -253,7 +257,7 @@ fn search(
                 let (dc, dr, _) = MOVES[k];
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(Open { f: next[k].saturating_add(h), index: j as u32 }, f, cols as usize);
+                space.push_near(Open { f: next[k].saturating_add(h), index: j as u32 }, f, cols as usize, grid.costs());
             }
             continue;
         }
@@ -296,7 +300,7 @@ fn search(
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(Open { f: g_next.saturating_add(h), index: j as u32 }, f, cols as usize);
+                space.push_near(Open { f: g_next.saturating_add(h), index: j as u32 }, f, cols as usize, grid.costs());
             }
         }
     }
