@@ -96,7 +96,8 @@ fn compare(
     penalty: f64,
     rounds: usize,
 ) -> (ModelResult, ModelResult, usize, f64) {
-    let models = [CostModel::Octile { corner_cutting: false }, CostModel::Costmap { corner_cutting: false, penalty }];
+    let models =
+        [CostModel::Octile { corner_cutting: false }, CostModel::Costmap { corner_cutting: false, penalty }];
     let mut planners = models.map(|m| AStar::new(m, Heuristic::Octile));
     let grids = [binary, costmap];
     let mut answers: [Vec<Option<Plan>>; 2] = Default::default();
@@ -104,7 +105,8 @@ fn compare(
     for r in 0..rounds.max(1) {
         for m in if r % 2 == 0 { [0, 1] } else { [1, 0] } {
             let t = Instant::now();
-            let plans: Vec<Option<Plan>> = pairs.iter().map(|&(s, g)| planners[m].plan(grids[m], s, g).ok()).collect();
+            let plans: Vec<Option<Plan>> =
+                pairs.iter().map(|&(s, g)| planners[m].plan(grids[m], s, g).ok()).collect();
             times[m].push(t.elapsed().as_secs_f64() * 1e6 / pairs.len().max(1) as f64);
             if r == 0 {
                 answers[m] = plans;

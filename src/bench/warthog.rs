@@ -93,21 +93,24 @@ fn run_peer(program: &Path, alg: &str, scen: &Path, map: &Path) -> Result<PeerPa
         .arg(map)
         .output()
         .map_err(|e| Error::Peer(format!("{}: {e}", program.display())))?;
-    let fail = |why: String| Error::Peer(format!("{} --alg {alg} on {}: {why}", program.display(), scen.display()));
+    let fail =
+        |why: String| Error::Peer(format!("{} --alg {alg} on {}: {why}", program.display(), scen.display()));
     if !out.status.success() {
         return Err(fail(format!("{}; {}", out.status, String::from_utf8_lossy(&out.stderr).trim())));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let mut lines = text.lines().skip_while(|l| !l.starts_with("id\t"));
-    let header: Vec<&str> = lines.next().ok_or_else(|| fail("no table printed".into()))?.split('\t').collect();
-    let column = |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| fail(format!("no `{name}` column")));
+    let header: Vec<&str> =
+        lines.next().ok_or_else(|| fail("no table printed".into()))?.split('\t').collect();
+    let column = |name: &str| {
+        header.iter().position(|h| *h == name).ok_or_else(|| fail(format!("no `{name}` column")))
+    };
     let (nanos_at, expanded_at, cost_at) = (column("nanos")?, column("expanded")?, column("pcost")?);
     let mut pass = PeerPass { nanos: Vec::new(), expanded: 0, costs: Vec::new() };
     for (k, line) in lines.enumerate() {
         let fields: Vec<&str> = line.split('\t').collect();
-        let field = |at: usize| {
-            fields.get(at).ok_or_else(|| fail(format!("row {k}: {} fields", fields.len())))
-        };
+        let field =
+            |at: usize| fields.get(at).ok_or_else(|| fail(format!("row {k}: {} fields", fields.len())));
         let number = |at: usize| -> Result<f64> {
             field(at)?.parse::<f64>().map_err(|_| fail(format!("row {k}: `{}` is not a number", fields[at])))
         };
@@ -128,7 +131,8 @@ fn subsample(scen: &Path, every: usize, dir: &Path) -> Result<PathBuf> {
     if every <= 1 {
         return Ok(scen.to_path_buf());
     }
-    let text = std::fs::read_to_string(scen).map_err(|error| Error::Read { path: scen.to_path_buf(), error })?;
+    let text =
+        std::fs::read_to_string(scen).map_err(|error| Error::Read { path: scen.to_path_buf(), error })?;
     // The queries as the loader counts them: blank lines skipped, and a first `version` line.
     let mut out = String::from("version 1\n");
     let queries = text.lines().enumerate().filter(|(n, l)| {
@@ -204,7 +208,12 @@ fn run_rounds(
                     report.astar_expanded += plan.as_ref().map_or(0, |p| p.expanded);
                     let got = plan.map(|p| p.cost);
                     if mismatch(q, got) {
-                        report.mismatches.push(Mismatch { line: q.line, planner: "astar", expected: q.optimal, got });
+                        report.mismatches.push(Mismatch {
+                            line: q.line,
+                            planner: "astar",
+                            expected: q.optimal,
+                            got,
+                        });
                     }
                 }
             }
@@ -224,7 +233,12 @@ fn run_rounds(
                     report.jps_expanded += found.as_ref().map_or(0, |f| f.expanded);
                     let got = found.ok().map(|f| f.cost);
                     if mismatch(q, got) {
-                        report.mismatches.push(Mismatch { line: q.line, planner: "jps", expected: q.optimal, got });
+                        report.mismatches.push(Mismatch {
+                            line: q.line,
+                            planner: "jps",
+                            expected: q.optimal,
+                            got,
+                        });
                     }
                 }
             }
@@ -244,7 +258,12 @@ fn run_rounds(
                 for (q, &c) in queries.iter().zip(&pass.costs) {
                     if mismatch(q, Some(c)) {
                         let planner = if alg == "astar" { "warthog-astar" } else { "warthog-jps2+" };
-                        report.mismatches.push(Mismatch { line: q.line, planner, expected: q.optimal, got: Some(c) });
+                        report.mismatches.push(Mismatch {
+                            line: q.line,
+                            planner,
+                            expected: q.optimal,
+                            got: Some(c),
+                        });
                     }
                 }
             }

@@ -655,7 +655,14 @@ fn costmap(a: CostmapArgs) -> Result<ExitCode> {
     };
     let mut reports = Vec::new();
     for path in &files {
-        reports.push(gridnav::bench::costmap::run_map(path, layer, a.cost_penalty, a.q.queries, a.q.seed, a.rounds as usize)?);
+        reports.push(gridnav::bench::costmap::run_map(
+            path,
+            layer,
+            a.cost_penalty,
+            a.q.queries,
+            a.q.seed,
+            a.rounds as usize,
+        )?);
     }
     if let Some(png) = &a.png {
         costmap_figure(&files[0], layer, a.cost_penalty, a.q.queries, a.q.seed, png)?;
@@ -921,13 +928,23 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
         let all = json!({ "maps": reports, "median_ratio_astar": med_a, "median_ratio_jps": med_j, "mismatches": mismatches });
         println!("{}", serde_json::to_string(&all)?);
     } else {
-        println!("| map | queries | gridnav A* µs | warthog A* µs | warthog / A* | gridnav JPS search µs | unfold µs | warthog jps2+ µs | jps2+ / JPS | table ms |");
+        println!(
+            "| map | queries | gridnav A* µs | warthog A* µs | warthog / A* | gridnav JPS search µs | unfold µs | warthog jps2+ µs | jps2+ / JPS | table ms |"
+        );
         println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
         for r in &reports {
             println!(
                 "| {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
-                r.map, r.queries, r.astar_us, r.warthog_astar_us, r.ratio_astar, r.jps_search_us,
-                r.jps_unfold_us, r.warthog_jps_us, r.ratio_jps, r.table_ms
+                r.map,
+                r.queries,
+                r.astar_us,
+                r.warthog_astar_us,
+                r.ratio_astar,
+                r.jps_search_us,
+                r.jps_unfold_us,
+                r.warthog_jps_us,
+                r.ratio_jps,
+                r.table_ms
             );
         }
         println!(
@@ -939,7 +956,10 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
         );
         for r in &reports {
             for m in &r.mismatches {
-                println!("mismatch: {}.map.scen line {}: {} got {:?}, published {}", r.map, m.line, m.planner, m.got, m.expected);
+                println!(
+                    "mismatch: {}.map.scen line {}: {} got {:?}, published {}",
+                    r.map, m.line, m.planner, m.got, m.expected
+                );
             }
         }
     }
@@ -948,7 +968,8 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
 
 /// Every `.map.scen` of ../shared/bench/movingai, sorted; an error when the folder is absent.
 fn all_scens() -> Result<Vec<PathBuf>> {
-    let entries = std::fs::read_dir(SHARED).map_err(|_| usage(&format!("{SHARED} is absent: name the .map.scen files")))?;
+    let entries = std::fs::read_dir(SHARED)
+        .map_err(|_| usage(&format!("{SHARED} is absent: name the .map.scen files")))?;
     let mut scens: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with(".map.scen"))

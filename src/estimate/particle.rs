@@ -264,7 +264,13 @@ impl ParticleFilter {
 /// cosine, and any angle's wrap); otherwise the series and one turn's wrap, with no call and no
 /// branch, so that the loop runs two particles at a time.
 #[inline(always)]
-fn move_all<const WIDE: bool>(set: &mut Particles, (nvs, nws): (&[f64], &[f64]), u: Twist, (sv, sw): (f64, f64), dt: f64) {
+fn move_all<const WIDE: bool>(
+    set: &mut Particles,
+    (nvs, nws): (&[f64], &[f64]),
+    u: Twist,
+    (sv, sw): (f64, f64),
+    dt: f64,
+) {
     let moves = set.x.iter_mut().zip(&mut set.y).zip(&mut set.theta).zip(&mut set.sin).zip(&mut set.cos);
     for (((((x, y), theta), sin), cos), (&nv, &nw)) in moves.zip(nvs.iter().zip(nws)) {
         let (v, w) = (u.v + sv * nv, u.omega + sw * nw);

@@ -257,7 +257,12 @@ fn search(
                 let (dc, dr, _) = MOVES[k];
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(Open { f: next[k].saturating_add(h), index: j as u32 }, f, cols as usize, grid.costs());
+                space.push_near(
+                    Open { f: next[k].saturating_add(h), index: j as u32 },
+                    f,
+                    cols as usize,
+                    grid.costs(),
+                );
             }
             continue;
         }
@@ -300,7 +305,12 @@ fn search(
                 space.set(j, g_next, index);
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(Open { f: g_next.saturating_add(h), index: j as u32 }, f, cols as usize, grid.costs());
+                space.push_near(
+                    Open { f: g_next.saturating_add(h), index: j as u32 },
+                    f,
+                    cols as usize,
+                    grid.costs(),
+                );
             }
         }
     }

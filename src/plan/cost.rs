@@ -416,7 +416,12 @@ impl CostModel {
     /// of cell costs read as three rows. `None` under the other models, whose costs
     /// [`direction_step`](Self::direction_step) gives.
     #[inline(always)]
-    pub fn graded_steps(&self, grid: &OccupancyGrid, steps: StepCosts<u64>, index: usize) -> Option<(u32, [u64; 8])> {
+    pub fn graded_steps(
+        &self,
+        grid: &OccupancyGrid,
+        steps: StepCosts<u64>,
+        index: usize,
+    ) -> Option<(u32, [u64; 8])> {
         if !matches!(self, CostModel::Costmap { .. }) {
             return None;
         }
@@ -426,8 +431,11 @@ impl CostModel {
         let blocked =
             (0..8).fold(0u32, |acc, k| acc | (crate::grid::cost::is_obstacle(around[k]) as u32) << k);
         let cost = std::array::from_fn(|k| {
-            let (base, per) =
-                if k < 4 { (steps.straight, steps.per_cost_straight) } else { (steps.diagonal, steps.per_cost_diagonal) };
+            let (base, per) = if k < 4 {
+                (steps.straight, steps.per_cost_straight)
+            } else {
+                (steps.diagonal, steps.per_cost_diagonal)
+            };
             base + around[k] as u64 * per
         });
         Some((self.allowed_out(0xff, blocked), cost))
