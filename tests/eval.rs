@@ -27,6 +27,13 @@ fn run(out: &Path, extra: &[&str]) -> std::process::Output {
     o
 }
 
+/// The command was refused as the user's mistake (exit 2), saying `why`.
+fn assert_refused(o: &std::process::Output, why: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(why), "{err}");
+}
+
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::snapshot(dir)
 }
@@ -104,12 +111,7 @@ fn whole_resumed_one_thread_and_sharded_runs_write_the_same_bytes() {
         .arg(&merged)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("another experiment"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_refused(&o, "another experiment");
     assert!(!merged.exists());
     let _ = std::fs::remove_dir_all(&other);
     let o = gridnav().args(["eval", "merge"]).args(&shards).arg("--out").arg(&merged).output().unwrap();
@@ -334,12 +336,7 @@ fn bad_map_experiments_are_refused_and_write_nothing() {
         .args(["eval", "--experiment", "both.toml", "--out", "out"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("not both"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_refused(&o, "not both");
     assert!(!root.join("out").exists());
     // Pairs belong to maps.
     let o = gridnav()
