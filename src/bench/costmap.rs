@@ -4,6 +4,7 @@
 //! nearest occupied cell's centre, at each cell of the path) and planning time, each model in
 //! its own pass.
 
+use super::movingai::median;
 use crate::error::Result;
 use crate::grid::{Cell, DistanceField, InflationLayer, OccupancyGrid};
 use crate::plan::{AStar, CostModel, Heuristic, Plan, Planner};
@@ -69,15 +70,6 @@ pub struct CostmapReport {
     /// Costmap A*'s time over binary A*'s: the median of the rounds' ratios.
     pub time_ratio: f64,
     pub rounds: usize,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
-    }
 }
 
 /// The smallest clearance along a path: the field's distance at each of its cells.

@@ -120,7 +120,8 @@ pub fn peer_astar(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<f64> 
         .map(|(_, cost)| cost as f64 / PEER_STRAIGHT as f64)
 }
 
-fn mismatch(expected: f64, got: Option<f64>) -> bool {
+/// Whether `got` (none: no path) misses the published `expected` length.
+pub(crate) fn mismatch(expected: f64, got: Option<f64>) -> bool {
     got.is_none_or(|g| (g - expected).abs() > TOLERANCE * expected.max(1.0))
 }
 

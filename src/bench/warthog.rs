@@ -10,7 +10,7 @@
 //! over the queries; a figure is the median of its rounds, so that the machine's pace at one
 //! moment does not decide a ratio.
 
-use super::movingai::{Mismatch, TOLERANCE, median};
+use super::movingai::{Mismatch, median, mismatch};
 use crate::error::{Error, Result};
 use crate::grid::OccupancyGrid;
 use crate::plan::{AStar, CostModel, Heuristic, Jps, Planner};
@@ -77,6 +77,15 @@ pub struct PeerReport {
     pub rounds: usize,
 }
 
+impl PeerReport {
+    /// Lists `planner`'s answer to `q` if it misses the published length.
+    fn check(&mut self, q: &Query, planner: &'static str, got: Option<f64>) {
+        if mismatch(q.optimal, got) {
+            self.mismatches.push(Mismatch { line: q.line, planner, expected: q.optimal, got });
+        }
+    }
+}
+
 /// What one pass of warthog over a scenario file printed: per-query nanoseconds, expansions
 /// and costs, in the file's order.
 struct PeerPass {
@@ -119,10 +128,6 @@ fn run_peer(program: &Path, alg: &str, scen: &Path, map: &Path) -> Result<PeerPa
         pass.costs.push(number(cost_at)?);
     }
     Ok(pass)
-}
-
-fn mismatch(q: &Query, got: Option<f64>) -> bool {
-    got.is_none_or(|g| (g - q.optimal).abs() > TOLERANCE * q.optimal.max(1.0))
 }
 
 /// Writes a scenario file of every `every`-th query of `scen` (all of them for 1) into `dir`,
@@ -207,14 +212,7 @@ fn run_rounds(
                 if check {
                     report.astar_expanded += plan.as_ref().map_or(0, |p| p.expanded);
                     let got = plan.map(|p| p.cost);
-                    if mismatch(q, got) {
-                        report.mismatches.push(Mismatch {
-                            line: q.line,
-                            planner: "astar",
-                            expected: q.optimal,
-                            got,
-                        });
-                    }
+                    report.check(q, "astar", got);
                 }
             }
             nanos as f64 / 1e3 / n
@@ -232,14 +230,7 @@ fn run_rounds(
                 if check {
                     report.jps_expanded += found.as_ref().map_or(0, |f| f.expanded);
                     let got = found.ok().map(|f| f.cost);
-                    if mismatch(q, got) {
-                        report.mismatches.push(Mismatch {
-                            line: q.line,
-                            planner: "jps",
-                            expected: q.optimal,
-                            got,
-                        });
-                    }
+                    report.check(q, "jps", got);
                 }
             }
             (search as f64 / 1e3 / n, unfold as f64 / 1e3 / n)
@@ -255,16 +246,9 @@ fn run_rounds(
                 )));
             }
             if check {
+                let planner = if alg == "astar" { "warthog-astar" } else { "warthog-jps2+" };
                 for (q, &c) in queries.iter().zip(&pass.costs) {
-                    if mismatch(q, Some(c)) {
-                        let planner = if alg == "astar" { "warthog-astar" } else { "warthog-jps2+" };
-                        report.mismatches.push(Mismatch {
-                            line: q.line,
-                            planner,
-                            expected: q.optimal,
-                            got: Some(c),
-                        });
-                    }
+                    report.check(q, planner, Some(c));
                 }
             }
             Ok((pass.nanos.iter().sum::<u64>() as f64 / 1e3 / n, pass.expanded))

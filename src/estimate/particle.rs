@@ -219,8 +219,14 @@ impl ParticleFilter {
             picks.push(i);
         }
         let (next, set) = (&mut self.spare, &self.set);
-        let columns = [(&mut next.x, &set.x), (&mut next.y, &set.y), (&mut next.theta, &set.theta)];
-        for (to, from) in columns.into_iter().chain([(&mut next.sin, &set.sin), (&mut next.cos, &set.cos)]) {
+        let columns = [
+            (&mut next.x, &set.x),
+            (&mut next.y, &set.y),
+            (&mut next.theta, &set.theta),
+            (&mut next.sin, &set.sin),
+            (&mut next.cos, &set.cos),
+        ];
+        for (to, from) in columns {
             to.clear();
             to.extend(picks.iter().map(|&p| from[p]));
         }

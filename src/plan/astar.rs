@@ -100,40 +100,21 @@ impl SearchSpace {
     }
 
     /// Which of the eight moves out of the cell at `i`, away from the grid's edges, reach their
-    /// neighbour for less than its `g` (bit `k` of [`MOVES`]), where `straight` and `diagonal`
-    /// are the costs through it: the 3 x 3 block of records read as three rows, with no branch.
+    /// neighbour for less than its `g` (bit `k` of [`MOVES`]), where `next[k]` is the cost
+    /// through it by move `k` (where costs are the direction's, four straight and four diagonal
+    /// alike, and constants once inlined): the 3 x 3 block of records read as three rows, with
+    /// no branch.
     #[inline(always)]
-    pub(crate) fn improved_around(&self, i: usize, cols: usize, straight: u64, diagonal: u64) -> u32 {
+    pub(crate) fn improved_around(&self, i: usize, cols: usize, next: &[u64; 8]) -> u32 {
         let (south, here, north) = super::cost::three_rows(&self.nodes, i, cols);
         let generation = self.generation | 1;
-        // Bit `k` when `next` is below the node's g (infinite when not reached): a select, not
-        // a branch, which the cluttered maps would mispredict.
-        let below = |n: &Node, next: u64, k: u32| {
-            let g = std::hint::select_unpredictable(n.stamp | 1 == generation, n.g, u64::MAX);
-            ((next < g) as u32) << k
-        };
-        // In the order of MOVES: E N W S, NE NW SW SE.
-        below(&here[2], straight, 0)
-            | below(&north[1], straight, 1)
-            | below(&here[0], straight, 2)
-            | below(&south[1], straight, 3)
-            | below(&north[2], diagonal, 4)
-            | below(&north[0], diagonal, 5)
-            | below(&south[0], diagonal, 6)
-            | below(&south[2], diagonal, 7)
-    }
-
-    /// [`improved_around`](Self::improved_around) for moves whose costs differ one by one (the
-    /// costmap's): bit `k` when `next[k]`, the cost through the cell at `i` by move `k`, is below
-    /// its neighbour's g.
-    #[inline(always)]
-    pub(crate) fn improved_each(&self, i: usize, cols: usize, next: &[u64; 8]) -> u32 {
-        let (south, here, north) = super::cost::three_rows(&self.nodes, i, cols);
-        let generation = self.generation | 1;
+        // Bit `k` when `next[k]` is below the node's g (infinite when not reached): a select,
+        // not a branch, which the cluttered maps would mispredict.
         let below = |n: &Node, k: usize| {
             let g = std::hint::select_unpredictable(n.stamp | 1 == generation, n.g, u64::MAX);
             ((next[k] < g) as u32) << k
         };
+        // In the order of MOVES: E N W S, NE NW SW SE.
         below(&here[2], 0)
             | below(&north[1], 1)
             | below(&here[0], 2)
@@ -241,6 +222,18 @@ fn search(
         }
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
+        // Move `k` reaches the cell at `j` for `g_next`, less than it had: recorded and queued.
+        macro_rules! relax {
+            ($k:expr, $j:expr, $g_next:expr) => {{
+                let (k, j, g_next): (usize, usize, u64) = ($k, $j, $g_next);
+                space.set(j, g_next, index);
+                let (dc, dr, _) = MOVES[k];
+                let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
+                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
+                let entry = Open { f: g_next.saturating_add(h), index: j as u32 };
+                space.push_near(entry, f, cols as usize, grid.costs());
+            }};
+        }
         let inside = super::cost::interior(cols as usize, spec.rows() as usize, col as usize, row as usize);
         // Graded costs away from the edges: each move's cost from the block of cell costs, and
         // which improve their neighbour from the block of records, the moves taken in the order
@@ -248,21 +241,11 @@ fn search(
         // insertion sort, depot's costmap over binary A* 3.84 -> 3.30 x, warehouse's 1.55 -> 1.32 x).
         if inside && let Some((allowed, cost)) = model.graded_steps(grid, ticks, i) {
             let next = cost.map(|c| g.saturating_add(c));
-            let mut left = allowed & space.improved_each(i, cols as usize, &next);
+            let mut left = allowed & space.improved_around(i, cols as usize, &next);
             while left != 0 {
                 let k = left.trailing_zeros() as usize;
                 left &= left - 1;
-                let j = i.wrapping_add_signed(offsets[k]);
-                space.set(j, next[k], index);
-                let (dc, dr, _) = MOVES[k];
-                let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(
-                    Open { f: next[k].saturating_add(h), index: j as u32 },
-                    f,
-                    cols as usize,
-                    grid.costs(),
-                );
+                relax!(k, i.wrapping_add_signed(offsets[k]), next[k]);
             }
             continue;
         }
@@ -282,8 +265,8 @@ fn search(
             && more_than_two(moves.allowed)
             && inside
         {
-            let (straight, diagonal) = (g.saturating_add(straight), g.saturating_add(diagonal));
-            moves.allowed & space.improved_around(i, cols as usize, straight, diagonal)
+            let (s, d) = (g.saturating_add(straight), g.saturating_add(diagonal));
+            moves.allowed & space.improved_around(i, cols as usize, &[s, s, s, s, d, d, d, d])
         } else {
             moves.allowed
         };
@@ -297,20 +280,11 @@ fn search(
                 Some(step) => (i.wrapping_add_signed(offsets[k]), step),
                 None => (moves.to[k], moves.cost[k]),
             };
-            let (dc, dr, _) = MOVES[k];
             // Saturating: a cost past u64::MAX ticks (4.3e9 straight moves) counts as none.
             let g_next = g.saturating_add(step);
             // Always true for a move the block found improving; the test is the other path's.
             if g_next < space.g(j) {
-                space.set(j, g_next, index);
-                let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
-                space.push_near(
-                    Open { f: g_next.saturating_add(h), index: j as u32 },
-                    f,
-                    cols as usize,
-                    grid.costs(),
-                );
+                relax!(k, j, g_next);
             }
         }
     }
