@@ -969,7 +969,7 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
 /// Every `.map.scen` of ../shared/bench/movingai, sorted; an error when the folder is absent.
 fn all_scens() -> Result<Vec<PathBuf>> {
     let entries = std::fs::read_dir(SHARED)
-        .map_err(|_| usage(&format!("{SHARED} is absent: name the .map.scen files")))?;
+        .map_err(|_| usage(format!("{SHARED} is absent: name the .map.scen files")))?;
     let mut scens: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with(".map.scen"))
