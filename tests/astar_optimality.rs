@@ -47,7 +47,11 @@ proptest! {
         for model in MODELS {
             let reference = reference_plan(&grid, model, start, goal);
             for h in Heuristic::ALL.into_iter().filter(|h| h.is_admissible_for(&model)) {
-                let result = AStar::new(model, h).plan(&grid, start, goal);
+                let mut astar = AStar::new(model, h);
+                let result = astar.plan(&grid, start, goal);
+                // The second query on the same grid reads the move masks built for it: the
+                // same search, to the expansion.
+                prop_assert_eq!(&astar.plan(&grid, start, goal), &result, "{:?} {:?}, again\n{}", model, h, grid);
                 match (reference, result) {
                     (None, Err(_)) => {}
                     (Some((best, shortest)), Ok(plan)) => {

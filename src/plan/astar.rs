@@ -8,6 +8,7 @@
 //! passing through the buckets, a ring of them sized to the dearest step
 //! ([`open_list`](super::open_list)).
 
+use super::cost::Neighbours;
 use super::open_list::{Open, OpenList};
 use super::{CostModel, Heuristic, MOVES, Plan, Planner};
 use crate::error::PlanError;
@@ -77,16 +78,16 @@ impl SearchSpace {
     /// Queues a node found while expanding a neighbour of it, whose own neighbours' records
     /// are brought toward the cache when it ties with the node being expanded: it is then
     /// expanded next, or nearly, and its rows above and below are far from the rows in use.
-    /// The grid's cost rows around it too, which its expansion reads first.
+    /// The grid's rows around it too (`cells`, a byte per cell), which its expansion reads first.
     #[inline(always)]
-    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize, costs: &[u8]) {
+    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize, cells: &[u8]) {
         if entry.f <= f_min {
             let i = entry.index as usize;
             let (above, below) = (i.wrapping_add(cols), i.wrapping_sub(cols));
             prefetch(self.nodes.as_ptr().wrapping_add(below));
             prefetch(self.nodes.as_ptr().wrapping_add(above));
-            prefetch(costs.as_ptr().wrapping_add(below));
-            prefetch(costs.as_ptr().wrapping_add(above));
+            prefetch(cells.as_ptr().wrapping_add(below));
+            prefetch(cells.as_ptr().wrapping_add(above));
         }
         self.open.push(entry, f_min);
     }
@@ -152,11 +153,49 @@ pub struct AStar {
     pub model: CostModel,
     pub heuristic: Heuristic,
     space: SearchSpace,
+    masks: Option<MoveMasks>,
+    /// The grid version of the last query, so that a second query on it builds its masks.
+    last: Option<(u64, u64)>,
 }
 
 impl AStar {
     pub fn new(model: CostModel, heuristic: Heuristic) -> Self {
-        AStar { model, heuristic, space: SearchSpace::new() }
+        AStar { model, heuristic, space: SearchSpace::new(), masks: None, last: None }
+    }
+
+    /// Brings the move masks up to `grid`'s version on its second query, under the models whose
+    /// moves cost their direction's (the others read their costs from the cells anyway).
+    fn prepare(&mut self, grid: &OccupancyGrid) {
+        let version = grid.version();
+        if !self.masks.as_ref().is_some_and(|m| m.version == version && m.model == self.model) {
+            self.masks = None;
+            if self.model.prices_by_direction() && self.last == Some(version) {
+                self.masks = Some(MoveMasks::of(grid, self.model));
+            }
+        }
+        self.last = Some(version);
+    }
+}
+
+/// Each cell's allowed moves (bit `k` of [`MOVES`]) under one model, for one grid version: a
+/// search then reads one byte per expansion where it read the 3 x 3 block of cells and applied
+/// the rule for diagonals. Built on a grid's second query, so that a single plan on a grid (as
+/// online planning makes on every change) pays nothing; one byte per cell.
+#[derive(Debug, Clone)]
+struct MoveMasks {
+    version: (u64, u64),
+    model: CostModel,
+    masks: Vec<u8>,
+}
+
+impl MoveMasks {
+    fn of(grid: &OccupancyGrid, model: CostModel) -> MoveMasks {
+        let spec = *grid.spec();
+        let (ticks, cols) = (model.step_ticks(&spec), spec.cols() as usize);
+        let masks = (0..spec.len())
+            .map(|i| model.neighbours::<u64>(grid, ticks, i, i % cols, i / cols).allowed as u8)
+            .collect();
+        MoveMasks { version: grid.version(), model, masks }
     }
 }
 
@@ -165,8 +204,12 @@ impl Planner for AStar {
         if self.model.blocks() && goal != start && grid.is_obstacle(goal) {
             return Err(PlanError::GoalOccupied(goal));
         }
+        self.prepare(grid);
         let (space, heuristic) = (&mut self.space, self.heuristic);
-        super::cost::per_move_rule!(self.model, |model| search(model, heuristic, space, grid, start, goal))
+        let masks = self.masks.as_ref().map(|m| m.masks.as_slice());
+        super::cost::per_move_rule!(self.model, |model| search(
+            model, heuristic, space, grid, start, goal, masks
+        ))
     }
 }
 
@@ -187,6 +230,7 @@ fn search(
     grid: &OccupancyGrid,
     start: Cell,
     goal: Cell,
+    masks: Option<&[u8]>,
 ) -> Result<Plan, PlanError> {
     let spec = *grid.spec();
     let ticks = model.step_ticks(&spec);
@@ -199,6 +243,8 @@ fn search(
     let mut expanded = 0;
     let cols = spec.cols();
     let offsets = super::cost::move_offsets(cols as usize);
+    // What an expansion reads of the grid, one byte per cell: the moves' masks, or the costs.
+    let cells_read = masks.unwrap_or(grid.costs());
     while let Some(Open { f, index }) = space.pop() {
         let i = index as usize;
         if !space.expand(i) {
@@ -231,7 +277,7 @@ fn search(
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
                 let entry = Open { f: g_next.saturating_add(h), index: j as u32 };
-                space.push_near(entry, f, cols as usize, grid.costs());
+                space.push_near(entry, f, cols as usize, cells_read);
             }};
         }
         let inside = super::cost::interior(cols as usize, spec.rows() as usize, col as usize, row as usize);
@@ -249,7 +295,16 @@ fn search(
             }
             continue;
         }
-        let moves = model.neighbours(grid, ticks, i, col as usize, row as usize);
+        let steps = (model.direction_step(ticks, 0), model.direction_step(ticks, 4));
+        // Away from the edges, where the grid has masks (built only for models whose moves cost
+        // their direction's, so the loop below takes each move's neighbour and cost from `k`
+        // and never reads the arrays), the cell's allowed moves are its mask's.
+        let moves = match masks {
+            Some(masks) if inside => {
+                Neighbours { allowed: masks[i] as u32, to: [i; 8], cost: [0; 8], blocked: 0 }
+            }
+            _ => model.neighbours(grid, ticks, i, col as usize, row as usize),
+        };
         // Which moves improve their neighbour's g. Where each move's cost is its direction's,
         // more than two moves are allowed and all eight neighbours are on the grid, that is read
         // from the 3 x 3 block of records at once, without a branch; otherwise it is a branch per
@@ -260,7 +315,6 @@ fn search(
         // the block, that map took 1.04-1.07 x; reading all eight nodes with a branch per move,
         // as tried before, mispredicted twice as many branches). Straight moves are 0-3 and
         // diagonals 4-7, so moves 0 and 4 give the two directions' costs.
-        let steps = (model.direction_step(ticks, 0), model.direction_step(ticks, 4));
         let improving = if let (Some(straight), Some(diagonal)) = steps
             && more_than_two(moves.allowed)
             && inside

@@ -347,12 +347,14 @@ impl CostModel {
     /// read (nor, inlined, written).
     #[inline(always)]
     pub fn direction_step<T: Step>(&self, steps: StepCosts<T>, k: usize) -> Option<T> {
-        match self {
-            CostModel::Octile { .. } | CostModel::Unit { obstacles: Obstacles::Blocked } => {
-                Some(self.base_step(steps, k, 0))
-            }
-            CostModel::Unit { obstacles: Obstacles::Costly } | CostModel::Costmap { .. } => None,
-        }
+        self.prices_by_direction().then(|| self.base_step(steps, k, 0))
+    }
+
+    /// Whether a move's cost is its direction's alone (octile, unit with obstacles blocked),
+    /// not the cell's it enters.
+    #[inline(always)]
+    pub const fn prices_by_direction(&self) -> bool {
+        matches!(self, CostModel::Octile { .. } | CostModel::Unit { obstacles: Obstacles::Blocked })
     }
 
     /// Which of the moves in `inside` (bit `k` for [`MOVES`](super::MOVES)`[k]`) may be taken,
