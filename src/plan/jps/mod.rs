@@ -26,7 +26,7 @@ use self::bits::Bits;
 use self::table::JumpTable;
 use super::astar::SearchSpace;
 use super::open_list::Open;
-use super::{Heuristic, Plan, Planner};
+use super::{Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 
@@ -341,8 +341,16 @@ impl Jps {
         let s_xy = (start.col as i32, start.row as i32);
         let blocked_start = (!bits.rows.free(s_xy.0, s_xy.1)).then_some(s_xy);
         let walk = Walk { bits, table: self.table.as_ref(), blocked_start, goal: g_xy };
-        // The octile distance: the exact cost of a straight or diagonal run, and the heuristic.
-        let octile = |dx: u32, dy: u32| Heuristic::Octile.ticks(&model, dx, dy, &ticks);
+        // The octile distance: the exact cost of a straight or diagonal run, and the heuristic
+        // (`Heuristic::Octile`'s ticks, the octile model's carrying no length), from the two
+        // costs held by value: through the model the relaxing closure, which is not inlined
+        // into the diagonal walk, re-read and re-tested it on every call.
+        let (straight, diagonal) = (ticks.straight, ticks.diagonal);
+        debug_assert_eq!(ticks.length, super::cost::LengthTicks::NONE);
+        let octile = move |dx: u32, dy: u32| {
+            let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
+            (big - small) * straight + small * diagonal
+        };
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let space = &mut self.space;
