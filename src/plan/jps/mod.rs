@@ -73,6 +73,8 @@ pub struct Jps {
     table: Option<JumpTable>,
     /// The grid version whose table was built and found not worth keeping.
     declined: Option<(u64, u64)>,
+    /// The jump points an expansion finds, in the order found, relaxed after its scans.
+    successors: Vec<(i32, i32)>,
 }
 
 impl Jps {
@@ -353,7 +355,7 @@ impl Jps {
         };
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
-        let space = &mut self.space;
+        let (space, successors) = (&mut self.space, &mut self.successors);
         // The longest jump crosses the grid.
         space.begin(spec.len(), octile(spec.cols(), spec.rows()));
         let si = spec.index(start);
@@ -385,19 +387,25 @@ impl Jps {
                 }
             };
             walk.directions(x, y, dx, dy, &mut dirs);
-            let mut relax = |jx: i32, jy: i32| {
+            // Found first, then relaxed in the same order (the scans read no search state, so
+            // it is the same search): the diagonal walk's loop then holds only its jumps, and
+            // the relaxing is one inlined loop rather than a call per jump point, which cost a
+            // quarter of its instructions in saving registers and reloading what it captured.
+            successors.clear();
+            let mut found = |jx: i32, jy: i32| successors.push((jx, jy));
+            for &(ex, ey) in dirs.as_slice() {
+                if ex != 0 && ey != 0 {
+                    walk.diagonal(x, y, ex, ey, &mut found);
+                } else if let Some((jx, jy)) = walk.successor(x, y, ex, ey) {
+                    found(jx, jy);
+                }
+            }
+            for &(jx, jy) in successors.iter() {
                 let ji = index(jx, jy);
                 let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y)));
                 if g_next < space.g(ji) {
                     space.set(ji, g_next, ui as u32);
                     space.push(Open { f: g_next.saturating_add(h(jx, jy)), index: ji as u32 }, f);
-                }
-            };
-            for &(ex, ey) in dirs.as_slice() {
-                if ex != 0 && ey != 0 {
-                    walk.diagonal(x, y, ex, ey, &mut relax);
-                } else if let Some((jx, jy)) = walk.successor(x, y, ex, ey) {
-                    relax(jx, jy);
                 }
             }
         }
