@@ -111,10 +111,13 @@ pub fn peer_astar(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<f64> 
         })
     };
     let heuristic = |c: &Cell| {
-        let (dx, dy) = (c.col.abs_diff(goal.col) as u64, c.row.abs_diff(goal.row) as u64);
-        let (big, small) = (dx.max(dy), dx.min(dy));
         // Rounded down so that it never overestimates the peer's own costs.
-        (big - small) * PEER_STRAIGHT + small * PEER_DIAGONAL
+        crate::plan::cost::octile_ticks(
+            c.col.abs_diff(goal.col),
+            c.row.abs_diff(goal.row),
+            PEER_STRAIGHT,
+            PEER_DIAGONAL,
+        )
     };
     pathfinding::prelude::astar(&start, successors, heuristic, |c| *c == goal)
         .map(|(_, cost)| cost as f64 / PEER_STRAIGHT as f64)

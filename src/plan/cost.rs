@@ -167,9 +167,16 @@ impl LengthTicks {
     /// cost.
     #[inline(always)]
     pub fn octile(self, dx: u32, dy: u32) -> u64 {
-        let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
-        (big - small) * self.straight + small * self.diagonal
+        octile_ticks(dx, dy, self.straight, self.diagonal)
     }
+}
+
+/// The cost of `dx` columns and `dy` rows by the cheapest straight and diagonal run, each move
+/// costing `straight` or `diagonal`: the octile distance in whatever units those are.
+#[inline(always)]
+pub fn octile_ticks(dx: u32, dy: u32, straight: u64, diagonal: u64) -> u64 {
+    let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
+    (big - small) * straight + small * diagonal
 }
 
 /// What a move cost is made of: ticks or floats.

@@ -77,10 +77,9 @@ impl Heuristic {
         let carries = model.carries_length();
         let length = if carries { steps.length } else { super::cost::LengthTicks::NONE };
         let (straight, diagonal) = (steps.straight - length.straight, steps.diagonal - length.diagonal);
-        let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
         let cost = match self {
-            Heuristic::Chebyshev => big * straight,
-            Heuristic::Octile => (big - small) * straight + small * diagonal,
+            Heuristic::Chebyshev => dx.max(dy) as u64 * straight,
+            Heuristic::Octile => super::cost::octile_ticks(dx, dy, straight, diagonal),
             Heuristic::Zero => 0,
             // Non-negative, so the cast's truncation is the floor (without a call to libm's
             // `floor`, which the baseline x86-64 target has no instruction for).

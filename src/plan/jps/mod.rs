@@ -349,10 +349,7 @@ impl Jps {
         // into the diagonal walk, re-read and re-tested it on every call.
         let (straight, diagonal) = (ticks.straight, ticks.diagonal);
         debug_assert_eq!(ticks.length, super::cost::LengthTicks::NONE);
-        let octile = move |dx: u32, dy: u32| {
-            let (big, small) = (dx.max(dy) as u64, dx.min(dy) as u64);
-            (big - small) * straight + small * diagonal
-        };
+        let octile = move |dx: u32, dy: u32| super::cost::octile_ticks(dx, dy, straight, diagonal);
         let h = |x: i32, y: i32| octile(x.abs_diff(g_xy.0), y.abs_diff(g_xy.1));
         let index = |x: i32, y: i32| (y * spec.cols() as i32 + x) as usize;
         let (space, successors) = (&mut self.space, &mut self.successors);
