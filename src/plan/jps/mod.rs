@@ -157,77 +157,63 @@ impl Walk<'_> {
         self.bits.cols.scan(x, y, dy, goal).map(|y| (x, y))
     }
 
-    /// The successor of (x, y) in straight direction (dx, dy): the next jump point or the goal.
+    /// Hands `found` the successors of (x, y) reached moving (dx, dy) (zero at the start):
+    /// from the table when there is one ([`JumpTable::successors`]), else by scans, every
+    /// successor, the goal among them when a scan or ray passes it.
     #[inline]
-    fn successor(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
+    fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), found: &mut impl FnMut(i32, i32)) {
         match self.table {
-            Some(table) if Some((x, y)) != self.blocked_start => table.jump(x, y, dx, dy, self.goal),
-            _ if dy == 0 => self.scan_x(x + dx, y, dx),
-            _ => self.scan_y(x, y + dy, dy),
+            Some(table) if Some((x, y)) != self.blocked_start => table.successors(x, y, (dx, dy), self.goal, found),
+            // The table knows nothing of obstacles, so a blocked start scans.
+            _ => {
+                let mut dirs = Directions::default();
+                self.directions(x, y, dx, dy, &mut dirs);
+                for &(ex, ey) in dirs.as_slice() {
+                    if ex != 0 && ey != 0 {
+                        self.diagonal(x, y, ex, ey, found);
+                    } else if let Some((jx, jy)) = self.straight(x, y, ex, ey) {
+                        found(jx, jy);
+                    }
+                }
+            }
         }
     }
 
-    /// Walks the diagonal ray from (x, y) in direction (dx, dy) and hands `found` what the
-    /// straight scans from each of its cells find (jump points, or the goal), and the goal if
-    /// the ray meets it. The ray's own turning points are not queued (Harabor & Grastien's
+    /// The scan from (x, y) in straight direction (dx, dy): the next jump point or the goal.
+    #[inline]
+    fn straight(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
+        if dy == 0 { self.scan_x(x + dx, y, dx) } else { self.scan_y(x, y + dy, dy) }
+    }
+
+    /// Walks the diagonal ray from (x, y) in direction (dx, dy) by scans and hands `found` what
+    /// the straight scans from each of its cells find (jump points, or the goal), and the goal
+    /// if the ray meets it. The ray's own turning points are not queued (Harabor & Grastien's
     /// "jps2", ICAPS 2014): expanding one would only run those same scans and go on along the
     /// diagonal, and skipping the queue halves the nodes a search pushes and pops. A node found
-    /// so is reached diagonally, then straight: see [`arrival`].
+    /// so is reached diagonally, then straight: see [`arrival`]. [`JumpTable::successors`] walks
+    /// the same ray by the table.
     fn diagonal(&self, x: i32, y: i32, dx: i32, dy: i32, found: &mut impl FnMut(i32, i32)) {
-        match self.table {
-            Some(table) => {
-                // A turning point of the ray, or where it crosses the goal's row or column.
-                let mut turn = |jx: i32, jy: i32| {
-                    for (sx, sy) in [(dx, 0), (0, dy)] {
-                        if let Some((fx, fy)) = table.jump(jx, jy, sx, sy, self.goal) {
-                            found(fx, fy);
-                        }
-                    }
-                };
-                let (mut cx, mut cy) = (x, y);
-                if Some((x, y)) == self.blocked_start {
-                    // The ray's first cell is free (checked by `directions`), and the table
-                    // takes over from it.
-                    (cx, cy) = (x + dx, y + dy);
-                    if (cx, cy) == self.goal {
-                        found(cx, cy);
-                        return;
-                    }
-                    turn(cx, cy);
-                }
-                while let Some((jx, jy)) = table.jump(cx, cy, dx, dy, self.goal) {
-                    if (jx, jy) == self.goal {
-                        found(jx, jy);
-                        return;
-                    }
-                    turn(jx, jy);
-                    (cx, cy) = (jx, jy);
-                }
+        // The first move was checked by `directions`.
+        let (mut cx, mut cy) = (x + dx, y + dy);
+        loop {
+            if !self.free(cx, cy) {
+                return;
             }
-            _ => {
-                // The first move was checked by `directions`.
-                let (mut cx, mut cy) = (x + dx, y + dy);
-                loop {
-                    if !self.free(cx, cy) {
-                        return;
-                    }
-                    if (cx, cy) == self.goal {
-                        found(cx, cy);
-                        return;
-                    }
-                    if let Some((fx, fy)) = self.scan_x(cx + dx, cy, dx) {
-                        found(fx, fy);
-                    }
-                    if let Some((fx, fy)) = self.scan_y(cx, cy + dy, dy) {
-                        found(fx, fy);
-                    }
-                    if !(self.free(cx + dx, cy) && self.free(cx, cy + dy)) {
-                        return;
-                    }
-                    cx += dx;
-                    cy += dy;
-                }
+            if (cx, cy) == self.goal {
+                found(cx, cy);
+                return;
             }
+            if let Some((fx, fy)) = self.scan_x(cx + dx, cy, dx) {
+                found(fx, fy);
+            }
+            if let Some((fx, fy)) = self.scan_y(cx, cy + dy, dy) {
+                found(fx, fy);
+            }
+            if !(self.free(cx + dx, cy) && self.free(cx, cy + dy)) {
+                return;
+            }
+            cx += dx;
+            cy += dy;
         }
     }
 
@@ -280,19 +266,19 @@ impl Walk<'_> {
 /// The directions to scan from a node, at most eight: on the stack, since a query on a small
 /// map expands a node or two and its allocations were a third of its time (arena).
 #[derive(Debug, Default)]
-struct Directions {
+pub(super) struct Directions {
     dirs: [(i32, i32); 8],
     len: usize,
 }
 
 impl Directions {
     #[inline]
-    fn push(&mut self, d: (i32, i32)) {
+    pub(super) fn push(&mut self, d: (i32, i32)) {
         self.dirs[self.len] = d;
         self.len += 1;
     }
 
-    fn as_slice(&self) -> &[(i32, i32)] {
+    pub(super) fn as_slice(&self) -> &[(i32, i32)] {
         &self.dirs[..self.len]
     }
 }
@@ -359,7 +345,6 @@ impl Jps {
         space.set(si, 0, u32::MAX);
         space.push_start(Open { f: h(start.col as i32, start.row as i32), index: si as u32 });
         let mut expanded = 0;
-        let mut dirs = Directions::default();
         let goal_i = spec.index(goal);
         while let Some(Open { f, index: ui }) = space.pop() {
             let ui = ui as usize;
@@ -383,20 +368,12 @@ impl Jps {
                     arrival(x - px, y - py)
                 }
             };
-            walk.directions(x, y, dx, dy, &mut dirs);
             // Found first, then relaxed in the same order (the scans read no search state, so
             // it is the same search): the diagonal walk's loop then holds only its jumps, and
             // the relaxing is one inlined loop rather than a call per jump point, which cost a
             // quarter of its instructions in saving registers and reloading what it captured.
             successors.clear();
-            let mut found = |jx: i32, jy: i32| successors.push((jx, jy));
-            for &(ex, ey) in dirs.as_slice() {
-                if ex != 0 && ey != 0 {
-                    walk.diagonal(x, y, ex, ey, &mut found);
-                } else if let Some((jx, jy)) = walk.successor(x, y, ex, ey) {
-                    found(jx, jy);
-                }
-            }
+            walk.successors(x, y, (dx, dy), &mut |jx, jy| successors.push((jx, jy)));
             for &(jx, jy) in successors.iter() {
                 let ji = index(jx, jy);
                 let g_next = g.saturating_add(octile(jx.abs_diff(x), jy.abs_diff(y)));

@@ -5,9 +5,10 @@
 //! cell goes: `d > 0` when it stops at a jump point `d` moves away, `d <= 0` when it runs into a
 //! wall after `-d` legal moves. Both are found by one dynamic-programming pass per direction, each
 //! cell's value from its neighbour's one step further along. The goal is not in the table (it
-//! changes with every query); [`JumpTable::jump`] checks whether the goal lies within a jump's
-//! reach instead.
+//! changes with every query): [`JumpTable::sees`] walks the table toward it once per expansion
+//! instead, so that a jump is a read and a test.
 
+use super::Directions;
 use crate::grid::OccupancyGrid;
 
 /// The table entry of a direction (east, north, west, south, then north-east, north-west,
@@ -188,28 +189,128 @@ impl JumpTable {
         if next > 0 { next + 1 } else { next - 1 }
     }
 
-    /// The successor of free cell `(x, y)` in direction `(dx, dy)`: the goal when the jump
-    /// passes it, for a diagonal jump the cell where it meets the goal's row or column (a
-    /// straight jump from there may reach the goal), else the jump point, if any.
+    /// Hands `found` the successors of free cell `(x, y)`, reached moving `(dx, dy)` (zero at
+    /// the start): only the goal when it is in sight along one of the directions to jump in
+    /// (any path through the other successors is no shorter, and the search ends with it),
+    /// else the jump points. Everything from the cell's one record: a direction's first move
+    /// is legal where its distance is not 0, which answers for the cells around as well.
     #[inline]
-    pub(super) fn jump(&self, x: i32, y: i32, dx: i32, dy: i32, goal: (i32, i32)) -> Option<(i32, i32)> {
-        let d = self.at(x, y)[slot(dx, dy)] as i32;
-        let reach = d.abs();
-        // Moves toward the goal along each axis of the direction.
-        let (gx, gy) = ((goal.0 - x) * dx, (goal.1 - y) * dy);
-        if dx == 0 {
-            if goal.0 == x && gy > 0 && gy <= reach {
-                return Some(goal);
-            }
-        } else if dy == 0 {
-            if goal.1 == y && gx > 0 && gx <= reach {
-                return Some(goal);
-            }
-        } else if gx > 0 && gy > 0 && gx.min(gy) <= reach {
-            let k = gx.min(gy);
-            return Some((x + k * dx, y + k * dy));
+    pub(super) fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), goal: (i32, i32), found: &mut impl FnMut(i32, i32)) {
+        let record = *self.at(x, y);
+        let mut dirs = Directions::default();
+        directions(&record, dx, dy, &mut dirs);
+        let toward = ((goal.0 - x).signum(), (goal.1 - y).signum());
+        if dirs.as_slice().contains(&toward) && self.sees(x, y, goal) {
+            found(goal.0, goal.1);
+            return;
         }
+        for &(ex, ey) in dirs.as_slice() {
+            let d = record[slot(ex, ey)] as i32;
+            if d <= 0 {
+                // A wall within reach (the directions' first moves are legal, so d < 0).
+                continue;
+            }
+            let (jx, jy) = (x + d * ex, y + d * ey);
+            if ex != 0 && ey != 0 {
+                self.ray(jx, jy, ex, ey, found);
+            } else {
+                found(jx, jy);
+            }
+        }
+    }
+
+    /// The jump point a jump from free cell `(x, y)` in direction `(dx, dy)` stops at, if any.
+    #[inline(always)]
+    fn jump(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
+        let d = self.at(x, y)[slot(dx, dy)] as i32;
         (d > 0).then(|| (x + d * dx, y + d * dy))
+    }
+
+    /// Walks a diagonal ray in direction `(dx, dy)` from its first turning point `(x, y)` on,
+    /// handing `found` the jump points that its turning points' straight jumps stop at, the
+    /// horizontal one first. The turning points are not queued ("jps2": see the module).
+    #[inline]
+    fn ray(&self, x: i32, y: i32, dx: i32, dy: i32, found: &mut impl FnMut(i32, i32)) {
+        let mut turn = Some((x, y));
+        while let Some((tx, ty)) = turn {
+            // One of its straight jumps, or both, stops at a jump point.
+            if let Some((fx, fy)) = self.jump(tx, ty, dx, 0) {
+                found(fx, fy);
+            }
+            if let Some((fx, fy)) = self.jump(tx, ty, 0, dy) {
+                found(fx, fy);
+            }
+            turn = self.jump(tx, ty, dx, dy);
+        }
+    }
+
+    /// Whether `goal` is in sight of free cell `(x, y)`: reached by the octile run toward it,
+    /// diagonal moves first (through any turning points) and then straight ones with no jump
+    /// point before it. That run is the one way to the goal that JPS's canonical order lets a
+    /// node's successors take, so when it is open the goal is the only successor worth queueing
+    /// (warthog's `jump_target`). A jump point on the straight part leaves the goal to be found
+    /// from there, as the search always did: two paths of one cost can differ in shape, and
+    /// this keeps the plans it returned.
+    pub(super) fn sees(&self, x: i32, y: i32, goal: (i32, i32)) -> bool {
+        let (gx, gy) = (goal.0 - x, goal.1 - y);
+        let (sx, sy) = (gx.signum(), gy.signum());
+        let k = gx.abs().min(gy.abs());
+        // The diagonal part, jump by jump, until a jump reaches `k` or a wall stops it short.
+        let (mut cx, mut cy, mut left) = (x, y, k);
+        while left > 0 {
+            let d = self.at(cx, cy)[slot(sx, sy)] as i32;
+            if d <= 0 && -d < left {
+                return false;
+            }
+            left -= d.abs();
+            (cx, cy) = (cx + d * sx, cy + d * sy);
+        }
+        let rest = gx.abs().max(gy.abs()) - k;
+        let (ax, ay) = if gx.abs() > gy.abs() { (sx, 0) } else { (0, sy) };
+        rest == 0 || self.at(x + k * sx, y + k * sy)[slot(ax, ay)].unsigned_abs() as i32 >= rest
+    }
+}
+
+/// The directions to jump in from a free cell reached moving `(dx, dy)` (zero at the start),
+/// from the cell's record, in the order [`Walk::directions`](super::Walk) finds them by the
+/// grid's bits (the order decides which of two plans of one cost a search returns). A legal
+/// first move stands for the cells it needs free: a straight one for the cell ahead, a
+/// diagonal one for that cell and the two beside it. So a straight arrival's side is forced
+/// when its straight move is legal and the diagonal move back past it is not: the cell behind
+/// the node is free (the node was reached through it), so the cell behind the side is blocked.
+#[inline(always)]
+fn directions(record: &[i16; 8], dx: i32, dy: i32, out: &mut Directions) {
+    let legal = |ex: i32, ey: i32| record[slot(ex, ey)] != 0;
+    if dx == 0 && dy == 0 {
+        for (ex, ey) in [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)] {
+            if legal(ex, ey) {
+                out.push((ex, ey));
+            }
+        }
+    } else if dx != 0 && dy != 0 {
+        if legal(0, dy) {
+            out.push((0, dy));
+        }
+        if legal(dx, 0) {
+            out.push((dx, 0));
+        }
+        if legal(dx, dy) {
+            out.push((dx, dy));
+        }
+    } else {
+        let (sx, sy) = (dy, dx); // a perpendicular
+        for side in [1, -1] {
+            let (px, py) = (sx * side, sy * side);
+            if legal(px, py) && !legal(px - dx, py - dy) {
+                out.push((px, py));
+                if legal(dx + px, dy + py) {
+                    out.push((dx + px, dy + py));
+                }
+            }
+        }
+        if legal(dx, dy) {
+            out.push((dx, dy));
+        }
     }
 }
 
