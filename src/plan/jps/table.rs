@@ -8,7 +8,6 @@
 //! changes with every query): [`JumpTable::sees`] walks the table toward it once per expansion
 //! instead, so that a jump is a read and a test.
 
-use super::Directions;
 use crate::grid::OccupancyGrid;
 
 /// The table entry of a direction (east, north, west, south, then north-east, north-west,
@@ -18,6 +17,30 @@ const SLOT: [usize; 9] = [6, 3, 7, 2, usize::MAX, 0, 5, 1, 4];
 #[inline(always)]
 const fn slot(dx: i32, dy: i32) -> usize {
     SLOT[(dx + 1 + 3 * (dy + 1)) as usize]
+}
+
+/// The direction of each slot: `DIRECTION[slot(dx, dy)] == (dx, dy)`.
+const DIRECTION: [(i32, i32); 8] = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
+
+/// The slots to jump in from a node, in order: on the stack, like [`Directions`](super::Directions),
+/// but slots, so that a jump indexes the record without looking its direction's slot up.
+#[derive(Debug, Default)]
+struct Slots {
+    slots: [u8; 8],
+    len: usize,
+}
+
+impl Slots {
+    #[inline(always)]
+    fn push(&mut self, (dx, dy): (i32, i32)) {
+        self.slots[self.len] = slot(dx, dy) as u8;
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn as_slice(&self) -> &[u8] {
+        &self.slots[..self.len]
+    }
 }
 
 // The slots by name.
@@ -197,19 +220,20 @@ impl JumpTable {
     #[inline]
     pub(super) fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), goal: (i32, i32), found: &mut impl FnMut(i32, i32)) {
         let record = *self.at(x, y);
-        let mut dirs = Directions::default();
+        let mut dirs = Slots::default();
         directions(&record, dx, dy, &mut dirs);
-        let toward = ((goal.0 - x).signum(), (goal.1 - y).signum());
+        let toward = slot((goal.0 - x).signum(), (goal.1 - y).signum()) as u8;
         if dirs.as_slice().contains(&toward) && self.sees(x, y, goal) {
             found(goal.0, goal.1);
             return;
         }
-        for &(ex, ey) in dirs.as_slice() {
-            let d = record[slot(ex, ey)] as i32;
+        for &s in dirs.as_slice() {
+            let d = record[s as usize] as i32;
             if d <= 0 {
                 // A wall within reach (the directions' first moves are legal, so d < 0).
                 continue;
             }
+            let (ex, ey) = DIRECTION[s as usize];
             let (jx, jy) = (x + d * ex, y + d * ey);
             if ex != 0 && ey != 0 {
                 self.ray(jx, jy, ex, ey, found);
@@ -219,28 +243,27 @@ impl JumpTable {
         }
     }
 
-    /// The jump point a jump from free cell `(x, y)` in direction `(dx, dy)` stops at, if any.
-    #[inline(always)]
-    fn jump(&self, x: i32, y: i32, dx: i32, dy: i32) -> Option<(i32, i32)> {
-        let d = self.at(x, y)[slot(dx, dy)] as i32;
-        (d > 0).then(|| (x + d * dx, y + d * dy))
-    }
-
     /// Walks a diagonal ray in direction `(dx, dy)` from its first turning point `(x, y)` on,
     /// handing `found` the jump points that its turning points' straight jumps stop at, the
     /// horizontal one first. The turning points are not queued ("jps2": see the module).
     #[inline]
     fn ray(&self, x: i32, y: i32, dx: i32, dy: i32, found: &mut impl FnMut(i32, i32)) {
-        let mut turn = Some((x, y));
-        while let Some((tx, ty)) = turn {
+        let (diagonal, horizontal, vertical) = (slot(dx, dy), slot(dx, 0), slot(0, dy));
+        let (mut tx, mut ty) = (x, y);
+        loop {
             // One of its straight jumps, or both, stops at a jump point.
-            if let Some((fx, fy)) = self.jump(tx, ty, dx, 0) {
-                found(fx, fy);
+            let record = self.at(tx, ty);
+            let (h, v, d) = (record[horizontal] as i32, record[vertical] as i32, record[diagonal] as i32);
+            if h > 0 {
+                found(tx + h * dx, ty);
             }
-            if let Some((fx, fy)) = self.jump(tx, ty, 0, dy) {
-                found(fx, fy);
+            if v > 0 {
+                found(tx, ty + v * dy);
             }
-            turn = self.jump(tx, ty, dx, dy);
+            if d <= 0 {
+                return;
+            }
+            (tx, ty) = (tx + d * dx, ty + d * dy);
         }
     }
 
@@ -278,39 +301,54 @@ impl JumpTable {
 /// diagonal one for that cell and the two beside it. So a straight arrival's side is forced
 /// when its straight move is legal and the diagonal move back past it is not: the cell behind
 /// the node is free (the node was reached through it), so the cell behind the side is blocked.
+///
+/// One arm per arrival, each with its direction as constants: the slots are then constants
+/// too, where looking them up had been a ninth of the instructions on maze512-32-0.
 #[inline(always)]
-fn directions(record: &[i16; 8], dx: i32, dy: i32, out: &mut Directions) {
-    let legal = |ex: i32, ey: i32| record[slot(ex, ey)] != 0;
-    if dx == 0 && dy == 0 {
-        for (ex, ey) in [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)] {
-            if legal(ex, ey) {
-                out.push((ex, ey));
-            }
-        }
-    } else if dx != 0 && dy != 0 {
-        if legal(0, dy) {
-            out.push((0, dy));
-        }
-        if legal(dx, 0) {
-            out.push((dx, 0));
-        }
-        if legal(dx, dy) {
-            out.push((dx, dy));
-        }
-    } else {
-        let (sx, sy) = (dy, dx); // a perpendicular
-        for side in [1, -1] {
-            let (px, py) = (sx * side, sy * side);
-            if legal(px, py) && !legal(px - dx, py - dy) {
-                out.push((px, py));
-                if legal(dx + px, dy + py) {
-                    out.push((dx + px, dy + py));
+fn directions(record: &[i16; 8], dx: i32, dy: i32, out: &mut Slots) {
+    match (dx, dy) {
+        (0, 0) => {
+            for (ex, ey) in [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)] {
+                if record[slot(ex, ey)] != 0 {
+                    out.push((ex, ey));
                 }
             }
         }
-        if legal(dx, dy) {
-            out.push((dx, dy));
+        (1, 1) => after_diagonal(record, 1, 1, out),
+        (-1, 1) => after_diagonal(record, -1, 1, out),
+        (-1, -1) => after_diagonal(record, -1, -1, out),
+        (1, -1) => after_diagonal(record, 1, -1, out),
+        (1, 0) => after_straight(record, 1, 0, out),
+        (0, 1) => after_straight(record, 0, 1, out),
+        (-1, 0) => after_straight(record, -1, 0, out),
+        _ => after_straight(record, 0, -1, out),
+    }
+}
+
+#[inline(always)]
+fn after_diagonal(record: &[i16; 8], dx: i32, dy: i32, out: &mut Slots) {
+    for (ex, ey) in [(0, dy), (dx, 0), (dx, dy)] {
+        if record[slot(ex, ey)] != 0 {
+            out.push((ex, ey));
         }
+    }
+}
+
+#[inline(always)]
+fn after_straight(record: &[i16; 8], dx: i32, dy: i32, out: &mut Slots) {
+    let legal = |ex: i32, ey: i32| record[slot(ex, ey)] != 0;
+    let (sx, sy) = (dy, dx); // a perpendicular
+    for side in [1, -1] {
+        let (px, py) = (sx * side, sy * side);
+        if legal(px, py) && !legal(px - dx, py - dy) {
+            out.push((px, py));
+            if legal(dx + px, dy + py) {
+                out.push((dx + px, dy + py));
+            }
+        }
+    }
+    if legal(dx, dy) {
+        out.push((dx, dy));
     }
 }
 
