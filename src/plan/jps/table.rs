@@ -28,13 +28,23 @@ const DIRECTION: [(i32, i32); 8] = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-
 struct Slots {
     slots: [u8; 8],
     len: usize,
+    /// Bit `s` set for each slot `s` held: whether a direction is among them, in one test
+    /// (the slice's `contains` went through `memchr`: 0.9 % of maze512-32-0's instructions).
+    held: u8,
 }
 
 impl Slots {
     #[inline(always)]
     fn push(&mut self, (dx, dy): (i32, i32)) {
-        self.slots[self.len] = slot(dx, dy) as u8;
+        let s = slot(dx, dy);
+        self.slots[self.len] = s as u8;
         self.len += 1;
+        self.held |= 1 << s;
+    }
+
+    #[inline(always)]
+    fn holds(&self, s: usize) -> bool {
+        self.held & (1 << s) != 0
     }
 
     #[inline(always)]
@@ -222,8 +232,7 @@ impl JumpTable {
         let record = *self.at(x, y);
         let mut dirs = Slots::default();
         directions(&record, dx, dy, &mut dirs);
-        let toward = slot((goal.0 - x).signum(), (goal.1 - y).signum()) as u8;
-        if dirs.as_slice().contains(&toward) && self.sees(x, y, goal) {
+        if dirs.holds(slot((goal.0 - x).signum(), (goal.1 - y).signum())) && self.sees(x, y, goal) {
             found(goal.0, goal.1);
             return;
         }
