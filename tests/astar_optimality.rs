@@ -95,11 +95,15 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: common::cases(300), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// JPS finds A*'s cost under the Moving AI rule, scanning or with its jump table, and its
-    /// unfolded path is legal.
+    /// unfolded path is legal; scanning and the table return the same cells (the table is a
+    /// speed-up, and one that picked another path of the same cost would move plans).
     #[test]
     fn jps_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
         let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
         let reference = reference_plan(&grid, model, start, goal);
+        let scanned = Jps::with_precompute(Precompute::Never).plan(&grid, start, goal).ok().map(|p| p.cells);
+        let tabled = Jps::with_precompute(Precompute::Always).plan(&grid, start, goal).ok().map(|p| p.cells);
+        prop_assert_eq!(scanned, tabled, "scanning and the table differ\n{}", grid);
         for precompute in [Precompute::Never, Precompute::Always] {
             let result = Jps::with_precompute(precompute).plan(&grid, start, goal);
             match (reference, result) {
