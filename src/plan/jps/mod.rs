@@ -163,7 +163,9 @@ impl Walk<'_> {
     #[inline]
     fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), found: &mut impl FnMut(i32, i32)) {
         match self.table {
-            Some(table) if Some((x, y)) != self.blocked_start => table.successors(x, y, (dx, dy), self.goal, found),
+            Some(table) if Some((x, y)) != self.blocked_start => {
+                table.successors(x, y, (dx, dy), self.goal, found)
+            }
             // The table knows nothing of obstacles, so a blocked start scans.
             _ => {
                 let mut dirs = Directions::default();

@@ -228,7 +228,14 @@ impl JumpTable {
     /// else the jump points. Everything from the cell's one record: a direction's first move
     /// is legal where its distance is not 0, which answers for the cells around as well.
     #[inline]
-    pub(super) fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), goal: (i32, i32), found: &mut impl FnMut(i32, i32)) {
+    pub(super) fn successors(
+        &self,
+        x: i32,
+        y: i32,
+        (dx, dy): (i32, i32),
+        goal: (i32, i32),
+        found: &mut impl FnMut(i32, i32),
+    ) {
         let record = *self.at(x, y);
         let mut dirs = Slots::default();
         directions(&record, dx, dy, &mut dirs);
