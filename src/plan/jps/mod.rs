@@ -268,19 +268,19 @@ impl Walk<'_> {
 /// The directions to scan from a node, at most eight: on the stack, since a query on a small
 /// map expands a node or two and its allocations were a third of its time (arena).
 #[derive(Debug, Default)]
-pub(super) struct Directions {
+struct Directions {
     dirs: [(i32, i32); 8],
     len: usize,
 }
 
 impl Directions {
     #[inline]
-    pub(super) fn push(&mut self, d: (i32, i32)) {
+    fn push(&mut self, d: (i32, i32)) {
         self.dirs[self.len] = d;
         self.len += 1;
     }
 
-    pub(super) fn as_slice(&self) -> &[(i32, i32)] {
+    fn as_slice(&self) -> &[(i32, i32)] {
         &self.dirs[..self.len]
     }
 }

@@ -22,7 +22,7 @@ const fn slot(dx: i32, dy: i32) -> usize {
 /// The direction of each slot: `DIRECTION[slot(dx, dy)] == (dx, dy)`.
 const DIRECTION: [(i32, i32); 8] = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
 
-/// The slots to jump in from a node, in order: on the stack, like [`Directions`](super::Directions),
+/// The slots to jump in from a node, in order: on the stack, like the scans' list of directions,
 /// but slots, so that a jump indexes the record without looking its direction's slot up.
 #[derive(Debug, Default)]
 struct Slots {
@@ -290,7 +290,7 @@ impl JumpTable {
     /// (warthog's `jump_target`). A jump point on the straight part leaves the goal to be found
     /// from there, as the search always did: two paths of one cost can differ in shape, and
     /// this keeps the plans it returned.
-    pub(super) fn sees(&self, x: i32, y: i32, goal: (i32, i32)) -> bool {
+    fn sees(&self, x: i32, y: i32, goal: (i32, i32)) -> bool {
         let (gx, gy) = (goal.0 - x, goal.1 - y);
         let (sx, sy) = (gx.signum(), gy.signum());
         let k = gx.abs().min(gy.abs());
@@ -311,7 +311,7 @@ impl JumpTable {
 }
 
 /// The directions to jump in from a free cell reached moving `(dx, dy)` (zero at the start),
-/// from the cell's record, in the order [`Walk::directions`](super::Walk) finds them by the
+/// from the cell's record, in the order the scans' `Walk::directions` finds them by the
 /// grid's bits (the order decides which of two plans of one cost a search returns). A legal
 /// first move stands for the cells it needs free: a straight one for the cell ahead, a
 /// diagonal one for that cell and the two beside it. So a straight arrival's side is forced
