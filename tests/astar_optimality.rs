@@ -122,6 +122,21 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(4000), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// From a blocked start (noise can put a robot there) scanning and the table return the same
+    /// cells too (4,000 cases: a grid that tells them apart is rare): the table's forced-neighbour test, which takes the cell behind a node to be
+    /// free, does not hold beside it.
+    #[test]
+    fn jps_from_a_blocked_start_plans_the_same_cells_with_its_table((mut grid, start, goal) in random_grid()) {
+        grid.set(start, CellState::Occupied);
+        let scanned = Jps::with_precompute(Precompute::Never).plan(&grid, start, goal).ok().map(|p| p.cells);
+        let tabled = Jps::with_precompute(Precompute::Always).plan(&grid, start, goal).ok().map(|p| p.cells);
+        prop_assert_eq!(scanned, tabled, "scanning and the table differ\n{}", grid);
+    }
+}
+
 /// Two queries of the same planner on `grid` (the second may read a jump table) cost what the
 /// reference says.
 fn jps_agrees_twice(

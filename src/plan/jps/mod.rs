@@ -163,10 +163,12 @@ impl Walk<'_> {
     #[inline]
     fn successors(&self, x: i32, y: i32, (dx, dy): (i32, i32), found: &mut impl FnMut(i32, i32)) {
         match self.table {
-            Some(table) if Some((x, y)) != self.blocked_start => {
+            // The table knows nothing of obstacles, and its forced-neighbour test takes the cell
+            // behind a node to be free (the node was reached through it): so the blocked start,
+            // the cell behind itself, and a node entered straight from it scan.
+            Some(table) if Some((x - dx, y - dy)) != self.blocked_start => {
                 table.successors(x, y, (dx, dy), self.goal, found)
             }
-            // The table knows nothing of obstacles, so a blocked start scans.
             _ => {
                 let mut dirs = Directions::default();
                 self.directions(x, y, dx, dy, &mut dirs);
