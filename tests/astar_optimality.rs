@@ -101,11 +101,11 @@ proptest! {
     fn jps_cost_equals_dijkstra((grid, start, goal) in random_grid()) {
         let model = gridnav::plan::CostModel::Octile { corner_cutting: false };
         let reference = reference_plan(&grid, model, start, goal);
-        let scanned = Jps::with_precompute(Precompute::Never).plan(&grid, start, goal).ok().map(|p| p.cells);
-        let tabled = Jps::with_precompute(Precompute::Always).plan(&grid, start, goal).ok().map(|p| p.cells);
-        prop_assert_eq!(scanned, tabled, "scanning and the table differ\n{}", grid);
-        for precompute in [Precompute::Never, Precompute::Always] {
-            let result = Jps::with_precompute(precompute).plan(&grid, start, goal);
+        let [scanned, tabled] =
+            [Precompute::Never, Precompute::Always].map(|p| Jps::with_precompute(p).plan(&grid, start, goal));
+        let cells = |r: &Result<gridnav::plan::Plan, _>| r.as_ref().ok().map(|p| p.cells.clone());
+        prop_assert_eq!(cells(&scanned), cells(&tabled), "scanning and the table differ\n{}", grid);
+        for (precompute, result) in [(Precompute::Never, scanned), (Precompute::Always, tabled)] {
             match (reference, result) {
                 (None, Err(_)) => {}
                 (Some((best, shortest)), Ok(plan)) => {

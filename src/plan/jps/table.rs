@@ -323,13 +323,8 @@ impl JumpTable {
 #[inline(always)]
 fn directions(record: &[i16; 8], dx: i32, dy: i32, out: &mut Slots) {
     match (dx, dy) {
-        (0, 0) => {
-            for (ex, ey) in [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)] {
-                if record[slot(ex, ey)] != 0 {
-                    out.push((ex, ey));
-                }
-            }
-        }
+        // Every legal first move, in slot order (straight ones first).
+        (0, 0) => DIRECTION.iter().zip(record).filter(|&(_, &d)| d != 0).for_each(|(&e, _)| out.push(e)),
         (1, 1) => after_diagonal(record, 1, 1, out),
         (-1, 1) => after_diagonal(record, -1, 1, out),
         (-1, -1) => after_diagonal(record, -1, -1, out),
