@@ -6,7 +6,7 @@ mod common;
 
 use common::{MODELS, reference_cost, reference_plan, same_cost, same_length, ties_by_length};
 use gridnav::grid::{Cell, CellState, GridSpec, OccupancyGrid};
-use gridnav::plan::{AStar, Heuristic, Jps, Planner, Precompute, path_cost};
+use gridnav::plan::{AStar, CostModel, GoalFloor, Heuristic, Jps, Planner, Precompute, path_cost};
 use proptest::prelude::*;
 
 fn random_grid() -> impl Strategy<Value = (OccupancyGrid, Cell, Cell)> {
@@ -68,6 +68,44 @@ proptest! {
                         prop_assert!(walked.is_some_and(|c| same_cost(c, plan.cost)), "{walked:?}");
                     }
                     (r, p) => prop_assert!(false, "{model:?} {h:?}: reference {r:?}, A* {p:?}\n{grid}"),
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: common::cases(160), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Under the costmap model A*'s estimate, the heuristic's plus the goal's cost floor, is
+    /// consistent in ticks on every allowed move (no more than the move's cost plus the estimate
+    /// beyond it) and 0 at the goal, at any reach: A* then expands each cell once and returns a
+    /// least-cost path (which the test above checks against Dijkstra).
+    #[test]
+    fn the_goal_floor_keeps_the_estimate_consistent((grid, start, goal) in random_grid()) {
+        let spec = *grid.spec();
+        let mut floor = GoalFloor::new();
+        for model in MODELS.into_iter().filter(|m| matches!(m, CostModel::Costmap { .. })) {
+            let ticks = model.step_ticks(&spec);
+            floor.build(&grid, goal, start.chebyshev(goal), ticks.per_cost_straight);
+            for h in Heuristic::ALL.into_iter().filter(|h| h.is_admissible_for(&model)) {
+                let estimate = |c: Cell| {
+                    let (dx, dy) = (c.col.abs_diff(goal.col), c.row.abs_diff(goal.row));
+                    h.ticks(&model, dx, dy, &ticks) + floor.at(dx.max(dy))
+                };
+                prop_assert_eq!(estimate(goal), 0);
+                for i in 0..spec.len() {
+                    let c = spec.cell(i);
+                    let moves = model.neighbours::<u64>(&grid, ticks, i, c.col as usize, c.row as usize);
+                    for (_, j, cost) in moves.iter() {
+                        let next = spec.cell(j);
+                        prop_assert!(
+                            estimate(c) <= cost + estimate(next),
+                            "{model:?} {h:?}: {c:?} -> {next:?}, {} > {cost} + {}\n{grid}",
+                            estimate(c),
+                            estimate(next)
+                        );
+                    }
                 }
             }
         }

@@ -9,6 +9,7 @@
 //! ([`open_list`](super::open_list)).
 
 use super::cost::Neighbours;
+use super::floor::GoalFloor;
 use super::open_list::{Open, OpenList};
 use super::{CostModel, Heuristic, MOVES, Plan, Planner};
 use crate::error::PlanError;
@@ -154,13 +155,22 @@ pub struct AStar {
     pub heuristic: Heuristic,
     space: SearchSpace,
     masks: Option<MoveMasks>,
+    /// The goal's cost floor under the costmap model, rebuilt for each query.
+    floor: GoalFloor,
     /// The grid version of the last query, so that a second query on it builds its masks.
     last: Option<(u64, u64)>,
 }
 
 impl AStar {
     pub fn new(model: CostModel, heuristic: Heuristic) -> Self {
-        AStar { model, heuristic, space: SearchSpace::new(), masks: None, last: None }
+        AStar {
+            model,
+            heuristic,
+            space: SearchSpace::new(),
+            masks: None,
+            floor: GoalFloor::new(),
+            last: None,
+        }
     }
 
     /// Brings the move masks up to `grid`'s version on its second query, under the models whose
@@ -205,10 +215,15 @@ impl Planner for AStar {
             return Err(PlanError::GoalOccupied(goal));
         }
         self.prepare(grid);
-        let (space, heuristic) = (&mut self.space, self.heuristic);
+        let graded = matches!(self.model, CostModel::Costmap { .. }) && self.heuristic != Heuristic::Zero;
+        if graded {
+            let per_cost = self.model.step_ticks(grid.spec()).per_cost_straight;
+            self.floor.build(grid, goal, start.chebyshev(goal), per_cost);
+        }
+        let (space, heuristic, floor) = (&mut self.space, self.heuristic, graded.then_some(&self.floor));
         let masks = self.masks.as_ref().map(|m| m.masks.as_slice());
         super::cost::per_move_rule!(self.model, |model| search(
-            model, heuristic, space, grid, start, goal, masks
+            model, heuristic, floor, space, grid, start, goal, masks
         ))
     }
 }
@@ -221,11 +236,14 @@ fn more_than_two(mask: u32) -> bool {
     once & once.wrapping_sub(1) != 0
 }
 
-/// A* from `start` to `goal` under `model`: inlined into each of [`AStar::plan`]'s arms.
+/// A* from `start` to `goal` under `model`: inlined into each of [`AStar::plan`]'s arms. The
+/// estimate is the heuristic's plus, where there is one (the costmap model), the goal's floor.
 #[inline(always)]
+#[expect(clippy::too_many_arguments, reason = "one call, inlined into each arm of the model's match")]
 fn search(
     model: CostModel,
     heuristic: Heuristic,
+    floor: Option<&GoalFloor>,
     space: &mut SearchSpace,
     grid: &OccupancyGrid,
     start: Cell,
@@ -234,7 +252,15 @@ fn search(
 ) -> Result<Plan, PlanError> {
     let spec = *grid.spec();
     let ticks = model.step_ticks(&spec);
-    let h = |c: Cell| heuristic.ticks(&model, c.col.abs_diff(goal.col), c.row.abs_diff(goal.row), &ticks);
+    let estimate = |dx: u32, dy: u32| {
+        let h = heuristic.ticks(&model, dx, dy, &ticks);
+        // Only the costmap model's arm has a floor, so the others' estimate is as it was.
+        match floor {
+            Some(floor) if matches!(model, CostModel::Costmap { .. }) => h + floor.at(dx.max(dy)),
+            _ => h,
+        }
+    };
+    let h = |c: Cell| estimate(c.col.abs_diff(goal.col), c.row.abs_diff(goal.row));
     space.begin(spec.len(), model.dearest_step_ticks(&spec));
     let start_i = spec.index(start);
     let goal_i = spec.index(goal);
@@ -275,7 +301,7 @@ fn search(
                 space.set(j, g_next, index);
                 let (dc, dr, _) = MOVES[k];
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
-                let h = heuristic.ticks(&model, c.abs_diff(goal.col), r.abs_diff(goal.row), &ticks);
+                let h = estimate(c.abs_diff(goal.col), r.abs_diff(goal.row));
                 let entry = Open { f: g_next.saturating_add(h), index: j as u32 };
                 space.push_near(entry, f, cols as usize, cells_read);
             }};

@@ -20,6 +20,7 @@
 mod astar;
 pub mod cost;
 pub mod escape;
+pub mod floor;
 pub mod heuristic;
 mod jps;
 pub mod online;
@@ -29,6 +30,7 @@ pub mod smooth;
 pub use astar::{AStar, SearchSpace};
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use escape::{Escape, escape};
+pub use floor::GoalFloor;
 pub use heuristic::Heuristic;
 pub use jps::{Jps, JumpPoints, MAX_TABLE_CELLS, MIN_REACH, Precompute};
 
