@@ -14,14 +14,17 @@ use super::Open;
 /// Buckets in the ring (a power of two).
 const LOG_RING: u32 = 8;
 const RING: usize = 1 << LOG_RING;
+/// Words of the mask of filled buckets.
+const WORDS: usize = RING / 64;
 
 #[derive(Debug, Clone)]
 pub(super) struct Ring {
     /// Bucket `q mod RING` holds the keys `f` with `f >> shift == q`, for `q` from `cur` to
     /// `cur + RING - 1`; the current one (`q == cur`) is sorted, largest first.
     ring: Vec<Vec<Open>>,
-    /// Bit `b` is set when bucket `b` is not empty.
-    filled: Vec<u64>,
+    /// Bit `b` is set when bucket `b` is not empty. An array: its length a constant, the
+    /// search round it is a mask, not a division.
+    filled: [u64; WORDS],
     shift: u32,
     cur: u64,
     last: u64,
@@ -34,7 +37,7 @@ impl Default for Ring {
     fn default() -> Self {
         Ring {
             ring: vec![Vec::new(); RING],
-            filled: vec![0; RING / 64],
+            filled: [0; WORDS],
             shift: 0,
             cur: 0,
             last: 0,
@@ -74,7 +77,7 @@ impl Ring {
                 word &= word - 1;
             }
         }
-        self.filled.copy_from_slice(&source.filled);
+        self.filled = source.filled;
         self.shift = source.shift;
         self.cur = source.cur;
         self.last = source.last;
@@ -155,18 +158,25 @@ impl Ring {
         }
     }
 
-    /// The first non-empty bucket after `b`, going round the ring.
+    /// The first non-empty bucket after `b`, going round the ring: in `b`'s word above it, or
+    /// else in the first non-empty word after `b`'s, found from a mask of the words (`b`'s own
+    /// last, for the buckets below `b`). A search whose keys step across words, as a maze's
+    /// do, took a mispredicted branch in three pops of four walking the words one by one.
+    #[inline]
     fn next_filled(&self, b: usize) -> Option<usize> {
-        let words = self.filled.len();
         let (w0, bit) = (b >> 6, b & 63);
         let above = self.filled[w0] & ((u64::MAX << bit) << 1);
         if above != 0 {
             return Some(w0 * 64 + above.trailing_zeros() as usize);
         }
-        (1..=words).map(|k| (w0 + k) % words).find_map(|w| {
-            let word = self.filled[w];
-            (word != 0).then(|| w * 64 + word.trailing_zeros() as usize)
-        })
+        let words = (0..WORDS).fold(0u32, |m, w| m | ((self.filled[w] != 0) as u32) << w);
+        if words == 0 {
+            return None;
+        }
+        // The words after w0 first, w0 itself last: rotated so that word w0 + 1 is bit 0.
+        let rotated = (words | words << WORDS) >> (w0 + 1);
+        let w = (w0 + 1 + rotated.trailing_zeros() as usize) % WORDS;
+        Some(w * 64 + self.filled[w].trailing_zeros() as usize)
     }
 
     /// Moves the far keys that now fit into the ring.
