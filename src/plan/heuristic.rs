@@ -19,6 +19,9 @@
 //! free-space cost is exactly the octile distance, and Euclidean and Chebyshev lie below it. Under
 //! the unit model a diagonal costs 1 but the octile and Euclidean distances charge it `sqrt 2`, so
 //! they overestimate and A* may return a longer path.
+//!
+//! These know lengths only. Under the costmap model A* adds to them the goal's cost floor
+//! ([`GoalFloor`](super::GoalFloor)), the graded cost no path into the goal can avoid.
 
 use super::cost::{CostModel, StepCosts};
 use serde::{Deserialize, Serialize};
