@@ -10,7 +10,8 @@
 //! knows lengths only, bounds the rest. The sum stays consistent: a move one ring inward lowers
 //! the floor by that ring's cheapest cost, at most the cost of the cell it enters. Where the goal
 //! stands in an inflation zone every ring near it is graded, and the octile estimate alone had
-//! charged nothing for them (`gridnav bench costmap` on depot: 16 % fewer expansions, the same plans).
+//! charged nothing for them (`gridnav bench costmap` on depot: 16 % fewer expansions, the same
+//! plans).
 
 use crate::grid::{Cell, OccupancyGrid};
 
