@@ -164,8 +164,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: common::cases(4000), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// From a blocked start (noise can put a robot there) scanning and the table return the same
-    /// cells too (4,000 cases: a grid that tells them apart is rare): the table's forced-neighbour test, which takes the cell behind a node to be
-    /// free, does not hold beside it.
+    /// cells too (4,000 cases: a grid that tells them apart is rare): the table's forced-neighbour
+    /// test, which takes the cell behind a node to be free, does not hold beside it.
     #[test]
     fn jps_from_a_blocked_start_plans_the_same_cells_with_its_table((mut grid, start, goal) in random_grid()) {
         grid.set(start, CellState::Occupied);

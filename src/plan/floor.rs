@@ -15,7 +15,7 @@
 
 use crate::grid::{Cell, OccupancyGrid};
 
-/// [`floor`](Self::at) for the rings up to a reach; farther rings get the reach's (a lower
+/// The floor ([`at`](Self::at)) for the rings up to a reach; farther rings get the reach's (a lower
 /// bound still, and consistent, the floor no longer growing).
 #[derive(Debug, Clone, Default)]
 pub struct GoalFloor {
@@ -102,15 +102,10 @@ mod tests {
     #[test]
     fn sums_each_rings_cheapest_cell_at_every_goal_and_reach() {
         let spec = GridSpec::with_size(13, 9, 0.1).unwrap();
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let costs: Vec<u8> = (0..spec.len())
-            .map(|_| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                [0, 0, 40, 120, 252, 253, 254, 7][(state % 8) as usize]
-            })
-            .collect();
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let kinds = [0, 0, 40, 120, 252, 253, 254, 7];
+        let costs: Vec<u8> = (0..spec.len()).map(|_| kinds[rng.random_range(0..kinds.len())]).collect();
         let grid = OccupancyGrid::from_costs(spec, costs).unwrap();
         let mut floor = GoalFloor::new();
         for goal in grid.iter().map(|(c, _)| c) {
