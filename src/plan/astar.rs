@@ -1,8 +1,8 @@
 //! A* (Hart, Nilsson & Raphael, 1968) over flat per-cell arrays with a bucket open list.
 //!
-//! The search state lives in a [`SearchSpace`] that is reused between queries: a generation
-//! stamp per cell marks which `g` values belong to the current search, so starting a new query
-//! costs nothing per cell and no node is ever allocated. Costs are integer ticks
+//! The search state lives in flat per-cell arrays reused between queries, each cell's record its
+//! `g` alone: a query sets back only the cells the one before it reached, and no node is ever
+//! allocated. Costs are integer ticks
 //! ([`TICKS`](super::cost::TICKS)), so a successor whose `f` equals the node just expanded is
 //! exactly a minimum of the open list: it goes on a short stack and is expanded next without
 //! passing through the buckets, a ring of them sized to the dearest step
@@ -15,90 +15,108 @@ use super::{CostModel, Heuristic, MOVES, Plan, Planner};
 use crate::error::PlanError;
 use crate::grid::{Cell, OccupancyGrid};
 
-/// A* search state, reusable across queries on grids of any size.
+/// A*'s search state, reusable across queries on grids of any size. A cell's record is its `g`
+/// alone, `u64::MAX` until reached, so that the 3 x 3 block an expansion reads is three rows of
+/// 24 bytes with no test of a stamp (JPS's records keep a generation stamp and a parent beside
+/// each `g`, 16 bytes: callgrind, `AStar::plan` on every query of den312d 88.17 -> 81.19 M
+/// instructions, lak303d 2,278.7 -> 2,068.9 M). The move that reached a cell is a byte of its
+/// own, and the cells a search reached are listed, to be set back to unreached when the next
+/// one begins.
 #[derive(Debug, Default, Clone)]
-pub struct SearchSpace {
-    /// One record per cell, so that a cell's g, parent and stamp share a cache line.
-    nodes: Vec<Node>,
-    /// Even; a node stamped `generation` was reached in this search, `generation + 1` expanded.
-    generation: u32,
+struct Records {
+    g: Vec<u64>,
+    /// The move into each reached cell (its index `k` in [`MOVES`]), with [`EXPANDED`] set once
+    /// the cell is expanded; the start's is [`START`]. Read only for cells this search reached.
+    came_by: Vec<u8>,
+    /// The cells this search reached, in its first `reached_count` slots (one slot spare, written
+    /// and not counted when a reached cell improves).
+    reached: Vec<u32>,
+    reached_count: usize,
     open: OpenList,
 }
 
-/// A cell's search state; valid only when `stamp` is of the current generation.
-#[derive(Debug, Clone, Copy)]
-struct Node {
-    g: u64,
-    parent: u32,
-    stamp: u32,
-}
+/// [`Records::came_by`]'s flag of an expanded cell.
+const EXPANDED: u8 = 0x80;
+/// [`Records::came_by`] of the start, which no move reached.
+const START: u8 = 8;
 
-impl SearchSpace {
-    pub fn new() -> Self {
-        Self::default()
-    }
-
+impl Records {
     /// Starts a search over `cells` cells whose dearest step costs `step` ticks.
-    pub(crate) fn begin(&mut self, cells: usize, step: u64) {
-        if self.nodes.len() != cells {
-            self.nodes = vec![Node { g: u64::MAX, parent: u32::MAX, stamp: 0 }; cells];
-            self.generation = 0;
+    fn begin(&mut self, cells: usize, step: u64) {
+        if self.g.len() == cells {
+            for &i in &self.reached[..self.reached_count] {
+                self.g[i as usize] = u64::MAX;
+            }
+        } else {
+            self.g = vec![u64::MAX; cells];
+            self.came_by = vec![0; cells];
+            self.reached = vec![0; cells + 1];
         }
-        self.generation = self.generation.wrapping_add(2);
-        if self.generation == 0 {
-            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
-            self.generation = 2;
-        }
+        self.reached_count = 0;
         // With a consistent heuristic a successor's f exceeds the minimum by at most two steps.
         self.open.clear(step.saturating_mul(2));
     }
 
-    /// The parent of a cell reached in this search (`u32::MAX` for the start).
-    #[inline]
-    pub(crate) fn parent(&self, i: usize) -> u32 {
-        self.nodes[i].parent
+    /// The cell's cost so far, `u64::MAX` if this search has not reached it.
+    #[inline(always)]
+    fn g(&self, i: usize) -> u64 {
+        self.g[i]
     }
 
-    /// The next node to expand.
-    #[inline]
-    pub(crate) fn pop(&mut self) -> Option<Open> {
-        self.open.pop()
+    /// Records a cheaper way to a cell, by move `k` (or [`START`]); it is open again if it was
+    /// expanded.
+    #[inline(always)]
+    fn set(&mut self, i: usize, g: u64, k: u8) {
+        let first = self.g[i] == u64::MAX;
+        self.reached[self.reached_count] = i as u32;
+        self.reached_count += first as usize;
+        self.g[i] = g;
+        self.came_by[i] = k;
     }
 
-    /// Queues the first node of a search.
-    pub(crate) fn push_start(&mut self, entry: Open) {
-        self.open.push_heap(entry);
+    /// Marks a reached cell expanded; false when it already was (its entry was a stale
+    /// duplicate, left in the open list when a cheaper one was pushed).
+    #[inline(always)]
+    fn expand(&mut self, i: usize) -> bool {
+        let came_by = &mut self.came_by[i];
+        let fresh = *came_by & EXPANDED == 0;
+        *came_by |= EXPANDED;
+        fresh
+    }
+
+    /// The cells from the start to the reached cell `to`.
+    fn path(&self, spec: &crate::grid::GridSpec, to: usize) -> Vec<Cell> {
+        let offsets = super::cost::move_offsets(spec.cols() as usize);
+        let chain = |from: usize| {
+            std::iter::successors(Some(from), move |&at| {
+                let k = self.came_by[at] & !EXPANDED;
+                (k != START).then(|| at.wrapping_add_signed(-offsets[k as usize]))
+            })
+        };
+        // Counted first, then written from the end: one allocation of the path's length.
+        let mut cells = vec![spec.cell(to); chain(to).count()];
+        for (slot, at) in cells.iter_mut().rev().zip(chain(to)) {
+            *slot = spec.cell(at);
+        }
+        cells
     }
 
     /// Queues a node; `f_min` is the `f` of the node being expanded (the open list's minimum).
-    #[inline]
-    pub(crate) fn push(&mut self, entry: Open, f_min: u64) {
-        self.open.push(entry, f_min);
-    }
-
-    /// Queues a node found while expanding a neighbour of it, whose own neighbours' records
-    /// are brought toward the cache when it ties with the node being expanded: it is then
-    /// expanded next, or nearly, and its rows above and below are far from the rows in use.
-    /// The grid's rows around it too (`cells`, a byte per cell), which its expansion reads first.
+    /// One found while expanding a neighbour of it has its neighbours' records brought toward
+    /// the cache when it ties with the node being expanded: it is then expanded next, or nearly,
+    /// and its rows above and below are far from the rows in use. The grid's rows around it too
+    /// (`cells`, a byte per cell), which its expansion reads first.
     #[inline(always)]
-    pub(crate) fn push_near(&mut self, entry: Open, f_min: u64, cols: usize, cells: &[u8]) {
+    fn push_near(&mut self, entry: Open, f_min: u64, cols: usize, cells: &[u8]) {
         if entry.f <= f_min {
             let i = entry.index as usize;
             let (above, below) = (i.wrapping_add(cols), i.wrapping_sub(cols));
-            prefetch(self.nodes.as_ptr().wrapping_add(below));
-            prefetch(self.nodes.as_ptr().wrapping_add(above));
+            prefetch(self.g.as_ptr().wrapping_add(below));
+            prefetch(self.g.as_ptr().wrapping_add(above));
             prefetch(cells.as_ptr().wrapping_add(below));
             prefetch(cells.as_ptr().wrapping_add(above));
         }
         self.open.push(entry, f_min);
-    }
-
-    /// The cell's cost so far, `u64::MAX` if this search has not reached it.
-    #[inline]
-    pub(crate) fn g(&self, i: usize) -> u64 {
-        let n = self.nodes[i];
-        let unreached = (n.stamp | 1 != self.generation | 1) as u64;
-        n.g | unreached.wrapping_neg()
     }
 
     /// Which of the eight moves out of the cell at `i`, away from the grid's edges, reach their
@@ -107,44 +125,22 @@ impl SearchSpace {
     /// alike, and constants once inlined): the 3 x 3 block of records read as three rows, with
     /// no branch.
     #[inline(always)]
-    pub(crate) fn improved_around(&self, i: usize, cols: usize, next: &[u64; 8]) -> u32 {
-        let (south, here, north) = super::cost::three_rows(&self.nodes, i, cols);
-        let generation = self.generation | 1;
-        // Bit `k` when `next[k]` is below the node's g (infinite when not reached): a select,
-        // not a branch, which the cluttered maps would mispredict.
-        let below = |n: &Node, k: usize| {
-            let g = std::hint::select_unpredictable(n.stamp | 1 == generation, n.g, u64::MAX);
-            ((next[k] < g) as u32) << k
-        };
+    fn improved_around(&self, i: usize, cols: usize, next: &[u64; 8]) -> u32 {
+        let (south, here, north) = super::cost::three_rows(&self.g, i, cols);
+        let below = |g: u64, k: usize| ((next[k] < g) as u32) << k;
         // In the order of MOVES: E N W S, NE NW SW SE.
-        below(&here[2], 0)
-            | below(&north[1], 1)
-            | below(&here[0], 2)
-            | below(&south[1], 3)
-            | below(&north[2], 4)
-            | below(&north[0], 5)
-            | below(&south[0], 6)
-            | below(&south[2], 7)
-    }
-
-    /// Records a cheaper way to a cell; it is open again if it was expanded.
-    #[inline]
-    pub(crate) fn set(&mut self, i: usize, g: u64, parent: u32) {
-        self.nodes[i] = Node { g, parent, stamp: self.generation };
-    }
-
-    /// Marks a reached cell expanded; false when it already was (its entry was a stale
-    /// duplicate, left in the open list when a cheaper one was pushed).
-    #[inline]
-    pub(crate) fn expand(&mut self, i: usize) -> bool {
-        let stamp = &mut self.nodes[i].stamp;
-        let fresh = *stamp == self.generation;
-        *stamp = self.generation | 1;
-        fresh
+        below(here[2], 0)
+            | below(north[1], 1)
+            | below(here[0], 2)
+            | below(south[1], 3)
+            | below(north[2], 4)
+            | below(north[0], 5)
+            | below(south[0], 6)
+            | below(south[2], 7)
     }
 }
 
-/// A* with a cost model and a heuristic, holding its own reusable [`SearchSpace`].
+/// A* with a cost model and a heuristic, holding its own reusable search state.
 ///
 /// The path is optimal when the heuristic is admissible for the cost model
 /// ([`Heuristic::is_admissible_for`]); with an inadmissible one it may be longer. Nodes whose `g`
@@ -153,7 +149,7 @@ impl SearchSpace {
 pub struct AStar {
     pub model: CostModel,
     pub heuristic: Heuristic,
-    space: SearchSpace,
+    space: Records,
     masks: Option<MoveMasks>,
     /// The goal's cost floor under the costmap model, rebuilt for each query.
     floor: GoalFloor,
@@ -166,7 +162,7 @@ impl AStar {
         AStar {
             model,
             heuristic,
-            space: SearchSpace::new(),
+            space: Records::default(),
             masks: None,
             floor: GoalFloor::new(),
             last: None,
@@ -244,7 +240,7 @@ fn search(
     model: CostModel,
     heuristic: Heuristic,
     floor: Option<&GoalFloor>,
-    space: &mut SearchSpace,
+    space: &mut Records,
     grid: &OccupancyGrid,
     start: Cell,
     goal: Cell,
@@ -264,33 +260,21 @@ fn search(
     space.begin(spec.len(), model.dearest_step_ticks(&spec));
     let start_i = spec.index(start);
     let goal_i = spec.index(goal);
-    space.set(start_i, 0, u32::MAX);
-    space.push_start(Open { f: h(start), index: start_i as u32 });
+    space.set(start_i, 0, START);
+    space.open.push_heap(Open { f: h(start), index: start_i as u32 });
     let mut expanded = 0;
     let cols = spec.cols();
     let offsets = super::cost::move_offsets(cols as usize);
     // What an expansion reads of the grid, one byte per cell: the moves' masks, or the costs.
     let cells_read = masks.unwrap_or(grid.costs());
-    while let Some(Open { f, index }) = space.pop() {
+    while let Some(Open { f, index }) = space.open.pop() {
         let i = index as usize;
         if !space.expand(i) {
             continue;
         }
         let g = space.g(i);
         if i == goal_i {
-            // Counted first, then written from the end: one allocation of the path's length.
-            let space = &*space;
-            let chain = |from: usize| {
-                std::iter::successors(Some(from), |&at| {
-                    let p = space.parent(at);
-                    (p != u32::MAX).then_some(p as usize)
-                })
-            };
-            let mut cells = vec![goal; chain(i).count()];
-            for (slot, at) in cells.iter_mut().rev().zip(chain(i)) {
-                *slot = spec.cell(at);
-            }
-            return Ok(Plan { cells, cost: model.cost_of_ticks(g, &spec), expanded });
+            return Ok(Plan { cells: space.path(&spec, i), cost: model.cost_of_ticks(g, &spec), expanded });
         }
         expanded += 1;
         let (col, row) = (index % cols, index / cols);
@@ -298,7 +282,7 @@ fn search(
         macro_rules! relax {
             ($k:expr, $j:expr, $g_next:expr) => {{
                 let (k, j, g_next): (usize, usize, u64) = ($k, $j, $g_next);
-                space.set(j, g_next, index);
+                space.set(j, g_next, k as u8);
                 let (dc, dr, _) = MOVES[k];
                 let (c, r) = (col.wrapping_add_signed(dc), row.wrapping_add_signed(dr));
                 let h = estimate(c.abs_diff(goal.col), r.abs_diff(goal.row));

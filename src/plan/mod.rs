@@ -27,7 +27,7 @@ pub mod online;
 mod open_list;
 pub mod smooth;
 
-pub use astar::{AStar, SearchSpace};
+pub use astar::AStar;
 pub use cost::{CostModel, Obstacles, path_cost};
 pub use escape::{Escape, escape};
 pub use floor::GoalFloor;

@@ -20,11 +20,12 @@
 //! [`CostModel::Octile`]: super::CostModel::Octile
 
 mod bits;
+mod space;
 mod table;
 
 use self::bits::Bits;
+use self::space::SearchSpace;
 use self::table::JumpTable;
-use super::astar::SearchSpace;
 use super::open_list::Open;
 use super::{Plan, Planner};
 use crate::error::PlanError;
