@@ -11,6 +11,16 @@
 
 use super::Open;
 
+/// A key in a bucket of the ring: its low `shift` bits (the bucket holds the rest) and its cell,
+/// 8 bytes where an [`Open`] takes 16 with its padding, so a bucket's sort and pops move half
+/// the bytes. The ring's span is at most [`RING_SPAN`](super::RING_SPAN), so `shift` is at
+/// most 30 and the low bits fit.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    low: u32,
+    index: u32,
+}
+
 /// Buckets in the ring (a power of two).
 const LOG_RING: u32 = 8;
 const RING: usize = 1 << LOG_RING;
@@ -21,11 +31,13 @@ const WORDS: usize = RING / 64;
 pub(super) struct Ring {
     /// Bucket `q mod RING` holds the keys `f` with `f >> shift == q`, for `q` from `cur` to
     /// `cur + RING - 1`; the current one (`q == cur`) is sorted, largest first.
-    ring: Vec<Vec<Open>>,
+    ring: Vec<Vec<Slot>>,
     /// Bit `b` is set when bucket `b` is not empty. An array: its length a constant, the
     /// search round it is a mask, not a division.
     filled: [u64; WORDS],
     shift: u32,
+    /// The low `shift` bits of a key.
+    low: u64,
     cur: u64,
     last: u64,
     /// Keys beyond the ring (only when a search's steps outgrow the span it declared).
@@ -39,6 +51,7 @@ impl Default for Ring {
             ring: vec![Vec::new(); RING],
             filled: [0; WORDS],
             shift: 0,
+            low: 0,
             cur: 0,
             last: 0,
             far: Vec::new(),
@@ -59,6 +72,7 @@ impl Ring {
         }
         // Buckets wide enough that the ring covers the span.
         self.shift = (64 - span.leading_zeros()).saturating_sub(LOG_RING - 1);
+        self.low = (1u64 << self.shift.min(63)) - 1;
         self.cur = 0;
         self.last = 0;
         self.far.clear();
@@ -79,6 +93,7 @@ impl Ring {
         }
         self.filled = source.filled;
         self.shift = source.shift;
+        self.low = source.low;
         self.cur = source.cur;
         self.last = source.last;
         self.far.clone_from(&source.far);
@@ -93,7 +108,8 @@ impl Ring {
         // The usual case, a key in a later bucket of the ring, inlined; the rest out of line.
         if q > self.cur && q < self.cur + RING as u64 {
             let b = q as usize & (RING - 1);
-            self.ring[b].push(entry);
+            let slot = self.slot(entry);
+            self.ring[b].push(slot);
             self.filled[b >> 6] |= 1 << (b & 63);
         } else {
             self.push_rare(entry, q);
@@ -109,10 +125,11 @@ impl Ring {
             return;
         }
         let b = q as usize & (RING - 1);
+        let slot = self.slot(entry);
         let bucket = &mut self.ring[b];
         // Among equal keys the newest pops first.
-        let at = bucket.partition_point(|e| e.f >= entry.f);
-        bucket.insert(at, entry);
+        let at = bucket.partition_point(|e| e.low >= slot.low);
+        bucket.insert(at, slot);
         self.filled[b >> 6] |= 1 << (b & 63);
     }
 
@@ -129,12 +146,20 @@ impl Ring {
     #[inline(always)]
     fn pop_current(&mut self) -> Option<Open> {
         let b = self.cur as usize & (RING - 1);
-        let e = self.ring[b].pop()?;
+        let slot = self.ring[b].pop()?;
         if self.ring[b].is_empty() {
             self.filled[b >> 6] &= !(1 << (b & 63));
         }
+        // Every key in the current bucket has `cur` above its low bits.
+        let e = Open { f: self.cur << self.shift | slot.low as u64, index: slot.index };
         self.last = e.f;
         Some(e)
+    }
+
+    /// `entry` as its bucket holds it.
+    #[inline(always)]
+    fn slot(&self, entry: Open) -> Slot {
+        Slot { low: (entry.f & self.low) as u32, index: entry.index }
     }
 
     #[inline(never)]
@@ -188,7 +213,8 @@ impl Ring {
             let q = e.f >> self.shift;
             if q < limit {
                 let b = q as usize & (RING - 1);
-                self.ring[b].push(e);
+                let slot = self.slot(e);
+                self.ring[b].push(slot);
                 self.filled[b >> 6] |= 1 << (b & 63);
             } else {
                 self.far_min = self.far_min.min(e.f);
@@ -203,15 +229,15 @@ impl Ring {
 /// stable sort spent more in its set-up than in sorting (graded costs spread a search's keys
 /// over more of each bucket).
 #[inline]
-fn sort_largest_first(bucket: &mut [Open]) {
+fn sort_largest_first(bucket: &mut [Slot]) {
     if bucket.len() > 24 {
-        bucket.sort_by_key(|e| std::cmp::Reverse(e.f));
+        bucket.sort_by_key(|e| std::cmp::Reverse(e.low));
         return;
     }
     for i in 1..bucket.len() {
         let e = bucket[i];
         let mut j = i;
-        while j > 0 && bucket[j - 1].f < e.f {
+        while j > 0 && bucket[j - 1].low < e.low {
             bucket[j] = bucket[j - 1];
             j -= 1;
         }
