@@ -317,15 +317,21 @@ fn draw_panel(s: &mut String, panel: &Panel, f: &Frame, id: usize) {
     // the clip (a start at the plot's edge showed half a dot).
     let shown = |x: f64, y: f64, r: f64| x + r > f.x0 && x - r < f.x0 + w && y + r > f.y0 && y - r < f.y0 + h;
     let mut markers = String::new();
+    // Where cells are smaller than the dot (the 0.1 m grids), the dot shrinks to a third of a
+    // cell and loses its halo, so that the occupied cell holding the landmark shows around it:
+    // at full size it hid the cell, and the legend's "occupied cell" had nothing to point at.
+    let (reach, dot) = if cell_px >= 10.0 {
+        (3.6, r##"r="3.2" fill="#d62728" stroke="#ffffff" stroke-width="0.8""##.to_string())
+    } else {
+        let r = (cell_px / 3.0).max(1.2);
+        (r, format!(r##"r="{r:.2}" fill="#d62728""##))
+    };
     for &l in &panel.landmarks {
         let (x, y) = f.px(l);
-        if !shown(x, y, 3.6) {
+        if !shown(x, y, reach) {
             continue;
         }
-        let _ = write!(
-            markers,
-            r##"<circle cx="{x:.2}" cy="{y:.2}" r="3.2" fill="#d62728" stroke="#ffffff" stroke-width="0.8"/>"##
-        );
+        let _ = write!(markers, r##"<circle cx="{x:.2}" cy="{y:.2}" {dot}/>"##);
     }
     if let Some((x, y)) = panel.start.map(|p| f.px(p)).filter(|&(x, y)| shown(x, y, 7.25)) {
         let _ = write!(
@@ -942,6 +948,38 @@ mod tests {
             panel.with_path("plan", vec![Point::new(5.5, 5.5), Point::new(9.5, 5.5)], PathStyle::Planned);
         let svg = Figure::new("t", vec![panel]).to_svg();
         assert!(svg.contains(r#"clip-path="url(#plot0)""#), "{svg}");
+    }
+
+    /// The radii of a figure's red dots: its landmarks', and the legend's swatch (3.2).
+    fn dot_radii(svg: &str) -> Vec<f64> {
+        svg.split("<circle ")
+            .skip(1)
+            .filter(|c| c.contains(r##"fill="#d62728""##))
+            .map(|c| c.split(r#"r=""#).nth(1).unwrap().split('"').next().unwrap().parse().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn a_landmark_dot_leaves_its_occupied_cell_visible_on_a_fine_grid() {
+        let at = Point::new(5.05, 5.05);
+        let figure = |cell_m: f64| {
+            let spec = GridSpec::new(Bounds::new(0.0, 10.0, 0.0, 10.0).unwrap(), cell_m).unwrap();
+            let mut g = OccupancyGrid::filled(spec, CellState::Free);
+            g.set(spec.world_to_cell(at).unwrap(), CellState::Occupied);
+            Figure::new("t", vec![Panel::new("p", g).with_landmarks(vec![at])]).to_svg()
+        };
+        // 0.1 m cells are a few pixels wide: the dot spans at most two thirds of its cell.
+        let svg = figure(0.1);
+        let corners = cell_corners(&svg);
+        let cell_px = corners[1].0 - corners[0].0;
+        let radii = dot_radii(&svg);
+        assert_eq!(radii.len(), 2, "the landmark and the legend's swatch: {radii:?}");
+        assert!(cell_px < 10.0 && 2.0 * radii[0] <= cell_px * 2.0 / 3.0 + 0.01, "{cell_px} px: {radii:?}");
+        assert!(!svg.contains(r##"fill="#d62728" stroke="#ffffff""##), "no halo over the cell");
+        // Cells wider than the dot keep it whole, with its halo.
+        let svg = figure(1.0);
+        assert_eq!(dot_radii(&svg), [3.2, 3.2]);
+        assert!(svg.contains(r##"fill="#d62728" stroke="#ffffff""##));
     }
 
     #[test]
