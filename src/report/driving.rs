@@ -2,7 +2,7 @@
 //! planning while driving (Q10), and the coarse grid against the fine one (Q11).
 
 use super::StudySettings;
-use super::panels::{SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel};
+use super::panels::{SECOND_TRAJECTORY_COLOUR, TRAJECTORY_COLOUR, drive_panel, even_views};
 use crate::error::Result;
 use crate::figure::{Figure, Panel, PathStyle, TrajectoryLayer};
 use crate::geometry::Point;
@@ -114,6 +114,10 @@ fn set_b(
             format!("{question}-{}", world.case_file_stem(&case.name)),
             what,
         ));
+    }
+    if let Some(first) = panels.first() {
+        let spec = *first.truth.spec();
+        even_views(&spec, &mut panels);
     }
     Ok((panels, rows, replays))
 }

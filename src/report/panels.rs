@@ -233,3 +233,79 @@ pub fn view_around(
     let (y0, y1) = (snap_down(y0 - margin_m, b.ymin), snap_up(y1 + margin_m, b.ymin, b.ymax));
     crate::grid::Bounds { xmin: x0, xmax: x1, ymin: y0, ymax: y1 }
 }
+
+/// Grows every panel's view to the widest and the tallest of them, about its own middle, inside
+/// the map and on cell edges: panels side by side at one scale then share one size, with more
+/// of the map where a run was narrow, instead of white space under it (Q10's B2, a run along a
+/// row, filled a third of its column).
+pub fn even_views(spec: &crate::grid::GridSpec, panels: &mut [Panel]) {
+    let (b, r) = (spec.bounds(), spec.cell_m());
+    // A view in whole cells from the map's corner: (first column, last column + 1, rows alike).
+    let cells = |v: crate::grid::Bounds| {
+        let at = |m: f64, min: f64| ((m - min) / r).round() as i64;
+        (at(v.xmin, b.xmin), at(v.xmax, b.xmin), at(v.ymin, b.ymin), at(v.ymax, b.ymin))
+    };
+    let views: Vec<_> = panels.iter().filter_map(|p| p.view).map(cells).collect();
+    let wide = views.iter().map(|v| v.1 - v.0).max().unwrap_or(0).min(spec.cols() as i64);
+    let tall = views.iter().map(|v| v.3 - v.2).max().unwrap_or(0).min(spec.rows() as i64);
+    // [lo, hi) grown to `want` cells, half on each side, then moved back inside [0, limit).
+    let grow = |lo: i64, hi: i64, want: i64, limit: i64| {
+        let lo = (lo - (want - (hi - lo)) / 2).clamp(0, limit - want);
+        (lo, lo + want)
+    };
+    for p in panels.iter_mut() {
+        if let Some(v) = p.view.map(cells) {
+            let (c0, c1) = grow(v.0, v.1, wide, spec.cols() as i64);
+            let (r0, r1) = grow(v.2, v.3, tall, spec.rows() as i64);
+            let edge = |k: i64, min: f64| min + k as f64 * r;
+            p.view = Some(crate::grid::Bounds {
+                xmin: edge(c0, b.xmin),
+                xmax: edge(c1, b.xmin),
+                ymin: edge(r0, b.ymin),
+                ymax: edge(r1, b.ymin),
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Bounds, CellState, GridSpec, OccupancyGrid};
+
+    #[test]
+    fn even_views_share_one_size_and_keep_each_run_in_view_inside_the_map() {
+        let spec = GridSpec::new(Bounds::new(-2.0, 5.0, -6.0, 6.0).unwrap(), 0.1).unwrap();
+        let grid = OccupancyGrid::filled(spec, CellState::Free);
+        let views = [
+            Bounds::new(0.3, 3.1, -4.2, -0.9).unwrap(),
+            Bounds::new(1.8, 5.0, -0.8, 0.9).unwrap(),
+            Bounds::new(-1.2, 2.6, 0.8, 4.6).unwrap(),
+            Bounds::new(-2.0, -1.0, 5.5, 6.0).unwrap(),
+        ];
+        let mut panels: Vec<Panel> = views
+            .iter()
+            .map(|&v| {
+                let mut p = Panel::new("p", grid.clone());
+                p.view = Some(v);
+                p
+            })
+            .collect();
+        even_views(&spec, &mut panels);
+        let cells = |m: f64| m / 0.1;
+        for (p, old) in panels.iter().zip(&views) {
+            let v = p.view.unwrap();
+            assert!((v.width() - 3.8).abs() < 1e-9 && (v.height() - 3.8).abs() < 1e-9, "{v:?}");
+            assert!(v.xmin <= old.xmin + 1e-9 && v.xmax >= old.xmax - 1e-9, "{v:?} holds {old:?}");
+            assert!(v.ymin <= old.ymin + 1e-9 && v.ymax >= old.ymax - 1e-9, "{v:?} holds {old:?}");
+            assert!(v.xmin >= -2.0 - 1e-9 && v.xmax <= 5.0 + 1e-9, "{v:?}");
+            assert!(v.ymin >= -6.0 - 1e-9 && v.ymax <= 6.0 + 1e-9, "{v:?}");
+            for edge in [v.xmin + 2.0, v.xmax + 2.0, v.ymin + 6.0, v.ymax + 6.0] {
+                assert!((cells(edge) - cells(edge).round()).abs() < 1e-6, "{v:?} on cell edges");
+            }
+        }
+        // A view against the map's edge grows away from it.
+        let corner = panels[3].view.unwrap();
+        assert!((corner.xmin + 2.0).abs() < 1e-9 && (corner.ymax - 6.0).abs() < 1e-9, "{corner:?}");
+    }
+}
