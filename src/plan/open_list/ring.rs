@@ -159,6 +159,7 @@ impl Ring {
     /// `entry` as its bucket holds it.
     #[inline(always)]
     fn slot(&self, entry: Open) -> Slot {
+        debug_assert!(self.shift <= 32, "a ring wider than RING_SPAN would lose a key's bits");
         Slot { low: (entry.f & self.low) as u32, index: entry.index }
     }
 
