@@ -58,15 +58,9 @@ fn to_rgb(mut data: Vec<u8>) -> Vec<u8> {
 
 /// The pixels as a PNG. They are opaque (drawn on white), so it is written as RGB (premultiplied
 /// and straight colours are then the same). Each row is filtered against the row above (`Up`)
-/// and deflated at level 2 by zlib-rs (flate2's `zlib-rs` backend, chosen in Cargo.toml): over
-/// the report's eleven figures that writes 1.48 MB where miniz_oxide at level 1 wrote 2.00 MB, in
-/// the same time (five alternating passes, 318-354 against 325-350 ms; the encoder 22 % of the
-/// samples either way), and 1,281 -> 529 M instructions, most of the difference the zero-fill of
-/// flate2's 32 KiB output buffer on each of a row's writes, which miniz_oxide's backend needs and
-/// zlib-rs's does not. Before that: miniz_oxide's level 1 against fdeflate's fast mode with
-/// adaptive filters took 0.80-0.89 of the encoding time and wrote half the bytes (1.73 against
-/// 3.32 MB); fast mode with `Up` alone was quicker still but wrote 9.8 MB, and adaptive filters
-/// at level 1 took 1.4 x the time for 5 % fewer bytes.
+/// and deflated at level 2 by zlib-rs (flate2's `zlib-rs` backend, chosen in Cargo.toml): the
+/// report's eleven figures in 1.48 MB, where miniz_oxide's level 1 wrote 2.00 MB in the same
+/// time; fdeflate's fast mode wrote 3.3-9.8 MB, whichever filter (docs/performance.md).
 fn encode(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
