@@ -36,8 +36,8 @@ pub(super) struct Ring {
     /// search round it is a mask, not a division.
     filled: [u64; WORDS],
     shift: u32,
-    /// The low `shift` bits of a key.
-    low: u64,
+    /// A key's low `shift` bits, as a mask.
+    low_mask: u64,
     cur: u64,
     last: u64,
     /// Keys beyond the ring (only when a search's steps outgrow the span it declared).
@@ -51,7 +51,7 @@ impl Default for Ring {
             ring: vec![Vec::new(); RING],
             filled: [0; WORDS],
             shift: 0,
-            low: 0,
+            low_mask: 0,
             cur: 0,
             last: 0,
             far: Vec::new(),
@@ -72,7 +72,7 @@ impl Ring {
         }
         // Buckets wide enough that the ring covers the span.
         self.shift = (64 - span.leading_zeros()).saturating_sub(LOG_RING - 1);
-        self.low = (1u64 << self.shift.min(63)) - 1;
+        self.low_mask = (1u64 << self.shift.min(63)) - 1;
         self.cur = 0;
         self.last = 0;
         self.far.clear();
@@ -93,7 +93,7 @@ impl Ring {
         }
         self.filled = source.filled;
         self.shift = source.shift;
-        self.low = source.low;
+        self.low_mask = source.low_mask;
         self.cur = source.cur;
         self.last = source.last;
         self.far.clone_from(&source.far);
@@ -107,10 +107,7 @@ impl Ring {
         let q = entry.f >> self.shift;
         // The usual case, a key in a later bucket of the ring, inlined; the rest out of line.
         if q > self.cur && q < self.cur + RING as u64 {
-            let b = q as usize & (RING - 1);
-            let slot = self.slot(entry);
-            self.ring[b].push(slot);
-            self.filled[b >> 6] |= 1 << (b & 63);
+            self.append(q as usize & (RING - 1), entry);
         } else {
             self.push_rare(entry, q);
         }
@@ -156,11 +153,19 @@ impl Ring {
         Some(e)
     }
 
+    /// Adds `entry` at the end of bucket `b` (not the current one, which is kept sorted).
+    #[inline(always)]
+    fn append(&mut self, b: usize, entry: Open) {
+        let slot = self.slot(entry);
+        self.ring[b].push(slot);
+        self.filled[b >> 6] |= 1 << (b & 63);
+    }
+
     /// `entry` as its bucket holds it.
     #[inline(always)]
     fn slot(&self, entry: Open) -> Slot {
         debug_assert!(self.shift <= 32, "a ring wider than RING_SPAN would lose a key's bits");
-        Slot { low: (entry.f & self.low) as u32, index: entry.index }
+        Slot { low: (entry.f & self.low_mask) as u32, index: entry.index }
     }
 
     #[inline(never)]
@@ -213,10 +218,7 @@ impl Ring {
         for e in far {
             let q = e.f >> self.shift;
             if q < limit {
-                let b = q as usize & (RING - 1);
-                let slot = self.slot(e);
-                self.ring[b].push(slot);
-                self.filled[b >> 6] |= 1 << (b & 63);
+                self.append(q as usize & (RING - 1), e);
             } else {
                 self.far_min = self.far_min.min(e.f);
                 self.far.push(e);
