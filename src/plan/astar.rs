@@ -33,6 +33,8 @@ struct Records {
     reached: Vec<u32>,
     reached_count: usize,
     open: OpenList,
+    /// A found path's cells, goal first.
+    trail: Vec<Cell>,
 }
 
 /// [`Records::came_by`]'s flag of an expanded cell.
@@ -84,21 +86,27 @@ impl Records {
         fresh
     }
 
-    /// The cells from the start to the reached cell `to`.
-    fn path(&self, spec: &crate::grid::GridSpec, to: usize) -> Vec<Cell> {
+    /// The cells from the start to the reached cell `to`, gathered backwards in `trail` (reused)
+    /// in one walk, each the one after it less its move: a short query's path was an eighth of
+    /// its time on arena when the moves were walked twice (to count, then to write) and each
+    /// cell divided out of its index.
+    fn path(&mut self, spec: &crate::grid::GridSpec, to: usize) -> Vec<Cell> {
         let offsets = super::cost::move_offsets(spec.cols() as usize);
-        let chain = |from: usize| {
-            std::iter::successors(Some(from), move |&at| {
-                let k = self.came_by[at] & !EXPANDED;
-                (k != START).then(|| at.wrapping_add_signed(-offsets[k as usize]))
-            })
-        };
-        // Counted first, then written from the end: one allocation of the path's length.
-        let mut cells = vec![spec.cell(to); chain(to).count()];
-        for (slot, at) in cells.iter_mut().rev().zip(chain(to)) {
-            *slot = spec.cell(at);
+        let trail = &mut self.trail;
+        trail.clear();
+        let (mut at, mut cell) = (to, spec.cell(to));
+        trail.push(cell);
+        loop {
+            let k = self.came_by[at] & !EXPANDED;
+            if k == START {
+                break;
+            }
+            let (dc, dr, _) = MOVES[k as usize];
+            cell = Cell::new(cell.col.wrapping_add_signed(-dc), cell.row.wrapping_add_signed(-dr));
+            at = at.wrapping_add_signed(-offsets[k as usize]);
+            trail.push(cell);
         }
-        cells
+        trail.iter().rev().copied().collect()
     }
 
     /// Queues a node; `f_min` is the `f` of the node being expanded (the open list's minimum).
