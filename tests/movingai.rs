@@ -131,11 +131,12 @@ fn bench_online_plans_the_same_with_planners_kept() {
 /// `gridnav bench warthog` against stand-ins for warthog's two programs (shell scripts printing
 /// its table), on a small map written here: every query is read, the peers' costs checked
 /// against the published ones (a peer that answers one wrongly is caught), the per-query
-/// nanoseconds taken as its time, and a folder without the programs refused by name.
+/// nanoseconds taken as its time, more rounds run while the searches are short, and a folder
+/// without the programs refused by name.
 #[cfg(unix)]
 #[test]
 fn the_warthog_bench_reads_and_checks_the_peers_answers() {
-    use gridnav::bench::warthog::{Warthog, run_map};
+    use gridnav::bench::warthog::{Rounds, Warthog, run_map};
     use std::os::unix::fs::PermissionsExt;
     let dir = std::env::temp_dir().join(format!("gridnav-warthog-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -161,17 +162,24 @@ fn the_warthog_bench_reads_and_checks_the_peers_answers() {
     let (dir_bins, scen_path) = (dir.clone(), dir.join("m.map.scen"));
     peer("warthog", false);
     peer("warthog-jps", false);
-    let honest = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, 3).unwrap();
+    let honest = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, Rounds::exactly(3)).unwrap();
     assert_eq!(honest.queries, 3);
     assert!(honest.mismatches.is_empty(), "{:?}", honest.mismatches);
     // 2,000 ns a query, and 7 expansions each.
     assert!((honest.warthog_astar_us - 2.0).abs() < 1e-9 && (honest.warthog_jps_us - 2.0).abs() < 1e-9);
     assert_eq!((honest.warthog_astar_expanded, honest.warthog_jps_expanded), (21, 21));
     assert!(honest.astar_us > 0.0 && honest.jps_search_us > 0.0 && honest.ratio_jps > 0.0);
+    assert_eq!(honest.rounds, 3);
+    // Short searches run more rounds, up to the most: none of these searches for a second.
+    let long = Rounds { least: 2, most: 5, enough: std::time::Duration::from_secs(1) };
+    assert_eq!(run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, long).unwrap().rounds, 5);
+    let enough = Rounds { enough: std::time::Duration::ZERO, ..long };
+    assert_eq!(run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, enough).unwrap().rounds, 2);
     // Every other query of the file: the subsample is what the peer is given too.
-    assert_eq!(run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 2, 1).unwrap().queries, 2);
+    let once = Rounds::exactly(1);
+    assert_eq!(run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 2, once).unwrap().queries, 2);
     peer("warthog-jps", true);
-    let caught = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, 1).unwrap();
+    let caught = run_map(&scen_path, &Warthog::in_dir(&dir_bins).unwrap(), 1, once).unwrap();
     assert_eq!(caught.mismatches.len(), 1, "{:?}", caught.mismatches);
     assert_eq!((caught.mismatches[0].planner, caught.mismatches[0].line), ("warthog-jps2+", 2));
     let _ = std::fs::remove_dir_all(&dir);

@@ -8,7 +8,11 @@
 //!
 //! A map runs in rounds, each planner (ours and the peer's, the order alternating) in its own pass
 //! over the queries; a figure is the median of its rounds, so that the machine's pace at one
-//! moment does not decide a ratio.
+//! moment does not decide a ratio. A map whose passes are short runs more rounds ([`Rounds`]):
+//! on a shared machine a pass of a few milliseconds is hit by a pause or not, and one full run
+//! of three rounds had read den520d's JPS at 0.97 x jps2+ where three reruns read 1.33-1.48.
+//! A pass is never repeated within a round: warthog's is one run of its program, cold, and
+//! gridnav's repeated in-process would learn the queries (arena's JPS read twice as fast).
 
 use super::movingai::{Mismatch, median, mismatch};
 use crate::error::{Error, Result};
@@ -18,7 +22,30 @@ use crate::world::movingai::{Query, load_scen};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// How many rounds a map runs: at least `least`, and more, up to `most`, while any planner's
+/// searches over the rounds so far add up to less than `enough`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rounds {
+    pub least: usize,
+    pub most: usize,
+    pub enough: Duration,
+}
+
+impl Default for Rounds {
+    /// Three rounds, up to 25 until each planner has searched for a tenth of a second.
+    fn default() -> Self {
+        Rounds { least: 3, most: 25, enough: Duration::from_millis(100) }
+    }
+}
+
+impl Rounds {
+    /// Exactly `n` rounds.
+    pub fn exactly(n: usize) -> Self {
+        Rounds { least: n, most: n, enough: Duration::ZERO }
+    }
+}
 
 /// The two warthog programs, found in one folder.
 #[derive(Debug, Clone)]
@@ -74,6 +101,7 @@ pub struct PeerReport {
     pub warthog_astar_expanded: usize,
     pub jps_expanded: usize,
     pub warthog_jps_expanded: usize,
+    /// Rounds run.
     pub rounds: usize,
 }
 
@@ -153,8 +181,8 @@ fn subsample(scen: &Path, every: usize, dir: &Path) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Runs one map: every `every`-th query of `scen`, `rounds` rounds.
-pub fn run_map(scen: &Path, warthog: &Warthog, every: usize, rounds: usize) -> Result<PeerReport> {
+/// Runs one map: every `every`-th query of `scen`, in `rounds`.
+pub fn run_map(scen: &Path, warthog: &Warthog, every: usize, rounds: Rounds) -> Result<PeerReport> {
     let (grid, all) = load_scen(scen)?;
     let queries: Vec<Query> = all.into_iter().step_by(every.max(1)).collect();
     let map = scen.with_extension("");
@@ -173,7 +201,7 @@ fn run_rounds(
     grid: &OccupancyGrid,
     queries: &[Query],
     warthog: &Warthog,
-    rounds: usize,
+    rounds: Rounds,
 ) -> Result<PeerReport> {
     let mut astar = AStar::new(CostModel::Octile { corner_cutting: false }, Heuristic::Octile);
     let mut jps = Jps::new();
@@ -197,11 +225,15 @@ fn run_rounds(
         warthog_astar_expanded: 0,
         jps_expanded: 0,
         warthog_jps_expanded: 0,
-        rounds,
+        rounds: 0,
     };
     // Per round: [ours A*, warthog A*, JPS search, JPS unfold, warthog jps2+], µs per query.
     let mut by_round: Vec<[f64; 5]> = Vec::new();
-    for r in 0..rounds.max(1) {
+    let (least, most) = (rounds.least.max(1), rounds.most.max(rounds.least.max(1)));
+    // Each planner's time searched so far, ns.
+    let mut searched = [0f64; 4];
+    let mut r = 0;
+    while r < least || (r < most && searched.iter().any(|&t| t < rounds.enough.as_nanos() as f64)) {
         let check = r == 0;
         let mut ours_astar = |report: &mut PeerReport| {
             let mut nanos = 0u128;
@@ -270,7 +302,12 @@ fn run_rounds(
             (report.warthog_astar_expanded, report.warthog_jps_expanded) = (wa.1, wj.1);
         }
         by_round.push([a, wa.0, js, ju, wj.0]);
+        for (t, us) in searched.iter_mut().zip([a, wa.0, js, wj.0]) {
+            *t += us * 1e3 * n;
+        }
+        r += 1;
     }
+    report.rounds = r;
     let column = |k: usize| median(by_round.iter().map(|r| r[k]).collect());
     (report.astar_us, report.warthog_astar_us) = (column(0), column(1));
     (report.jps_search_us, report.jps_unfold_us, report.warthog_jps_us) = (column(2), column(3), column(4));

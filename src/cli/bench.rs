@@ -4,6 +4,7 @@ use super::usage;
 use anyhow::Result;
 use clap::Subcommand;
 use gridnav::bench::online::{Lockstep, lockstep};
+use gridnav::bench::warthog::Rounds;
 use gridnav::grid::{Cell, OccupancyGrid};
 use gridnav::plan::online::OnlinePlannerKind;
 use gridnav::plan::{CostModel, Heuristic, Obstacles};
@@ -104,9 +105,16 @@ pub struct WarthogArgs {
     /// Every N-th query of each file.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     every: u64,
-    /// Rounds per map; each figure is the median of its rounds.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Rounds per map, at least; each figure is the median of its rounds.
+    #[arg(long, default_value_t = Rounds::default().least as u64, value_parser = clap::value_parser!(u64).range(1..))]
     rounds: u64,
+    /// Rounds per map at most: a map runs more than --rounds while any planner has searched
+    /// for less than --search-ms over its rounds.
+    #[arg(long, default_value_t = Rounds::default().most as u64, value_parser = clap::value_parser!(u64).range(1..))]
+    max_rounds: u64,
+    /// Each planner's search time over a map's rounds that ends them, ms.
+    #[arg(long, default_value_t = Rounds::default().enough.as_millis() as u64)]
+    search_ms: u64,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -915,9 +923,14 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
     use gridnav::bench::warthog::{Warthog, run_map};
     let peer = Warthog::in_dir(&a.warthog)?;
     let scens = if a.scen.is_empty() { all_scens()? } else { a.scen.clone() };
+    let rounds = Rounds {
+        least: a.rounds as usize,
+        most: a.max_rounds as usize,
+        enough: std::time::Duration::from_millis(a.search_ms),
+    };
     let mut reports = Vec::new();
     for path in &scens {
-        let r = run_map(path, &peer, a.every as usize, a.rounds as usize)?;
+        let r = run_map(path, &peer, a.every as usize, rounds)?;
         eprintln!("gridnav: {} done ({} queries, {} mismatches)", r.map, r.queries, r.mismatches.len());
         reports.push(r);
     }
@@ -929,14 +942,15 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
         println!("{}", serde_json::to_string(&all)?);
     } else {
         println!(
-            "| map | queries | gridnav A* µs | warthog A* µs | warthog / A* | gridnav JPS search µs | unfold µs | warthog jps2+ µs | jps2+ / JPS | table ms |"
+            "| map | queries | rounds | gridnav A* µs | warthog A* µs | warthog / A* | gridnav JPS search µs | unfold µs | warthog jps2+ µs | jps2+ / JPS | table ms |"
         );
-        println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+        println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
         for r in &reports {
             println!(
-                "| {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
+                "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
                 r.map,
                 r.queries,
+                r.rounds,
                 r.astar_us,
                 r.warthog_astar_us,
                 r.ratio_astar,
@@ -948,11 +962,13 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
             );
         }
         println!(
-            "\nmedian over {} maps: warthog / A* {med_a:.2} (lowest {:.2}), jps2+ / JPS {med_j:.2} (lowest {:.2}); {} rounds each; {mismatches} mismatches",
+            "\nmedian over {} maps: warthog / A* {med_a:.2} (lowest {:.2}), jps2+ / JPS {med_j:.2} (lowest {:.2}); {}-{} rounds a map, more while a planner had searched under {} ms; {mismatches} mismatches",
             reports.len(),
             reports.iter().map(|r| r.ratio_astar).fold(f64::INFINITY, f64::min),
             reports.iter().map(|r| r.ratio_jps).fold(f64::INFINITY, f64::min),
-            a.rounds
+            a.rounds,
+            a.max_rounds.max(a.rounds),
+            a.search_ms
         );
         for r in &reports {
             for m in &r.mismatches {
