@@ -9,10 +9,9 @@
 //! A map runs in rounds, each planner (ours and the peer's, the order alternating) in its own pass
 //! over the queries; a figure is the median of its rounds, so that the machine's pace at one
 //! moment does not decide a ratio. A map whose passes are short runs more rounds ([`Rounds`]):
-//! on a shared machine a pass of a few milliseconds is hit by a pause or not, and one full run
-//! of three rounds had read den520d's JPS at 0.97 x jps2+ where three reruns read 1.33-1.48.
-//! A pass is never repeated within a round: warthog's is one run of its program, cold, and
-//! gridnav's repeated in-process would learn the queries (arena's JPS read twice as fast).
+//! on a shared machine a pass of a few milliseconds is hit by a pause or not. A pass is never
+//! repeated within a round: warthog's is one cold run of its program, and gridnav's, repeated in
+//! one process, would learn the queries.
 
 use super::movingai::{Mismatch, median, mismatch};
 use crate::error::{Error, Result};
@@ -230,10 +229,11 @@ fn run_rounds(
     // Per round: [ours A*, warthog A*, JPS search, JPS unfold, warthog jps2+], µs per query.
     let mut by_round: Vec<[f64; 5]> = Vec::new();
     let (least, most) = (rounds.least.max(1), rounds.most.max(rounds.least.max(1)));
-    // Each planner's time searched so far, ns.
+    let enough_us = rounds.enough.as_secs_f64() * 1e6;
+    // Each planner's time searched so far, µs.
     let mut searched = [0f64; 4];
     let mut r = 0;
-    while r < least || (r < most && searched.iter().any(|&t| t < rounds.enough.as_nanos() as f64)) {
+    while r < least || (r < most && searched.iter().any(|&t| t < enough_us)) {
         let check = r == 0;
         let mut ours_astar = |report: &mut PeerReport| {
             let mut nanos = 0u128;
@@ -303,7 +303,7 @@ fn run_rounds(
         }
         by_round.push([a, wa.0, js, ju, wj.0]);
         for (t, us) in searched.iter_mut().zip([a, wa.0, js, wj.0]) {
-            *t += us * 1e3 * n;
+            *t += us * n;
         }
         r += 1;
     }

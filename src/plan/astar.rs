@@ -86,10 +86,9 @@ impl Records {
         fresh
     }
 
-    /// The cells from the start to the reached cell `to`, gathered backwards in `trail` (reused)
-    /// in one walk, each the one after it less its move: a short query's path was an eighth of
-    /// its time on arena when the moves were walked twice (to count, then to write) and each
-    /// cell divided out of its index.
+    /// The cells from the start to the reached cell `to`: one walk back by the moves into `trail`,
+    /// each cell the one after it less its move, so no index is divided (walked twice with a
+    /// division a cell, the path was an eighth of arena's A* time).
     fn path(&mut self, spec: &crate::grid::GridSpec, to: usize) -> Vec<Cell> {
         let offsets = super::cost::move_offsets(spec.cols() as usize);
         let trail = &mut self.trail;
