@@ -44,6 +44,12 @@ impl Rounds {
     pub fn exactly(n: usize) -> Self {
         Rounds { least: n, most: n, enough: Duration::ZERO }
     }
+
+    /// The fewest and most rounds run: at least one, and `most` no fewer than `least`.
+    pub fn range(&self) -> (usize, usize) {
+        let least = self.least.max(1);
+        (least, self.most.max(least))
+    }
 }
 
 /// The two warthog programs, found in one folder.
@@ -228,7 +234,7 @@ fn run_rounds(
     };
     // Per round: [ours A*, warthog A*, JPS search, JPS unfold, warthog jps2+], µs per query.
     let mut by_round: Vec<[f64; 5]> = Vec::new();
-    let (least, most) = (rounds.least.max(1), rounds.most.max(rounds.least.max(1)));
+    let (least, most) = rounds.range();
     let enough_us = rounds.enough.as_secs_f64() * 1e6;
     // Each planner's time searched so far, µs.
     let mut searched = [0f64; 4];

@@ -966,8 +966,8 @@ fn warthog(a: WarthogArgs) -> Result<ExitCode> {
             reports.len(),
             reports.iter().map(|r| r.ratio_astar).fold(f64::INFINITY, f64::min),
             reports.iter().map(|r| r.ratio_jps).fold(f64::INFINITY, f64::min),
-            a.rounds,
-            a.max_rounds.max(a.rounds),
+            rounds.range().0,
+            rounds.range().1,
             a.search_ms
         );
         for r in &reports {
